@@ -1,0 +1,3 @@
+from motionspec.cli.app import main
+
+main()

@@ -1,0 +1,41 @@
+"""Constraint ``foot_contact``: contact points held at given ground positions (paper 000, eq. 12)."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from motionspec.builtin.common import check_points
+from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.units import Length
+
+
+class Target(PluginParams):
+    point: str = Field(description="A skeleton point of kind 'contact' (e.g. heel_r).")
+    x: Length = Field(description="Required antero-posterior position (m).")
+    z: Length = Field(0.0, description="Required height (m); 0 is the floor.")
+
+
+class FootContact(ConstraintTerm):
+    """Hold foot contact points within ``tolerance`` of given positions at every node (eq. 12).
+
+    The paper writes p_foot(q, t) = p^E; imposed as exact equalities at every
+    node on a floating base driven by splines this is over-determined (more
+    equalities than spline coefficients can satisfy), so it is imposed as a
+    band |p - p^E| <= tolerance (default 2 mm, below marker accuracy).  The
+    band keeps the NLP regular and the feet measurably still.
+    """
+
+    class Params(PluginParams):
+        targets: list[Target] = Field(min_length=1)
+        tolerance: Length = Field(0.002, gt=0, description="Half-width of the allowed band (m).")
+
+    def check(self, skeleton):
+        return check_points([t.point for t in self.params.targets], skeleton, "targets", kind="contact")
+
+    def rows(self, ctx):
+        tol = self.params.tolerance
+        for target in self.params.targets:
+            for k in range(ctx.n_nodes):
+                p = ctx.point(k, target.point).p
+                yield Row(f"{target.point}.x@{k}", p[0], target.x - tol, target.x + tol)
+                yield Row(f"{target.point}.z@{k}", p[2], target.z - tol, target.z + tol)

@@ -1,0 +1,30 @@
+"""Constraint ``rest``: zero joint velocities at the phase's ends."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from motionspec.builtin.common import PhaseTime, check_dofs, fraction
+from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+
+
+class Rest(ConstraintTerm):
+    """q-dot_i(t) = 0 for the listed DOFs at the listed times: the subject starts or ends at rest.
+
+    Lifting starts from standing still and ends holding the box still, which
+    is how the measured trials begin and end.
+    """
+
+    class Params(PluginParams):
+        at: list[PhaseTime] = Field(default_factory=lambda: ["start", "end"], min_length=1)
+        joints: list[str] | None = Field(None, description="DOFs at rest; default: all.")
+
+    def check(self, skeleton):
+        return check_dofs(self.params.joints, skeleton)
+
+    def rows(self, ctx):
+        names = self.params.joints if self.params.joints is not None else ctx.skeleton.dof_names
+        for at in self.params.at:
+            s = fraction(at)
+            for name in names:
+                yield Row(f"{name}@{at}", ctx.qd_at(s, name), 0.0, 0.0)

@@ -1,0 +1,40 @@
+"""Constraint ``torque_limits``: tau^L <= tau(t) <= tau^U at every node (paper 000, eq. 11)."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from motionspec.builtin.common import check_dofs
+from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row
+
+
+class TorqueLimits(ConstraintTerm):
+    """Keep every joint torque within the joint's strength at every node (eq. 11).
+
+    Limits are the skeleton's effort limits (for presets: peak isometric
+    torques scaled to the subject), optionally scaled by ``fraction`` to
+    model a weaker subject or a safety margin.
+    """
+
+    class Params(PluginParams):
+        joints: list[str] | None = Field(None, description="DOFs to limit; default: every actuated DOF with limits.")
+        fraction: float = Field(1.0, gt=0, le=10, description="Multiplies the effort limits (1 = full strength).")
+
+    def check(self, skeleton):
+        issues = check_dofs(self.params.joints, skeleton, actuated=True)
+        if not issues and self.params.joints is not None:
+            for i, name in enumerate(self.params.joints):
+                if skeleton.joint(name).effort_limits is None:
+                    issues.append(Issue(("joints", i), f"DOF {name!r} has no effort limits", "remove it from the list"))
+        return issues
+
+    def rows(self, ctx):
+        sk = ctx.skeleton
+        names = self.params.joints if self.params.joints is not None else sk.actuated_dofs
+        for name in names:
+            limits = sk.joint(name).effort_limits
+            if limits is None:
+                continue
+            lo, hi = (self.params.fraction * v for v in limits)
+            for k in range(ctx.n_nodes):
+                yield Row(f"{name}@{k}", ctx.tau(k, name), lo, hi)

@@ -1,0 +1,1 @@
+"""The ``motionspec`` command line: thin typer commands over the Python API."""

@@ -1,0 +1,231 @@
+"""``motionspec`` commands.  Each is a thin wrapper over the API; heavy imports happen inside."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from motionspec.cli.output import EXIT_SPEC, console, handle_errors
+
+app = typer.Typer(
+    name="motionspec",
+    help="Predict how a person moves when handling a load, from a declarative task spec.\n\n"
+    "Exit codes: 0 ok, 1 invalid spec, 2 usage error, 3 solver did not converge, 4 plugin error, 70 internal error.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+plugins_app = typer.Typer(help="List and inspect installed cost, constraint and skeleton plugins.", no_args_is_help=True)
+skeleton_app = typer.Typer(help="Inspect and export skeletons.", no_args_is_help=True)
+app.add_typer(plugins_app, name="plugins")
+app.add_typer(skeleton_app, name="skeleton")
+
+SpecArg = Annotated[Path, typer.Argument(help="Path of the spec (YAML).", show_default=False)]
+SetOpt = Annotated[
+    Optional[list[str]],
+    typer.Option("--set", help="Override a spec value: KEY=VALUE, e.g. phases.lift.nodes=80 (repeatable)."),
+]
+
+
+def _version(value: bool) -> None:
+    if value:
+        from motionspec import __version__
+
+        typer.echo(f"motionspec {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version.")] = False,
+) -> None:
+    """motionspec command line."""
+
+
+@app.command()
+@handle_errors
+def check(
+    spec: SpecArg,
+    set_: SetOpt = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the result as JSON (for editors and scripts).")] = False,
+) -> None:
+    """Validate a spec: schema, units, plugin parameters and references to the skeleton."""
+    from motionspec.errors import SpecError
+    from motionspec.spec.loader import load_spec
+
+    try:
+        task = load_spec(spec, set_ or ())
+    except SpecError as exc:
+        if json_out:
+            import json
+
+            typer.echo(json.dumps({"valid": False, "problems": [d.as_dict() for d in exc.diagnostics]}, indent=2))
+            raise typer.Exit(EXIT_SPEC) from None
+        raise
+    if json_out:
+        import json
+
+        typer.echo(json.dumps({"valid": True, "name": task.name, "phases": list(task.phases)}, indent=2))
+        return
+    from motionspec.skeleton.build import build_skeleton
+
+    sk = build_skeleton(task.skeleton)
+    out = console()
+    out.print(f"[green]ok[/green]: {spec} is a valid spec '{task.name}'", highlight=False)
+    out.print(f"  skeleton: {sk.name}, {sk.n_dof} DOF, {sk.total_mass:.2f} kg")
+    if task.load is not None:
+        out.print(f"  load: {task.load.name}, {task.load.mass:.2f} kg")
+    for name, phase in task.phases.items():
+        costs = ", ".join(t.key for t in phase.costs if t.enabled) or "-"
+        n_con = sum(1 for t in phase.constraints if t.enabled)
+        out.print(f"  phase {name}: {phase.nodes} nodes; costs: {costs}; {n_con} constraint terms")
+
+
+@app.command()
+@handle_errors
+def schema(
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Write to this file instead of stdout.")] = None,
+    builtin: Annotated[bool, typer.Option("--builtin", help="Only plugins shipped with motionspec (as in docs/).")] = False,
+    markdown: Annotated[bool, typer.Option("--markdown", help="Print the human-readable reference instead.")] = False,
+) -> None:
+    """Print the JSON Schema of specs (with every installed plugin's parameters), for editors."""
+    from motionspec.spec.schema import schema_json, spec_schema
+
+    if markdown:
+        from motionspec.spec.reference import markdown as to_markdown
+
+        text = to_markdown(spec_schema(builtin_only=builtin)).rstrip("\n")
+    else:
+        text = schema_json(builtin_only=builtin)
+    if output is None:
+        typer.echo(text)
+    else:
+        output.write_text(text + "\n", encoding="utf-8")
+        console().print(f"wrote {output}")
+
+
+@plugins_app.command("list")
+@handle_errors
+def plugins_list(
+    kind: Annotated[Optional[str], typer.Option(help="Only this kind: cost, constraint or skeleton.")] = None,
+) -> None:
+    """Name, kind, origin distribution and summary of every installed plugin."""
+    from rich.table import Table
+
+    from motionspec.errors import PluginError
+    from motionspec.registry import REGISTRIES
+
+    if kind is not None and kind not in REGISTRIES:
+        raise typer.BadParameter(f"kind must be one of {', '.join(REGISTRIES)}")
+    table = Table(box=None, pad_edge=False)
+    for col in ("name", "kind", "distribution", "summary"):
+        table.add_column(col)
+    broken = []
+    for reg_kind, registry in REGISTRIES.items():
+        if kind is not None and reg_kind != kind:
+            continue
+        for entry in registry.entries():
+            try:
+                summary = registry.get(entry.name).summary()
+            except PluginError as exc:
+                broken.append(str(exc))
+                summary = "[red]failed to load (see below)[/red]"
+            table.add_row(entry.name, entry.kind, entry.distribution, summary)
+    out = console()
+    out.print(table)
+    for message in broken:
+        console(True).print(f"warning: {message}", style="yellow", markup=False)
+
+
+@plugins_app.command("show")
+@handle_errors
+def plugins_show(name: Annotated[str, typer.Argument(help="Plugin name.")]) -> None:
+    """The docstring and the parameter schema of a plugin."""
+    import inspect
+    import json
+
+    from motionspec.errors import PluginError
+    from motionspec.registry import REGISTRIES
+    from motionspec.registry.suggest import did_you_mean
+
+    matches = [(k, r) for k, r in REGISTRIES.items() if name in r]
+    if not matches:
+        every = sorted({n for r in REGISTRIES.values() for n in r.names()})
+        raise PluginError(f"no plugin named {name!r}; {did_you_mean(name, every, 'plugin')}")
+    out = console()
+    for kind, registry in matches:
+        cls = registry.get(name)
+        entry = next(e for e in registry.entries() if e.name == name)
+        out.print(f"[bold]{name}[/bold] ({kind}, from {entry.distribution}: {entry.target})")
+        out.print(inspect.cleandoc(cls.__doc__ or ""), markup=False)
+        out.print("\n[bold]parameters[/bold] (JSON Schema):")
+        out.print(json.dumps(cls.Params.model_json_schema(), indent=2), markup=False)
+
+
+@skeleton_app.command("show")
+@handle_errors
+def skeleton_show(
+    preset: Annotated[str, typer.Argument(help="Preset name, e.g. sagittal-14dof.")],
+    stature: Annotated[float, typer.Option(help="Stature (m).")] = 1.755,
+    mass: Annotated[float, typer.Option(help="Body mass (kg).")] = 71.8,
+    sex: Annotated[str, typer.Option(help="male or female.")] = "male",
+) -> None:
+    """DOFs, limits, bodies and points of a preset scaled to a subject."""
+    import math
+
+    from rich.table import Table
+
+    from motionspec.skeleton.model import JointKind, Skeleton
+
+    sk = Skeleton.from_preset(preset, stature=stature, mass=mass, sex=sex)
+    out = console()
+    out.print(f"[bold]{sk.description or sk.name}[/bold]: {sk.n_dof} DOF, {sk.total_mass:.3f} kg")
+    joints = Table("dof", "type", "parent -> child", "range", "effort limits", box=None)
+    for j in sk.joints:
+        if j.limits is None:
+            rng = "-"
+        elif j.kind is JointKind.REVOLUTE:
+            rng = f"{math.degrees(j.limits[0]):.0f} .. {math.degrees(j.limits[1]):.0f} deg"
+        else:
+            rng = f"{j.limits[0]:.3g} .. {j.limits[1]:.3g} m"
+        eff = f"{j.effort_limits[0]:.1f} .. {j.effort_limits[1]:.1f}" if j.effort_limits else "(floating base)"
+        joints.add_row(j.name, j.kind.value, f"{j.parent} -> {j.child}", rng, eff)
+    out.print(joints)
+    bodies = Table("body", "mass (kg)", "com (m)", box=None)
+    for b in sk.bodies.values():
+        bodies.add_row(b.name, f"{b.mass:.3f}", " ".join(f"{c:+.4f}" for c in b.com))
+    out.print(bodies)
+    points = Table("point", "body", "kind", "radius (m)", box=None)
+    for p in sk.points.values():
+        points.add_row(p.name, p.body, p.kind, f"{p.radius:.3f}" if p.radius else "")
+    out.print(points)
+    for source in sk.sources:
+        out.print(f"source: {source}", style="dim")
+
+
+@skeleton_app.command("mjcf")
+@handle_errors
+def skeleton_mjcf(
+    spec: SpecArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="MJCF file to write.")] = Path("model.xml"),
+    set_: SetOpt = None,
+) -> None:
+    """Export the skeleton of a spec (with its load) as MuJoCo MJCF."""
+    from motionspec.skeleton.build import build_load, build_skeleton
+    from motionspec.spec.loader import load_spec
+
+    task = load_spec(spec, set_ or ())
+    sk = build_skeleton(task.skeleton)
+    loads = [build_load(task.load, sk)] if task.load is not None else []
+    output.write_text(sk.to_mjcf(loads), encoding="utf-8")
+    console().print(f"wrote {output} ({sk.n_dof} DOF)")
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

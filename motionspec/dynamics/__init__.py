@@ -1,0 +1,1 @@
+"""Kinematics and inverse dynamics written once, generic over the scalar type."""

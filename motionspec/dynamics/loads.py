@@ -1,0 +1,118 @@
+"""External loads on the skeleton: a rigid load held by a body (the box) and point forces.
+
+A load turns a kinematic state into the wrench it exerts *on* a body, as a
+force (N, world components) and a moment (N m) about the body origin.  Mass
+may be an expression (a design variable such as the box weight).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from motionspec.dynamics.algebra import (
+    Mat3,
+    Scalar,
+    Vec3,
+    cross,
+    matmul,
+    matvec,
+    mul,
+    tmatvec,
+    vadd,
+    vneg,
+    vscale,
+    vsub,
+)
+from motionspec.dynamics.kinematics import KinematicState, PointState, point_kinematics
+from motionspec.skeleton.spatial import Placement
+
+
+@dataclass(frozen=True)
+class AppliedWrench:
+    body: str
+    force: Vec3
+    moment: Vec3  # about the body origin
+
+
+@dataclass(frozen=True)
+class RigidLoad:
+    """A rigid object welded to ``body`` (e.g. a box held in both hands).
+
+    ``placement`` gives the load frame in the body frame; ``com`` and
+    ``inertia`` (about the COM) are in the load frame.  Its weight and inertial
+    force act on the body: F = -m (a_c - g), M = -(I dw + w x I w).
+    """
+
+    name: str
+    body: str
+    mass: Scalar
+    placement: Placement = field(default_factory=Placement)
+    com: Vec3 = (0.0, 0.0, 0.0)
+    inertia: Mat3 = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    size: Vec3 | None = None  # box extents (m) along the load frame axes, for geometry
+
+    def com_in_body(self) -> Vec3:
+        return tuple(float(x) for x in self.placement.apply(self.com))  # type: ignore[return-value]
+
+    def state(self, kin: KinematicState) -> PointState:
+        """World kinematics of the load's centre of mass."""
+        return point_kinematics(kin, self.body, self.com_in_body())
+
+    def wrenches(self, kin: KinematicState, gravity: float) -> list[AppliedWrench]:
+        body = kin.bodies[self.body]
+        c = self.state(kin)
+        inertial_force = vscale(self.mass, c.a)
+        weight = (0.0, 0.0, mul(-gravity, self.mass))
+        force = vneg(vsub(inertial_force, weight))
+        R_WL = matmul(body.R, self.placement.rotation)
+        w_l = tmatvec(R_WL, body.w)
+        dw_l = tmatvec(R_WL, body.dw)
+        spin = vadd(matvec(self.inertia, dw_l), cross(w_l, matvec(self.inertia, w_l)))
+        moment_com = vneg(matvec(R_WL, spin))
+        lever = vsub(c.p, body.p)
+        moment = vadd(moment_com, cross(lever, force))
+        return [AppliedWrench(self.body, force, moment)]
+
+
+@dataclass(frozen=True)
+class PointForce:
+    """A force (N, world) and optional pure moment (N m, world) applied at a point on ``body``."""
+
+    name: str
+    body: str
+    point: Vec3
+    force: Vec3
+    moment: Vec3 = (0.0, 0.0, 0.0)
+
+    def wrenches(self, kin: KinematicState, gravity: float) -> list[AppliedWrench]:  # noqa: ARG002
+        body = kin.bodies[self.body]
+        lever = matvec(body.R, self.point)
+        return [AppliedWrench(self.body, self.force, vadd(self.moment, cross(lever, self.force)))]
+
+
+Load = RigidLoad | PointForce
+
+
+def box_load(
+    mass: Scalar,
+    size: Sequence[float],
+    body: str,
+    placement: Placement | None = None,
+    name: str = "box",
+) -> RigidLoad:
+    """A uniform solid cuboid of extents ``size`` = (x, y, z) metres in its own frame."""
+    sx, sy, sz = (float(s) for s in size)
+    m = mass if not isinstance(mass, (int, float)) else float(mass)
+    inertia = (
+        (mul(m, (sy**2 + sz**2) / 12.0), 0.0, 0.0),
+        (0.0, mul(m, (sx**2 + sz**2) / 12.0), 0.0),
+        (0.0, 0.0, mul(m, (sx**2 + sy**2) / 12.0)),
+    )
+    return RigidLoad(name, body, m, placement or Placement(), (0.0, 0.0, 0.0), inertia, (sx, sy, sz))
+
+
+def numeric_inertia(load: RigidLoad) -> np.ndarray:
+    return np.array([[float(x) for x in row] for row in load.inertia])

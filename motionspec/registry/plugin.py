@@ -1,0 +1,115 @@
+"""Base classes every cost, constraint and skeleton plugin derives from.
+
+A plugin is a class with a docstring (what it computes and why), a nested
+pydantic ``Params`` model (its parameters, extra keys forbidden, units in the
+field descriptions) and one method that produces expressions from a narrow
+phase context.  The framework applies weights, normalization and quadrature;
+a plugin never sees the solver.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
+
+from pydantic import BaseModel, ConfigDict
+
+if TYPE_CHECKING:
+    from motionspec.skeleton.model import Skeleton
+
+
+class PluginParams(BaseModel):
+    """Base of every plugin's ``Params``: unknown keys are errors."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+@dataclass(frozen=True)
+class Issue:
+    """A problem a plugin found in its parameters against the skeleton.
+
+    ``path`` is relative to the plugin's ``params`` (e.g. ``("joints", 2)``).
+    """
+
+    path: tuple[str | int, ...]
+    message: str
+    hint: str = ""
+
+
+class Plugin:
+    """Common behaviour: hold validated params, check them against a skeleton."""
+
+    kind: ClassVar[str] = "plugin"
+    Params: ClassVar[type[PluginParams]] = PluginParams
+
+    def __init__(self, params: PluginParams | None = None):
+        self.params = params if params is not None else self.Params()
+
+    def check(self, skeleton: "Skeleton") -> Iterable[Issue]:  # noqa: ARG002 - default: nothing to check
+        """Problems with ``self.params`` given the skeleton (unknown DOF names, ...)."""
+        return ()
+
+    @classmethod
+    def summary(cls) -> str:
+        doc = (cls.__doc__ or "").strip()
+        return doc.splitlines()[0] if doc else "(no description)"
+
+
+class CostTerm(Plugin):
+    """A cost term.
+
+    ``mode = "integral"``: implement ``integrand(ctx, k)`` — the value at node k;
+    the framework integrates it over the phase with its quadrature weights.
+    ``mode = "value"``: implement ``value(ctx)`` — a scalar (e.g. -log(W + 10)).
+    """
+
+    kind: ClassVar[str] = "cost"
+    mode: ClassVar[Literal["integral", "value"]] = "integral"
+
+    def integrand(self, ctx: Any, k: int) -> Any:
+        raise TypeError(f"{type(self).__name__} declares mode 'integral' but does not define integrand()")
+
+    def value(self, ctx: Any) -> Any:
+        raise TypeError(f"{type(self).__name__} declares mode 'value' but does not define value()")
+
+
+@dataclass(frozen=True)
+class Row:
+    """One constraint row: lower <= expr <= upper (None = unbounded), with a readable label."""
+
+    label: str
+    expr: Any
+    lower: float | None = None
+    upper: float | None = None
+
+
+class ConstraintTerm(Plugin):
+    """A constraint: ``rows(ctx)`` yields ``Row`` objects (bounds in SI)."""
+
+    kind: ClassVar[str] = "constraint"
+
+    def rows(self, ctx: Any) -> Iterable[Row]:
+        raise TypeError(f"{type(self).__name__} does not define rows()")
+
+
+class SkeletonPreset(Plugin):
+    """A parametric skeleton: ``build()`` returns the ``Skeleton`` for ``self.params``."""
+
+    kind: ClassVar[str] = "skeleton"
+
+    def build(self) -> "Skeleton":
+        raise TypeError(f"{type(self).__name__} does not define build()")
+
+
+def unknown_names(
+    given: Sequence[str], known: Sequence[str], field: str, what: str = "DOF"
+) -> list[Issue]:
+    """Issues for every name in ``given`` not in ``known``, with a close match suggested."""
+    from motionspec.registry.suggest import did_you_mean
+
+    issues = []
+    for i, name in enumerate(given):
+        if name not in known:
+            issues.append(Issue((field, i), f"unknown {what} {name!r}", did_you_mean(name, known, what)))
+    return issues

@@ -1,0 +1,163 @@
+"""Export a skeleton (and rigid loads) to MuJoCo's MJCF, numbers at full precision.
+
+MuJoCo rejects moving bodies without mass, so a chain of joints through
+massless bodies (a floating base) becomes one MJCF body carrying several
+joints, each joint's anchor and axis expressed in that body's frame.  The
+generalized coordinates keep the skeleton's order and meaning: qpos = q.
+Contacts are disabled and geoms carry no mass: the model is for kinematics,
+inverse dynamics and viewing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from xml.etree import ElementTree as ET
+
+import numpy as np
+
+from motionspec.errors import SkeletonError
+from motionspec.skeleton.model import WORLD, Joint, JointKind, Skeleton
+from motionspec.skeleton.spatial import Placement, quaternion_wxyz, rpy_matrix  # noqa: F401
+
+_VISUAL = {"contype": "0", "conaffinity": "0", "group": "1"}
+
+
+def _num(x: float) -> str:
+    return repr(float(x))
+
+
+def _vec(values) -> str:
+    return " ".join(_num(v) for v in np.asarray(values, dtype=float).ravel())
+
+
+def _motion(joint: Joint, value: float) -> Placement:
+    axis = np.asarray(joint.axis, dtype=float)
+    if joint.kind is JointKind.PRISMATIC:
+        return Placement.from_arrays(np.eye(3), axis * value)
+    from scipy.spatial.transform import Rotation
+
+    return Placement.from_arrays(Rotation.from_rotvec(axis * value).as_matrix(), np.zeros(3))
+
+
+def _chains(skeleton: Skeleton) -> list[list[Joint]]:
+    """Group joints into MJCF bodies: runs through massless single-child bodies collapse."""
+    children: dict[str, list[Joint]] = {}
+    for j in skeleton.joints:
+        children.setdefault(j.parent, []).append(j)
+    points_on = {p.body for p in skeleton.points.values()}
+    chains: list[list[Joint]] = []
+    for j in skeleton.joints:
+        parent = skeleton.bodies.get(j.parent)
+        if parent is not None and _collapsible(skeleton, j.parent, children, points_on):
+            continue  # this joint continues the chain that starts above its parent
+        chain = [j]
+        while _collapsible(skeleton, chain[-1].child, children, points_on):
+            chain.append(children[chain[-1].child][0])
+        chains.append(chain)
+    return chains
+
+
+def _collapsible(skeleton: Skeleton, body: str, children, points_on) -> bool:
+    b = skeleton.bodies[body]
+    return b.mass == 0 and len(children.get(body, [])) == 1 and body not in points_on
+
+
+def skeleton_to_mjcf(skeleton: Skeleton, loads: Sequence = (), *, model_name: str | None = None) -> str:
+    """MJCF string for ``skeleton`` with ``loads`` welded to their bodies (see module docstring)."""
+    from motionspec.dynamics.loads import RigidLoad
+
+    root = ET.Element("mujoco", model=model_name or skeleton.name)
+    ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
+    option = ET.SubElement(root, "option", gravity=_vec([0.0, 0.0, -skeleton.gravity]), timestep="0.001")
+    ET.SubElement(option, "flag", contact="disable")
+    world = ET.SubElement(root, "worldbody")
+    ET.SubElement(world, "geom", name="floor", type="plane", size="3 3 0.05", rgba="0.85 0.85 0.85 1", **_VISUAL)
+    elements = {WORLD: world}
+    for chain in _chains(skeleton):
+        body_name = chain[-1].child
+        parent_el = elements.get(chain[0].parent)
+        if parent_el is None:
+            raise SkeletonError(f"cannot export {body_name!r}: its parent {chain[0].parent!r} is a massless branch point")
+        elements[body_name] = _add_body(parent_el, skeleton, chain)
+    for load in loads:
+        if isinstance(load, RigidLoad):
+            _add_load(elements[load.body], load)
+    _add_visuals(skeleton, elements)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode")
+
+
+def _add_body(parent_el: ET.Element, skeleton: Skeleton, chain: list[Joint]) -> ET.Element:
+    steps = [j.placement.compose(_motion(j, j.offset)) for j in chain]
+    total = Placement()
+    for s in steps:
+        total = total.compose(s)
+    body_name = chain[-1].child
+    el = ET.SubElement(parent_el, "body", name=body_name, pos=_vec(total.translation),
+                       quat=_vec(quaternion_wxyz(np.asarray(total.rotation))))
+    for i, joint in enumerate(chain):
+        after = Placement()
+        for s in steps[i + 1:]:
+            after = after.compose(s)
+        in_body = after.inverse()
+        axis = np.asarray(in_body.rotation) @ np.asarray(joint.axis, dtype=float)
+        attrs = {
+            "name": joint.name,
+            "type": "hinge" if joint.kind is JointKind.REVOLUTE else "slide",
+            "pos": _vec(in_body.translation),
+            "axis": _vec(axis),
+            "limited": "false",
+        }
+        if joint.limits is not None:
+            attrs["range"] = _vec(joint.limits)
+            attrs["limited"] = "true"
+        ET.SubElement(el, "joint", **attrs)
+    body = skeleton.bodies[body_name]
+    inertial_attrs = _inertial(body.mass, body.com, body.inertia)
+    if inertial_attrs:
+        ET.SubElement(el, "inertial", **inertial_attrs)
+    return el
+
+
+def _inertial(mass, com, inertia) -> dict[str, str]:
+    if float(mass) == 0:
+        return {}
+    I = np.asarray(inertia, dtype=float)
+    return {
+        "pos": _vec(com),
+        "mass": _num(mass),
+        "fullinertia": _vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]),
+    }
+
+
+def _add_load(parent_el: ET.Element, load) -> None:
+    try:
+        mass = float(load.mass)
+    except TypeError:
+        raise SkeletonError(f"load {load.name!r} has a symbolic mass; export needs a number") from None
+    el = ET.SubElement(parent_el, "body", name=load.name, pos=_vec(load.placement.translation),
+                       quat=_vec(quaternion_wxyz(np.asarray(load.placement.rotation))))
+    inertia = [[float(x) for x in row] for row in load.inertia]
+    ET.SubElement(el, "inertial", **_inertial(mass, load.com, inertia))
+    if load.size is not None:
+        ET.SubElement(el, "geom", name=f"{load.name}_geom", type="box", size=_vec(np.asarray(load.size) / 2),
+                      pos=_vec(load.com), rgba="0.8 0.6 0.3 1", **_VISUAL)
+
+
+def _add_visuals(skeleton: Skeleton, elements: dict[str, ET.Element]) -> None:
+    """Capsules from each body origin to its children's joints, and a site per named point."""
+    for joint in skeleton.joints:
+        parent_el = elements.get(joint.parent)
+        if parent_el is None or joint.parent == WORLD:
+            continue
+        tip = np.asarray(joint.placement.translation, dtype=float)
+        if np.linalg.norm(tip) > 1e-9:
+            ET.SubElement(parent_el, "geom", type="capsule", size="0.02", fromto=_vec([0, 0, 0, *tip]),
+                          rgba="0.4 0.5 0.7 1", **_VISUAL)
+    for point in skeleton.points.values():
+        el = elements.get(point.body)
+        if el is None:
+            continue
+        size = point.radius if point.radius else 0.015
+        ET.SubElement(el, "site", name=point.name, pos=_vec(point.position), size=_num(size),
+                      rgba="0.9 0.2 0.2 0.4" if point.kind == "collision" else "0.1 0.7 0.2 1")

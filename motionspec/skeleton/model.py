@@ -1,0 +1,283 @@
+"""The kinematic tree: bodies, one-DOF joints between them, and named points.
+
+Every joint moves its child body relative to a constant *placement* in the
+parent frame: a rotation about (revolute) or a translation along (prismatic) a
+constant unit axis.  A chain of joints through massless bodies models a
+floating base (two prismatic + one revolute DOF in the sagittal plane, six DOF
+in 3D).  The formulation is spatial (3x3 rotations, 3-vectors); planar models
+are the special case where every axis is normal to the sagittal plane.
+
+Conventions (SI throughout): world x anterior, y to the subject's left, z up;
+gravity along -z.  Angles in radians, lengths in metres, masses in kilograms.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from motionspec.dynamics.algebra import Mat3, Vec3
+from motionspec.errors import SkeletonError
+from motionspec.skeleton.spatial import Placement
+
+if TYPE_CHECKING:
+    from motionspec.dynamics.loads import Load
+
+WORLD = "world"
+STANDARD_GRAVITY = 9.80665
+
+
+class JointKind(str, Enum):
+    REVOLUTE = "revolute"
+    PRISMATIC = "prismatic"
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid segment: mass (kg), centre of mass (m, body frame), inertia about the COM (kg m^2, body frame)."""
+
+    name: str
+    mass: float
+    com: Vec3 = (0.0, 0.0, 0.0)
+    inertia: Mat3 = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One degree of freedom moving ``child`` relative to ``parent``.
+
+    child frame = parent frame * placement * motion(axis, q + offset).
+    ``limits`` bound q (rad or m); ``effort_limits`` bound the generalized force
+    (N m or N) as (lower, upper).  ``actuated`` is False for floating-base DOFs,
+    whose generalized force is the residual the ground must supply.
+    """
+
+    name: str
+    kind: JointKind
+    parent: str
+    child: str
+    placement: Placement = field(default_factory=Placement)
+    axis: Vec3 = (0.0, 0.0, 1.0)
+    offset: float = 0.0
+    limits: tuple[float, float] | None = None
+    effort_limits: tuple[float, float] | None = None
+    actuated: bool = True
+
+
+@dataclass(frozen=True)
+class Point:
+    """A named point fixed on a body (contact point, grip, collision circle centre)."""
+
+    name: str
+    body: str
+    position: Vec3
+    kind: str = "marker"  # contact | grip | collision | marker
+    radius: float | None = None
+
+
+class Skeleton:
+    """A validated kinematic tree with inertial data and named points.
+
+    Joints are stored in topological order (every parent body before its
+    children), which is the order of the generalized coordinates ``dof_names``.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        bodies: Iterable[Body],
+        joints: Iterable[Joint],
+        points: Iterable[Point] = (),
+        *,
+        gravity: float = STANDARD_GRAVITY,
+        mirror_pairs: Sequence[tuple[str, str]] = (),
+        description: str = "",
+        sources: Sequence[str] = (),
+    ):
+        self.name = name
+        self.description = description
+        self.sources = tuple(sources)
+        self.gravity = float(gravity)
+        self.bodies: dict[str, Body] = {}
+        for body in bodies:
+            if body.name in self.bodies or body.name == WORLD:
+                raise SkeletonError(f"duplicate or reserved body name {body.name!r}")
+            if body.mass < 0:
+                raise SkeletonError(f"body {body.name!r} has negative mass {body.mass}")
+            self.bodies[body.name] = body
+        self.joints: tuple[Joint, ...] = _topological(list(joints), self.bodies)
+        self.points: dict[str, Point] = {}
+        for point in points:
+            if point.body not in self.bodies:
+                raise SkeletonError(f"point {point.name!r} is on unknown body {point.body!r}")
+            if point.name in self.points:
+                raise SkeletonError(f"duplicate point name {point.name!r}")
+            self.points[point.name] = point
+        self.mirror_pairs = tuple(mirror_pairs)
+        for left, right in self.mirror_pairs:
+            for dof in (left, right):
+                if dof not in self.dof_index:
+                    raise SkeletonError(f"mirror pair names unknown DOF {dof!r}")
+
+    # ------------------------------------------------------------------ lookup
+    @classmethod
+    def from_preset(cls, name: str, *, stature: float, mass: float, sex: str = "male", **options: Any) -> "Skeleton":
+        """Build a registered preset (entry-point group ``motionspec.skeletons``) for one subject.
+
+        ``stature`` in metres, ``mass`` in kilograms, ``sex`` ``"male"`` or ``"female"``.
+        """
+        from motionspec.registry import skeletons
+
+        preset = skeletons.get(name)
+        params = preset.Params.model_validate({"stature": stature, "mass": mass, "sex": sex, **options})
+        return preset(params).build()
+
+    @property
+    def dof_names(self) -> list[str]:
+        return [j.name for j in self.joints]
+
+    @property
+    def n_dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def dof_index(self) -> dict[str, int]:
+        return {j.name: i for i, j in enumerate(self.joints)}
+
+    @property
+    def total_mass(self) -> float:
+        return float(sum(b.mass for b in self.bodies.values()))
+
+    @property
+    def actuated_dofs(self) -> list[str]:
+        return [j.name for j in self.joints if j.actuated]
+
+    @property
+    def floating_dofs(self) -> list[str]:
+        return [j.name for j in self.joints if not j.actuated]
+
+    def joint(self, name: str) -> Joint:
+        for j in self.joints:
+            if j.name == name:
+                return j
+        raise SkeletonError(f"unknown DOF {name!r}; known: {', '.join(self.dof_names)}")
+
+    def points_of_kind(self, kind: str) -> list[Point]:
+        return [p for p in self.points.values() if p.kind == kind]
+
+    def parent_joint_of(self, body: str) -> Joint:
+        for j in self.joints:
+            if j.child == body:
+                return j
+        raise SkeletonError(f"body {body!r} has no parent joint")
+
+    def mirror_permutation(self) -> np.ndarray:
+        """Index map swapping left/right DOFs (the next gait step), identity elsewhere."""
+        perm = np.arange(self.n_dof)
+        index = self.dof_index
+        for left, right in self.mirror_pairs:
+            perm[index[left]], perm[index[right]] = index[right], index[left]
+        return perm
+
+    # ------------------------------------------------------------- numerics
+    def _coords(self, q, qd=None, qdd=None):
+        q = np.asarray(q, dtype=float)
+        if q.shape[0] != self.n_dof:
+            raise ValueError(f"expected {self.n_dof} coordinates ({', '.join(self.dof_names)}), got {q.shape[0]}")
+        qd = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
+        qdd = np.zeros_like(q) if qdd is None else np.asarray(qdd, dtype=float)
+        return q, qd, qdd
+
+    def kinematics(self, q, qd=None, qdd=None):
+        """World-frame kinematics of every body for numeric q (shape (n,) or (n, nodes))."""
+        from motionspec.dynamics.algebra import numpy_ops
+        from motionspec.dynamics.kinematics import forward_kinematics
+
+        q, qd, qdd = self._coords(q, qd, qdd)
+        return forward_kinematics(self, list(q), list(qd), list(qdd), numpy_ops())
+
+    def inverse_dynamics(self, q, qd, qdd, loads: Sequence["Load"] = ()) -> np.ndarray:
+        """Generalized forces (N m / N) in ``dof_names`` order for numeric q, qd, qdd.
+
+        Floating-base entries are the residual generalized forces that the
+        environment (the ground) must supply.  Inputs may carry a trailing node
+        axis, shape (n_dof, n_nodes); the output then has the same shape.
+        """
+        from motionspec.dynamics.algebra import numpy_ops
+        from motionspec.dynamics.inverse import inverse_dynamics
+
+        q, qd, qdd = self._coords(q, qd, qdd)
+        result = inverse_dynamics(self, list(q), list(qd), list(qdd), loads, numpy_ops())
+        return np.array([np.broadcast_to(np.asarray(t, dtype=float), q.shape[1:]) for t in result.tau])
+
+    def point_position(self, name: str, q) -> np.ndarray:
+        """World position (m) of a named point."""
+        from motionspec.dynamics.kinematics import point_kinematics
+
+        kin = self.kinematics(q)
+        point = self.points[name]
+        return np.array([np.asarray(x, dtype=float) for x in point_kinematics(kin, point.body, point.position).p])
+
+    def to_mjcf(self, loads: Sequence["Load"] = (), *, model_name: str | None = None) -> str:
+        """MJCF XML of this model (joint order = ``dof_names``; full-precision numbers)."""
+        from motionspec.skeleton.mjcf import skeleton_to_mjcf
+
+        return skeleton_to_mjcf(self, loads, model_name=model_name)
+
+    def summary(self) -> Mapping[str, Any]:
+        return {
+            "name": self.name,
+            "n_dof": self.n_dof,
+            "dofs": self.dof_names,
+            "total_mass_kg": self.total_mass,
+            "bodies": {b.name: b.mass for b in self.bodies.values()},
+        }
+
+    def __repr__(self) -> str:
+        return f"Skeleton({self.name!r}, {self.n_dof} DOF, {len(self.bodies)} bodies, {self.total_mass:.3f} kg)"
+
+
+def _topological(joints: list[Joint], bodies: Mapping[str, Body]) -> tuple[Joint, ...]:
+    """Order joints parent-first; reject unknown bodies, bodies with two parents, cycles."""
+    names = [j.name for j in joints]
+    duplicates = {n for n in names if names.count(n) > 1}
+    if duplicates:
+        raise SkeletonError(f"duplicate joint names: {', '.join(sorted(duplicates))}")
+    seen_child: dict[str, str] = {}
+    for j in joints:
+        for body in (j.parent, j.child):
+            if body != WORLD and body not in bodies:
+                raise SkeletonError(f"joint {j.name!r} refers to unknown body {body!r}")
+        if j.child == WORLD:
+            raise SkeletonError(f"joint {j.name!r} cannot move the world")
+        if j.child in seen_child:
+            raise SkeletonError(f"body {j.child!r} has two parent joints: {seen_child[j.child]!r} and {j.name!r}")
+        seen_child[j.child] = j.name
+        axis = np.asarray(j.axis, dtype=float)
+        if abs(np.linalg.norm(axis) - 1.0) > 1e-12:
+            raise SkeletonError(f"joint {j.name!r} axis must be a unit vector, got {tuple(axis)}")
+        if j.limits is not None and j.limits[0] > j.limits[1]:
+            raise SkeletonError(f"joint {j.name!r} has lower limit above upper limit {j.limits}")
+    # Stable order: keep the declared order, deferring a joint until its parent body is placed.
+    ordered: list[Joint] = []
+    placed = {WORLD}
+    pending = list(joints)
+    while pending:
+        ready = [j for j in pending if j.parent in placed]
+        if not ready:
+            break
+        first = ready[0]
+        ordered.append(first)
+        placed.add(first.child)
+        pending.remove(first)
+    if len(ordered) != len(joints):
+        missing = sorted(set(names) - {j.name for j in ordered})
+        raise SkeletonError(f"joints not connected to the world (cycle or detached branch): {', '.join(missing)}")
+    detached = sorted(set(bodies) - set(seen_child))
+    if detached:
+        raise SkeletonError(f"bodies without a parent joint: {', '.join(detached)}")
+    return tuple(ordered)

@@ -1,0 +1,1 @@
+"""Built-in parametric skeletons (registered in the ``motionspec.skeletons`` entry-point group)."""

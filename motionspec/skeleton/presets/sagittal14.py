@@ -1,0 +1,277 @@
+"""Preset ``sagittal-14dof``: the 2D box-delivery model of paper 000 (Section 2, Fig. 1).
+
+Three global DOFs (two prismatic, one revolute) carry the pelvis; eleven joints
+form three branches: spine-arm (spine, shoulder, elbow; both arms combined into
+one) and two legs (hip, knee, ankle, metatarsophalangeal: thigh, shank,
+hind-foot, fore-foot).  The global rotation, spine and both hips sit at the hip
+joint centre, as in the paper.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from motionspec.registry.plugin import SkeletonPreset
+from motionspec.skeleton.anthropometry import (
+    STATURE_FRACTIONS,
+    TRUNK_SPLIT_MM,
+    de_leva_table,
+    peak_isometric_torque,
+)
+from motionspec.skeleton.model import WORLD, Body, Joint, JointKind, Point, Skeleton
+from motionspec.skeleton.segments import Part, as_body, compose
+from motionspec.skeleton.spatial import Placement
+from motionspec.skeleton.subject import Subject
+
+FLEX_FORWARD = (0.0, -1.0, 0.0)  # positive = distal segment rotates anteriorly (hip/shoulder/elbow flexion, dorsiflexion)
+FLEX_BACKWARD = (0.0, 1.0, 0.0)  # positive = distal segment rotates posteriorly (knee flexion) or trunk pitches forward
+
+# Assumed geometry, as fractions of foot length (not in the cited tables).
+HEEL_BEHIND_ANKLE = 0.23  # horizontal heel-to-ankle distance
+MTP_FROM_HEEL = 0.73  # heel to the metatarsophalangeal joint
+HAND_MET3_FRACTION = 0.5  # wrist-to-MET3 length as a fraction of Winter's wrist-to-fingertip hand length
+
+# Assumed ranges of motion (deg), rounded from AAOS (1965) average adult values, in this model's signs.
+ROM_DEG = {
+    "pelvis_tilt": (-90.0, 90.0),
+    "spine": (-30.0, 90.0),
+    "shoulder": (-60.0, 180.0),
+    "elbow": (0.0, 150.0),
+    "hip": (-30.0, 125.0),
+    "knee": (-10.0, 150.0),
+    "ankle": (-50.0, 30.0),
+    "mtp": (-40.0, 70.0),
+}
+MTP_TORQUE_NM = 50.0  # assumed +- capacity; no source table covers the toe joint
+
+# Collision circle radii as a fraction of stature: rough sagittal half-depths of the body (assumption).
+CIRCLE_RADIUS = {
+    "hip": 0.060,
+    "thigh": 0.045,
+    "knee": 0.030,
+    "shank": 0.028,
+    "ankle": 0.022,
+    "low_spine": 0.062,
+    "high_spine": 0.066,
+}
+
+
+class Sagittal14Dof(SkeletonPreset):
+    """Planar 14-DOF human (paper 000): 3 global DOFs + spine-arm branch + two 4-segment legs.
+
+    Segment masses, centres of mass and radii of gyration: de Leva (1996) Table 4
+    (male or female columns), mass fractions renormalized to sum to one so the
+    model weighs exactly the subject's mass.  Segment lengths: Drillis & Contini's
+    stature fractions (Winter 2009, Fig. 4.1).  Joint torque limits: Millard's
+    whole-body peak isometric torques scaled by mass x stature (arms doubled
+    because both arms are lumped).  Joint ranges: rounded AAOS (1965) averages.
+
+    DOFs (dof_names order): pelvis_tx, pelvis_tz (hip-centre position, m),
+    pelvis_tilt (forward pitch, rad), spine (flexion), shoulder (flexion),
+    elbow (flexion), hip_r, knee_r, ankle_r, mtp_r, hip_l, knee_l, ankle_l,
+    mtp_l (hip flexion, knee flexion, ankle dorsiflexion, toe extension all
+    positive).  q = 0 is upright standing with arms hanging, feet flat, hip
+    centre at the origin; set pelvis_tz to the hip height to stand on z = 0.
+    """
+
+    Params = Subject
+
+    def build(self) -> Skeleton:
+        subject: Subject = self.params  # type: ignore[assignment]
+        return _build(subject.stature, subject.mass, subject.sex)
+
+
+def _build(stature: float, mass: float, sex: str) -> Skeleton:
+    H = stature
+    table = de_leva_table(sex)
+    fraction_scale = 1.0 / sum(_segment_counts_mass(table))  # the table sums to 1 +- 1e-4
+    g = _Geometry(H, sex)
+    rows = {k: replace(v, mass=v.mass * fraction_scale) for k, v in table.items()}
+
+    bodies, joints, points = [], [], []
+    bodies += [Body("pelvis_x", 0.0), Body("pelvis_xz", 0.0)]
+    joints += [
+        Joint("pelvis_tx", JointKind.PRISMATIC, WORLD, "pelvis_x", axis=(1.0, 0.0, 0.0), actuated=False,
+              limits=(-10.0, 10.0)),
+        Joint("pelvis_tz", JointKind.PRISMATIC, "pelvis_x", "pelvis_xz", axis=(0.0, 0.0, 1.0), actuated=False,
+              limits=(0.0, 2.0 * H)),
+        Joint("pelvis_tilt", JointKind.REVOLUTE, "pelvis_xz", "pelvis", axis=FLEX_BACKWARD, actuated=False,
+              limits=_deg(ROM_DEG["pelvis_tilt"])),
+    ]
+    bodies.append(as_body("pelvis", Part.from_de_leva(rows["lower_trunk"], mass, g.lower_trunk,
+                                                      (0.0, 0.0, (1 - rows["lower_trunk"].com) * g.lower_trunk))))
+    bodies.append(as_body("trunk", _trunk(rows, mass, g)))
+    joints.append(_joint("spine", "pelvis", "trunk", (0.0, 0.0, 0.0), FLEX_BACKWARD, "spine",
+                         _torque("lumbar", mass, H)))
+    bodies.append(as_body("upper_arm", Part.from_de_leva(rows["upper_arm"], mass, g.upper_arm,
+                                                         (0.0, 0.0, -rows["upper_arm"].com * g.upper_arm), count=2)))
+    joints.append(_joint("shoulder", "trunk", "upper_arm", (0.0, 0.0, g.trunk), FLEX_FORWARD, "shoulder",
+                         _torque("shoulder", mass, H, count=2)))
+    bodies.append(as_body("forearm_hand", _forearm_hand(rows, mass, g)))
+    joints.append(_joint("elbow", "upper_arm", "forearm_hand", (0.0, 0.0, -g.upper_arm), FLEX_FORWARD, "elbow",
+                         _torque("elbow", mass, H, count=2)))
+    points.append(Point("grip", "forearm_hand", (0.0, 0.0, -(g.forearm + rows["hand"].com * g.hand)), "grip"))
+    points += [
+        Point("vertex", "trunk", (0.0, 0.0, g.trunk + g.above_shoulder), "marker"),
+        Point("c_hip", "pelvis", (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["hip"] * H),
+        Point("c_low_spine", "trunk", (0.0, 0.0, g.lower_trunk + 0.5 * g.middle_trunk), "collision",
+              CIRCLE_RADIUS["low_spine"] * H),
+        Point("c_high_spine", "trunk", (0.0, 0.0, g.lower_trunk + g.middle_trunk + 0.5 * g.upper_trunk),
+              "collision", CIRCLE_RADIUS["high_spine"] * H),
+    ]
+    for side in ("r", "l"):
+        b, j, p = _leg(side, rows, mass, g)
+        bodies += b
+        joints += j
+        points += p
+    mirror = [(f"{dof}_l", f"{dof}_r") for dof in ("hip", "knee", "ankle", "mtp")]
+    return Skeleton(
+        "sagittal-14dof",
+        bodies,
+        joints,
+        points,
+        mirror_pairs=mirror,
+        description=f"sagittal-14dof scaled to {H:.4g} m, {mass:.4g} kg, {sex}",
+        sources=(
+            "de Leva P (1996) J Biomech 29:1223-1230, Table 4 (segment inertia parameters)",
+            "Winter DA (2009) Biomechanics and Motor Control of Human Movement, Fig. 4.1 (segment lengths)",
+            "Millard M et al., RBDL GymnastWholeBody torque set (peak isometric torques)",
+        ),
+    )
+
+
+class _Geometry:
+    """Segment lengths (m) for stature H."""
+
+    def __init__(self, H: float, sex: str):
+        f = STATURE_FRACTIONS
+        self.stature = H
+        self.ankle_height = f["ankle_height"] * H
+        self.shank = (f["knee_height"] - f["ankle_height"]) * H
+        self.thigh = (f["hip_height"] - f["knee_height"]) * H
+        self.trunk = (f["shoulder_height"] - f["hip_height"]) * H  # hip centre to shoulder (SUPR level)
+        split = TRUNK_SPLIT_MM[sex]
+        total = sum(split.values())
+        self.lower_trunk = self.trunk * split["lower_trunk"] / total
+        self.middle_trunk = self.trunk * split["middle_trunk"] / total
+        self.upper_trunk = self.trunk * split["upper_trunk"] / total
+        self.head = (1.0 - f["chin_height"]) * H  # vertex to mid-gonion, gonion taken at chin height
+        self.above_shoulder = (1.0 - f["shoulder_height"]) * H
+        self.upper_arm = f["upper_arm"] * H
+        self.forearm = f["forearm"] * H
+        self.hand = HAND_MET3_FRACTION * f["hand"] * H
+        self.foot = f["foot_length"] * H
+
+
+def _segment_counts_mass(table) -> list[float]:
+    paired = ("upper_arm", "forearm", "hand", "thigh", "shank", "foot")
+    single = ("head", "lower_trunk", "middle_trunk", "upper_trunk")
+    return [table[k].mass for k in single] + [2 * table[k].mass for k in paired]
+
+
+def _trunk(rows, mass: float, g: _Geometry) -> Part:
+    """Middle trunk + upper trunk + head, in the trunk frame (origin at the hip centre, z up)."""
+    z_omph = g.lower_trunk
+    z_xyph = z_omph + g.middle_trunk
+    z_supr = g.trunk
+    z_vertex = g.trunk + g.above_shoulder
+    mid = Part.from_de_leva(rows["middle_trunk"], mass, g.middle_trunk,
+                            (0.0, 0.0, z_xyph - rows["middle_trunk"].com * g.middle_trunk))
+    upper = Part.from_de_leva(rows["upper_trunk"], mass, g.upper_trunk,
+                              (0.0, 0.0, z_supr - rows["upper_trunk"].com * g.upper_trunk))
+    head = Part.from_de_leva(rows["head"], mass, g.head, (0.0, 0.0, z_vertex - rows["head"].com * g.head))
+    return compose([mid, upper, head])
+
+
+def _forearm_hand(rows, mass: float, g: _Geometry) -> Part:
+    forearm = Part.from_de_leva(rows["forearm"], mass, g.forearm, (0.0, 0.0, -rows["forearm"].com * g.forearm), count=2)
+    hand = Part.from_de_leva(rows["hand"], mass, g.hand,
+                             (0.0, 0.0, -(g.forearm + rows["hand"].com * g.hand)), count=2)
+    return compose([forearm, hand])
+
+
+def _leg(side: str, rows, mass: float, g: _Geometry):
+    H = g.stature
+    thigh, shank = f"thigh_{side}", f"shank_{side}"
+    hind, fore = f"hindfoot_{side}", f"forefoot_{side}"
+    bodies = [
+        as_body(thigh, Part.from_de_leva(rows["thigh"], mass, g.thigh, (0.0, 0.0, -rows["thigh"].com * g.thigh))),
+        as_body(shank, Part.from_de_leva(rows["shank"], mass, g.shank, (0.0, 0.0, -rows["shank"].com * g.shank))),
+    ]
+    hind_part, fore_part = _split_foot(rows["foot"], mass, g)
+    bodies += [as_body(hind, hind_part), as_body(fore, fore_part)]
+    x_heel = -HEEL_BEHIND_ANKLE * g.foot
+    x_mtp = (MTP_FROM_HEEL - HEEL_BEHIND_ANKLE) * g.foot
+    joints = [
+        _joint(f"hip_{side}", "pelvis", thigh, (0.0, 0.0, 0.0), FLEX_FORWARD, "hip", _torque("hip", mass, H)),
+        _joint(f"knee_{side}", thigh, shank, (0.0, 0.0, -g.thigh), FLEX_BACKWARD, "knee",
+               _torque("knee", mass, H)),
+        _joint(f"ankle_{side}", shank, hind, (0.0, 0.0, -g.shank), FLEX_FORWARD, "ankle",
+               _torque("ankle", mass, H)),
+        _joint(f"mtp_{side}", hind, fore, (x_mtp, 0.0, -g.ankle_height), FLEX_FORWARD, "mtp",
+               (-MTP_TORQUE_NM, MTP_TORQUE_NM)),
+    ]
+    points = [
+        Point(f"heel_{side}", hind, (x_heel, 0.0, -g.ankle_height), "contact"),
+        Point(f"ball_{side}", hind, (x_mtp, 0.0, -g.ankle_height), "contact"),
+        Point(f"toe_{side}", fore, ((1.0 - MTP_FROM_HEEL) * g.foot, 0.0, 0.0), "contact"),
+        Point(f"c_thigh_{side}", thigh, (0.0, 0.0, -0.5 * g.thigh), "collision", CIRCLE_RADIUS["thigh"] * H),
+        Point(f"c_knee_{side}", shank, (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["knee"] * H),
+        Point(f"c_shank_{side}", shank, (0.0, 0.0, -0.5 * g.shank), "collision", CIRCLE_RADIUS["shank"] * H),
+        Point(f"c_ankle_{side}", hind, (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["ankle"] * H),
+    ]
+    return bodies, joints, points
+
+
+def _split_foot(row, mass: float, g: _Geometry) -> tuple[Part, Part]:
+    """Hind-foot and fore-foot whose union has de Leva's foot mass, COM and inertia.
+
+    Each part's COM is at its mid-length, half an ankle height above the sole
+    (assumption); the mass split follows from matching the foot COM; the
+    fore-foot is a slender rod, the hind-foot takes the remaining inertia.
+    """
+    L = g.foot
+    z = -0.5 * g.ankle_height
+    x_heel = -HEEL_BEHIND_ANKLE * L
+    foot = Part.from_de_leva(row, mass, L, (x_heel + row.com * L, 0.0, z), long_axis=0)
+    hind_mid, fore_mid = 0.5 * MTP_FROM_HEEL, 0.5 * (1.0 + MTP_FROM_HEEL)
+    hind_fraction = (fore_mid - row.com) / (fore_mid - hind_mid)
+    m_hind, m_fore = foot.mass * hind_fraction, foot.mass * (1.0 - hind_fraction)
+    c_hind = np.array([x_heel + hind_mid * L, 0.0, z])
+    c_fore = np.array([x_heel + fore_mid * L, 0.0, z])
+    L_fore = (1.0 - MTP_FROM_HEEL) * L
+    rod = m_fore * L_fore**2 / 12.0
+    I_fore = np.diag([0.01 * rod, rod, rod])
+    I_hind = foot.inertia - I_fore
+    for m, c in ((m_hind, c_hind), (m_fore, c_fore)):
+        d = c - foot.com
+        I_hind -= m * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+    x_mtp = (MTP_FROM_HEEL - HEEL_BEHIND_ANKLE) * L
+    fore_local = c_fore - np.array([x_mtp, 0.0, -g.ankle_height])
+    return Part(m_hind, c_hind, I_hind), Part(m_fore, fore_local, I_fore)
+
+
+def _joint(name, parent, child, position, axis, rom_key, torque) -> Joint:
+    return Joint(
+        name,
+        JointKind.REVOLUTE,
+        parent,
+        child,
+        placement=Placement(translation=tuple(float(x) for x in position)),  # type: ignore[arg-type]
+        axis=axis,
+        limits=_deg(ROM_DEG[rom_key]),
+        effort_limits=torque,
+    )
+
+
+def _torque(joint: str, mass: float, stature: float, count: int = 1) -> tuple[float, float]:
+    """(lower, upper) torque in this model's sign convention (positive = flexion / dorsiflexion)."""
+    cap = peak_isometric_torque(joint, mass, stature)
+    return (-count * cap.extension, count * cap.flexion)
+
+
+def _deg(pair: tuple[float, float]) -> tuple[float, float]:
+    return (math.radians(pair[0]), math.radians(pair[1]))

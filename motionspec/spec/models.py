@@ -1,0 +1,359 @@
+"""The task spec language, v1: pydantic models of pure data (no Pyomo, no solver).
+
+Everything is SI inside; quantity fields accept strings with units
+('10 deg', '175 cm').  Unknown keys are errors everywhere.  Cost and constraint
+entries are validated against the parameter model of the plugin they name —
+see ``motionspec.spec.terms``, which builds the concrete ``TaskSpec`` for the
+plugins a spec uses.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, ClassVar, Literal
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    PrivateAttr,
+    Tag,
+    field_validator,
+    model_validator,
+)
+
+from motionspec.skeleton.subject import Subject
+from motionspec.units import Angle, Length, Mass, Time
+
+NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
+
+
+class Strict(BaseModel):
+    """Base of every spec model: unknown keys are errors, fields are documented."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+
+
+# --------------------------------------------------------------------------- skeleton
+Vec3Length = tuple[Length, Length, Length]
+
+
+class InertiaSpec(Strict):
+    """Inertia tensor about the body's centre of mass, body-frame components (kg m^2)."""
+
+    ixx: float = Field(0.0, ge=0)
+    iyy: float = Field(0.0, ge=0)
+    izz: float = Field(0.0, ge=0)
+    ixy: float = 0.0
+    ixz: float = 0.0
+    iyz: float = 0.0
+
+    def matrix(self) -> tuple[tuple[float, float, float], ...]:
+        return ((self.ixx, self.ixy, self.ixz), (self.ixy, self.iyy, self.iyz), (self.ixz, self.iyz, self.izz))
+
+
+class BodySpec(Strict):
+    """A rigid segment of an inline tree (body frame: origin at its parent joint)."""
+
+    name: str = Field(pattern=NAME_PATTERN)
+    mass: Mass = Field(ge=0, description="Segment mass (kg); 0 for a virtual body of a floating-base chain.")
+    com: Vec3Length = Field((0.0, 0.0, 0.0), description="Centre of mass in the body frame (m).")
+    inertia: InertiaSpec = Field(default_factory=InertiaSpec)
+
+
+class OriginSpec(Strict):
+    """Joint placement in the parent body frame: translation, then URDF roll-pitch-yaw."""
+
+    xyz: Vec3Length = (0.0, 0.0, 0.0)
+    rpy: tuple[Angle, Angle, Angle] = (0.0, 0.0, 0.0)
+
+
+class DHSpec(Strict):
+    """Modified (Craig / Khalil-Kleinfinger) Denavit-Hartenberg row: T = Rx(alpha) Tx(a) Rz(theta) Tz(d).
+
+    The joint moves about (revolute) or along (prismatic) the resulting local z axis.
+    """
+
+    a: Length = 0.0
+    alpha: Angle = 0.0
+    d: Length = 0.0
+    theta: Angle = 0.0
+
+
+class JointSpec(Strict):
+    """One DOF of an inline tree: child frame = parent frame * placement * motion about/along ``axis``."""
+
+    name: str = Field(pattern=NAME_PATTERN, description="DOF name, used everywhere else in the spec.")
+    type: Literal["revolute", "prismatic"]
+    parent: str = Field(description="Parent body name, or 'world' for the root.")
+    child: str
+    origin: OriginSpec | None = Field(None, description="Placement by translation + rpy (exclusive with dh).")
+    dh: DHSpec | None = Field(None, description="Placement by a modified DH row (exclusive with origin).")
+    axis: tuple[float, float, float] = Field((0.0, 0.0, 1.0), description="Unit axis in the joint frame.")
+    limits: tuple[Any, Any] | None = Field(
+        None, description="[lower, upper] of q: angles for revolute ('-30 deg'), lengths for prismatic joints."
+    )
+    effort_limits: tuple[float, float] | None = Field(None, description="[lower, upper] generalized force (N m or N).")
+    actuated: bool = Field(True, description="False for floating-base DOFs (their force is the ground's residual).")
+
+    @field_validator("axis")
+    @classmethod
+    def _unit_axis(cls, axis: tuple[float, float, float]) -> tuple[float, float, float]:
+        norm = math.sqrt(sum(a * a for a in axis))
+        if norm == 0:
+            raise ValueError("axis must be a non-zero vector")
+        return tuple(a / norm for a in axis)  # type: ignore[return-value]
+
+    @field_validator("limits")
+    @classmethod
+    def _limits_in_si(cls, limits: tuple[Any, Any] | None, info) -> tuple[float, float] | None:
+        if limits is None:
+            return None
+        from motionspec.units import to_si
+
+        unit = "radian" if info.data.get("type") == "revolute" else "meter"
+        lo, hi = (to_si(v, unit) for v in limits)
+        if lo > hi:
+            raise ValueError(f"lower limit {limits[0]!r} is above upper limit {limits[1]!r}; swap them")
+        return (lo, hi)
+
+    @field_validator("effort_limits")
+    @classmethod
+    def _ordered_effort(cls, limits: tuple[float, float] | None) -> tuple[float, float] | None:
+        if limits is not None and limits[0] > limits[1]:
+            raise ValueError(f"lower effort limit {limits[0]} is above upper {limits[1]}; swap them")
+        return limits
+
+    @model_validator(mode="after")
+    def _one_placement(self) -> "JointSpec":
+        if self.origin is not None and self.dh is not None:
+            raise ValueError("give either 'origin' or 'dh', not both")
+        return self
+
+
+class PointSpec(Strict):
+    """A named point on a body: foot contact, grip, collision circle centre or marker."""
+
+    name: str = Field(pattern=NAME_PATTERN)
+    body: str
+    position: Vec3Length
+    kind: Literal["contact", "grip", "collision", "marker"] = "marker"
+    radius: Length | None = Field(None, gt=0, description="Collision circle radius (m).")
+
+
+class TreeSpec(Strict):
+    """An inline kinematic tree (alternative to a preset)."""
+
+    name: str = "custom"
+    gravity: float = Field(9.80665, gt=0, description="Magnitude of gravity along -z (m/s^2).")
+    bodies: list[BodySpec] = Field(min_length=1)
+    joints: list[JointSpec] = Field(min_length=1)
+    points: list[PointSpec] = Field(default_factory=list)
+    mirror_pairs: list[tuple[str, str]] = Field(default_factory=list, description="(left, right) DOF pairs.")
+
+
+class SkeletonSpec(Strict):
+    """A preset (entry-point group ``motionspec.skeletons``) scaled to a subject, or an inline tree."""
+
+    preset: str | None = Field(None, description="Registered preset name, e.g. 'sagittal-14dof'.")
+    subject: Subject | None = Field(None, description="Required with a preset.")
+    options: dict[str, Any] = Field(default_factory=dict, description="Extra parameters of the preset.")
+    tree: TreeSpec | None = None
+
+    @model_validator(mode="after")
+    def _one_source(self) -> "SkeletonSpec":
+        if (self.preset is None) == (self.tree is None):
+            raise ValueError("give exactly one of 'preset' (with 'subject') or 'tree'")
+        if self.preset is not None and self.subject is None:
+            raise ValueError("a preset needs 'subject: {stature: ..., mass: ..., sex: ...}'")
+        return self
+
+
+# ------------------------------------------------------------------------------- load
+class GripSpec(Strict):
+    """How the hands hold the load: the load centre relative to a grip point, in that point's body frame."""
+
+    point: str = Field("grip", description="Name of a skeleton point of kind 'grip'.")
+    offset: Vec3Length = Field((0.0, 0.0, 0.0), description="Load centre minus grip point (m), body frame.")
+    rpy: tuple[Angle, Angle, Angle] = Field((0.0, 0.0, 0.0), description="Load frame orientation in the body frame.")
+
+
+class LoadSpec(Strict):
+    """The handled object (a box): a uniform cuboid rigidly held at the grip point."""
+
+    name: str = Field("box", pattern=NAME_PATTERN)
+    mass: Mass = Field(gt=0, description="Load mass (kg), e.g. '10.16 kg'.")
+    depth: Length = Field(gt=0, description="Extent along the subject's antero-posterior axis (m).")
+    width: Length = Field(gt=0, description="Extent along the medio-lateral axis (m).")
+    height: Length = Field(gt=0, description="Vertical extent (m).")
+    grip: GripSpec = Field(default_factory=GripSpec)
+
+
+# ------------------------------------------------------------------------------ phases
+PositiveTime = Annotated[Time, Field(gt=0)]
+
+
+class FreeBounds(Strict):
+    """Bounds (and starting guess) of a free phase duration."""
+
+    lower: PositiveTime
+    upper: PositiveTime
+    initial: PositiveTime | None = Field(None, description="Starting guess; default: midpoint of the bounds.")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "FreeBounds":
+        if self.lower >= self.upper:
+            raise ValueError(f"lower ({self.lower} s) must be below upper ({self.upper} s)")
+        if self.initial is None:
+            self.initial = 0.5 * (self.lower + self.upper)
+        elif not self.lower <= self.initial <= self.upper:
+            raise ValueError(f"initial ({self.initial} s) must lie within [{self.lower}, {self.upper}] s")
+        return self
+
+
+class FreeDuration(Strict):
+    """A duration the optimizer chooses within bounds (then q-dot and q-ddot scale with 1/T, 1/T^2)."""
+
+    free: FreeBounds
+
+
+Duration = Annotated[
+    Annotated[PositiveTime, Tag("fixed")] | Annotated[FreeDuration, Tag("free")],
+    Discriminator(lambda v: "free" if isinstance(v, (dict, FreeDuration)) else "fixed"),
+]
+
+
+class BSplineSpec(Strict):
+    """Clamped cubic B-spline per DOF; its control points are the design variables."""
+
+    control_points: int = Field(ge=4, le=200, description="Control points per DOF (>= 4 for a cubic).")
+    degree: Literal[3] = 3
+
+
+class TranscriptionSpec(Strict):
+    """How joint trajectories are parameterized; exactly one key."""
+
+    bspline: BSplineSpec | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> "TranscriptionSpec":
+        if sum(v is not None for v in (self.bspline,)) != 1:
+            raise ValueError("choose one transcription, e.g. 'bspline: {control_points: 4}'")
+        return self
+
+
+class TermSpec(Strict):
+    """Common fields of a cost or constraint entry; ``name`` selects the plugin and its ``params``."""
+
+    plugin_class: ClassVar[type | None] = None
+    name: str
+    label: str | None = Field(None, description="Distinguishes two entries of the same plugin in results.")
+    enabled: bool = True
+
+    @property
+    def key(self) -> str:
+        return self.label or self.name
+
+    def plugin(self):
+        """An instance of the plugin class with the validated parameters."""
+        if self.plugin_class is None:
+            raise TypeError(f"term {self.name!r} has no plugin class (spec not loaded through load_spec)")
+        return self.plugin_class(self.params)  # type: ignore[attr-defined]
+
+
+class CostSpec(TermSpec):
+    weight: float = Field(1.0, ge=0, description="Weight in the phase objective.")
+
+
+class ConstraintSpec(TermSpec):
+    pass
+
+
+class PhaseSpec(Strict):
+    """One subtask: an optimal control problem over its own time interval."""
+
+    description: str = ""
+    duration: Duration = Field(description="Fixed ('1.2 s') or free: {free: {lower, upper, initial}}.")
+    transcription: TranscriptionSpec = Field(description="How joint trajectories are parameterized.")
+    nodes: int = Field(40, ge=2, le=5000, description="Evaluation nodes (constraints and quadrature).")
+    costs: list[CostSpec] = Field(default_factory=list)
+    constraints: list[ConstraintSpec] = Field(default_factory=list)
+
+
+# ------------------------------------------------------------------------------- graph
+END_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*\.(start|end)$"
+
+
+class EdgeSpec(Strict):
+    """Boundary conditions from one phase end to another (solved in dependency order)."""
+
+    source: str = Field(alias="from", pattern=END_PATTERN, description="'<phase>.start' or '<phase>.end'.")
+    target: str = Field(alias="to", pattern=END_PATTERN)
+    type: Literal["continuity", "mirror"] = "continuity"
+
+    @property
+    def phases(self) -> tuple[str, str]:
+        return (self.source.rsplit(".", 1)[0], self.target.rsplit(".", 1)[0])
+
+
+class TimelineEntry(Strict):
+    """One slot of the stitched motion: a phase, possibly repeated (carry steps)."""
+
+    phase: str
+    repeat: int = Field(1, ge=1, le=100)
+
+
+class GraphSpec(Strict):
+    """How phases connect (edges) and in which order they are stitched (timeline)."""
+
+    edges: list[EdgeSpec] = Field(default_factory=list)
+    timeline: list[TimelineEntry] = Field(default_factory=list, description="Order in which phases are stitched.")
+
+    @field_validator("timeline", mode="before")
+    @classmethod
+    def _short_form(cls, v: Any) -> Any:
+        if isinstance(v, list):
+            return [{"phase": item} if isinstance(item, str) else item for item in v]
+        return v
+
+
+# ------------------------------------------------------------------------------ solver
+class SolverSpec(Strict):
+    """The NLP solver: IPOPT with exact derivatives (default) or scipy SLSQP with finite differences."""
+
+    name: Literal["ipopt", "scipy-slsqp"] = Field("ipopt", description="'ipopt' (exact derivatives) or 'scipy-slsqp'.")
+    options: dict[str, str | int | float | bool] = Field(
+        default_factory=dict, description="Passed to the solver (IPOPT option names, e.g. max_iter, tol)."
+    )
+
+
+# -------------------------------------------------------------------------------- task
+class TaskSpec(Strict):
+    """A complete task: who moves (skeleton), what they hold (load), the phases and how they chain."""
+
+    version: Literal[1] = Field(1, description="Spec language version.")
+    name: str = Field(pattern=NAME_PATTERN, description="Identifier of the task (used in result files).")
+    description: str = Field("", description="Free text: the task, its sources and assumptions.")
+    skeleton: SkeletonSpec = Field(description="Who moves: a preset scaled to a subject, or an inline tree.")
+    load: LoadSpec | None = Field(None, description="What the hands hold; omit for no load.")
+    phases: dict[str, PhaseSpec] = Field(min_length=1, description="Subtasks by name, each its own optimal control problem.")
+    graph: GraphSpec = Field(default_factory=GraphSpec, description="Boundary-condition edges between phases and the stitching order.")
+    solver: SolverSpec = Field(default_factory=SolverSpec, description="Solver and its options.")
+
+    _source: Any = PrivateAttr(None)
+
+    @field_validator("phases")
+    @classmethod
+    def _phase_names(cls, v: dict[str, Any]) -> dict[str, Any]:
+        import re
+
+        bad = [name for name in v if not re.match(NAME_PATTERN, name)]
+        if bad:
+            raise ValueError(f"phase names must be identifiers (letters, digits, '_', '-'): {', '.join(bad)}")
+        return v
+
+    @property
+    def source(self):
+        """The ``SourceMap`` of the file this spec was loaded from (None if built in code)."""
+        return self._source

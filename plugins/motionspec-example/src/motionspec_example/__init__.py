@@ -1,0 +1,1 @@
+"""An example of a third-party motionspec plugin package (see docs/plugins.md)."""

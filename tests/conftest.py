@@ -1,0 +1,57 @@
+"""Shared fixtures: skeletons, random states inside the joint ranges, the bundled specs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SPECS = ROOT / "specs"
+
+
+@pytest.fixture(scope="session")
+def lift_skeleton():
+    from motionspec import Skeleton
+
+    return Skeleton.from_preset("sagittal-14dof", stature=1.7546, mass=71.77, sex="male")
+
+
+@pytest.fixture(scope="session", params=[("male", 1.7546, 71.77), ("female", 1.62, 58.0), ("male", 1.95, 102.0)])
+def any_sagittal(request):
+    from motionspec import Skeleton
+
+    sex, stature, mass = request.param
+    return Skeleton.from_preset("sagittal-14dof", stature=stature, mass=mass, sex=sex)
+
+
+def random_states(skeleton, n: int, seed: int = 0, speed: float = 3.0, accel: float = 20.0):
+    """States with q inside each joint's limits (so MuJoCo adds no limit forces), random qd, qdd."""
+    rng = np.random.default_rng(seed)
+    lo = np.array([j.limits[0] if j.limits else -1.0 for j in skeleton.joints])
+    hi = np.array([j.limits[1] if j.limits else 1.0 for j in skeleton.joints])
+    for _ in range(n):
+        q = lo + (hi - lo) * rng.uniform(0.05, 0.95, size=skeleton.n_dof)
+        yield q, rng.normal(scale=speed, size=skeleton.n_dof), rng.normal(scale=accel, size=skeleton.n_dof)
+
+
+def relative_error(ours, reference) -> float:
+    ours, reference = np.asarray(ours), np.asarray(reference)
+    return float(np.max(np.abs(ours - reference)) / max(1.0, np.max(np.abs(reference))))
+
+
+@pytest.fixture(scope="session")
+def run_cli():
+    """Run the installed ``motionspec`` command line in a subprocess."""
+    import subprocess
+    import sys
+
+    def run(*args: str, env: dict | None = None, cwd: str | None = None, timeout: float = 600):
+        import os
+
+        full_env = {**os.environ, "COLUMNS": "200", **(env or {})}
+        return subprocess.run([sys.executable, "-m", "motionspec", *args], capture_output=True, text=True,
+                              env=full_env, cwd=cwd, timeout=timeout)
+
+    return run

@@ -1,0 +1,106 @@
+"""The command line: exit codes, fast help, no tracebacks for user errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import SPECS
+
+
+def test_help_is_fast():
+    """'motionspec --help' must not import numpy, pyomo, casadi, ... (well under a second)."""
+    code = "import sys, time; t=time.perf_counter(); from motionspec.cli.app import app; " \
+           "heavy=[m for m in ('numpy','pyomo','casadi','cyipopt','scipy','pint','matplotlib') if m in sys.modules]; " \
+           "print(heavy)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    best = min(_timed([sys.executable, "-m", "motionspec", "--help"]) for _ in range(3))
+    assert best < 1.0
+
+
+def _timed(cmd) -> float:
+    start = time.perf_counter()
+    subprocess.run(cmd, capture_output=True, check=True)
+    return time.perf_counter() - start
+
+
+def test_check_valid_spec(run_cli):
+    result = run_cli("check", str(SPECS / "lift_2d.yaml"))
+    assert result.returncode == 0, result.stderr
+    assert "valid spec 'lift_2d'" in result.stdout
+
+
+def test_check_json(run_cli, tmp_path):
+    ok = run_cli("check", "--json", str(SPECS / "lift_2d.yaml"))
+    assert json.loads(ok.stdout)["valid"] is True
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\n")
+    result = run_cli("check", "--json", str(bad))
+    assert result.returncode == 1
+    problems = json.loads(result.stdout)["problems"]
+    assert {p["path"] for p in problems} == {"skeleton", "phases"}
+
+
+def test_check_missing_file_and_directory(run_cli, tmp_path):
+    for target in (tmp_path / "absent.yaml", tmp_path):
+        result = run_cli("check", str(target))
+        assert result.returncode == 1
+        assert "Traceback" not in result.stderr
+        assert str(target) in result.stderr
+
+
+def test_set_override_error_names_the_option(run_cli):
+    result = run_cli("check", str(SPECS / "lift_2d.yaml"), "--set", "phases.lift.nodes=lots")
+    assert result.returncode == 1
+    assert "--set phases.lift.nodes=lots" in result.stderr
+
+
+def test_usage_error_is_exit_2(run_cli):
+    assert run_cli("check").returncode == 2
+    assert run_cli("frobnicate").returncode == 2
+
+
+def test_plugins_list_and_show(run_cli):
+    listing = run_cli("plugins", "list")
+    assert listing.returncode == 0
+    for name in ("torque_squared", "zmp_in_support", "sagittal-14dof", "example.velocity_squared"):
+        assert name in listing.stdout
+    shown = run_cli("plugins", "show", "torque_squared")
+    assert shown.returncode == 0 and "eq. 9" in shown.stdout and '"normalize"' in shown.stdout
+    missing = run_cli("plugins", "show", "torque_sqared")
+    assert missing.returncode == 4 and "did you mean 'torque_squared'" in missing.stderr
+
+
+def test_schema_command(run_cli):
+    result = run_cli("schema")
+    schema = json.loads(result.stdout)
+    assert "Cost_example_velocity_squared" in schema["$defs"], "the default schema includes installed plugins"
+    builtin = json.loads(run_cli("schema", "--builtin").stdout)
+    assert not any("example" in name for name in builtin["$defs"])
+
+
+def test_skeleton_show_and_mjcf(run_cli, tmp_path):
+    shown = run_cli("skeleton", "show", "sagittal-14dof", "--stature", "1.8", "--mass", "80")
+    assert shown.returncode == 0 and "knee_r" in shown.stdout and "80.000 kg" in shown.stdout
+    out = tmp_path / "lift.xml"
+    result = run_cli("skeleton", "mjcf", str(SPECS / "lift_2d.yaml"), "-o", str(out))
+    assert result.returncode == 0
+    mujoco = pytest.importorskip("mujoco")
+    model = mujoco.MjModel.from_xml_path(str(out))
+    assert model.nv == 14 and model.nbody == 1 + 12 + 1  # world + 12 moving bodies + the box
+
+
+def test_internal_errors_are_reported_as_bugs(run_cli, tmp_path):
+    """An unexpected exception says 'bug', exits 70 and hides the traceback unless MOTIONSPEC_DEBUG is set."""
+    code = ("import motionspec.cli.app as a, motionspec.spec.loader as l\n"
+            "def boom(*x, **k): raise ZeroDivisionError('x')\n"
+            "l.load_spec = boom\n"
+            "import sys; sys.argv=['motionspec','check','whatever.yaml']; a.main()\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 70
+    assert "bug in motionspec" in result.stderr and "Traceback" not in result.stderr

@@ -1,0 +1,137 @@
+"""The kinematic tree and the sagittal-14dof preset: structure, scaling, limits, validation."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from motionspec import Skeleton
+from motionspec.errors import SkeletonError
+from motionspec.skeleton.model import WORLD, Body, Joint, JointKind
+
+PAPER_ORDER = ["pelvis_tx", "pelvis_tz", "pelvis_tilt", "spine", "shoulder", "elbow",
+               "hip_r", "knee_r", "ankle_r", "mtp_r", "hip_l", "knee_l", "ankle_l", "mtp_l"]
+
+
+@pytest.mark.parametrize("sex", ["male", "female"])
+@pytest.mark.parametrize("stature, mass", [(1.55, 48.0), (1.7546, 71.77), (1.98, 110.0)])
+def test_total_mass_equals_subject_mass(sex, stature, mass):
+    sk = Skeleton.from_preset("sagittal-14dof", stature=stature, mass=mass, sex=sex)
+    assert sk.total_mass == pytest.approx(mass, rel=1e-12)
+
+
+def test_dofs_follow_the_paper(lift_skeleton):
+    assert lift_skeleton.dof_names == PAPER_ORDER
+    assert lift_skeleton.floating_dofs == PAPER_ORDER[:3]
+    assert len(lift_skeleton.actuated_dofs) == 11
+    for j in lift_skeleton.joints:  # planar: every axis normal to the sagittal plane or in it for slides
+        assert abs(j.axis[1]) in (0.0, 1.0)
+
+
+@pytest.mark.parametrize("sex, stature", [("male", 1.7546), ("female", 1.62)])
+def test_standing_posture_has_the_subjects_stature(sex, stature):
+    sk = Skeleton.from_preset("sagittal-14dof", stature=stature, mass=60.0, sex=sex)
+    q = np.zeros(sk.n_dof)
+    q[1] = 0.530 * stature  # hip-centre height (Winter 2009, Fig. 4.1)
+    assert sk.point_position("vertex", q)[2] == pytest.approx(stature, rel=1e-12)
+    for side in "rl":
+        for name in (f"heel_{side}", f"ball_{side}", f"toe_{side}"):
+            assert sk.point_position(name, q)[2] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_flexion_is_positive(lift_skeleton):
+    """Positive hip flexion moves the knee forward; positive knee flexion moves the ankle back."""
+    sk = lift_skeleton
+    q = np.zeros(sk.n_dof)
+    knee0 = sk.point_position("c_knee_r", q)[0]
+    q[sk.dof_index["hip_r"]] = math.radians(30)
+    assert sk.point_position("c_knee_r", q)[0] > knee0 + 0.1
+    q = np.zeros(sk.n_dof)
+    q[sk.dof_index["knee_r"]] = math.radians(30)
+    assert sk.point_position("c_ankle_r", q)[0] < -0.1
+    q = np.zeros(sk.n_dof)
+    q[sk.dof_index["spine"]] = math.radians(30)
+    assert sk.point_position("c_high_spine", q)[0] > 0.1
+
+
+def test_torque_limits_bracket_zero_and_arms_are_doubled(lift_skeleton):
+    from motionspec.skeleton.anthropometry import peak_isometric_torque
+
+    for name in lift_skeleton.actuated_dofs:
+        lo, hi = lift_skeleton.joint(name).effort_limits
+        assert lo < 0 < hi
+    cap = peak_isometric_torque("elbow", 71.77, 1.7546)
+    assert lift_skeleton.joint("elbow").effort_limits == pytest.approx((-2 * cap.extension, 2 * cap.flexion))
+
+
+def test_mirror_swaps_legs_only(lift_skeleton):
+    perm = lift_skeleton.mirror_permutation()
+    names = lift_skeleton.dof_names
+    assert [names[i] for i in perm][:6] == names[:6]
+    assert names[perm[names.index("knee_r")]] == "knee_l"
+
+
+def test_de_leva_tables_sum_to_one():
+    from motionspec.skeleton.anthropometry import de_leva_table
+
+    for sex in ("male", "female"):
+        t = de_leva_table(sex)
+        total = sum(t[k].mass for k in ("head", "lower_trunk", "middle_trunk", "upper_trunk")) + 2 * sum(
+            t[k].mass for k in ("upper_arm", "forearm", "hand", "thigh", "shank", "foot"))
+        assert total == pytest.approx(1.0, abs=2e-4)
+
+
+def _body(name, mass=1.0):
+    return Body(name, mass, (0, 0, 0), ((0.1, 0, 0), (0, 0.1, 0), (0, 0, 0.1)))
+
+
+def test_invalid_trees_are_rejected():
+    a, b = _body("a"), _body("b")
+    with pytest.raises(SkeletonError, match="two parent joints"):
+        Skeleton("t", [a, b], [Joint("j1", JointKind.REVOLUTE, WORLD, "a"), Joint("j2", JointKind.REVOLUTE, WORLD, "a"),
+                               Joint("j3", JointKind.REVOLUTE, "a", "b")])
+    with pytest.raises(SkeletonError, match="not connected"):
+        Skeleton("t", [a, b], [Joint("j1", JointKind.REVOLUTE, "b", "a"), Joint("j2", JointKind.REVOLUTE, "a", "b")])
+    with pytest.raises(SkeletonError, match="unknown body"):
+        Skeleton("t", [a], [Joint("j1", JointKind.REVOLUTE, WORLD, "zz")])
+    with pytest.raises(SkeletonError, match="unit vector"):
+        Skeleton("t", [a], [Joint("j1", JointKind.REVOLUTE, WORLD, "a", axis=(1.0, 1.0, 0.0))])
+    with pytest.raises(SkeletonError, match="lower limit above upper"):
+        Skeleton("t", [a], [Joint("j1", JointKind.REVOLUTE, WORLD, "a", limits=(1.0, -1.0))])
+    with pytest.raises(SkeletonError, match="negative mass"):
+        Skeleton("t", [_body("a", -1.0)], [Joint("j1", JointKind.REVOLUTE, WORLD, "a")])
+
+
+def test_declared_order_is_kept_when_topological():
+    a, b, c = _body("a"), _body("b"), _body("c")
+    joints = [Joint("ja", JointKind.REVOLUTE, WORLD, "a"), Joint("jc", JointKind.REVOLUTE, "a", "c"),
+              Joint("jb", JointKind.PRISMATIC, "a", "b")]
+    assert Skeleton("t", [a, b, c], joints).dof_names == ["ja", "jc", "jb"]
+    reordered = [joints[1], joints[0], joints[2]]
+    assert Skeleton("t", [a, b, c], reordered).dof_names == ["ja", "jc", "jb"]
+
+
+def test_mjcf_writes_full_precision(lift_skeleton):
+    root = ET.fromstring(lift_skeleton.to_mjcf())
+    thigh = root.find(".//body[@name='thigh_r']/inertial")
+    assert float(thigh.get("mass")) == lift_skeleton.bodies["thigh_r"].mass
+    assert root.find(".//body[@name='pelvis']").findall("joint")[0].get("name") == "pelvis_tx"
+
+
+def test_modified_dh_matches_explicit_transform():
+    from motionspec.skeleton.spatial import Placement
+
+    a, alpha, d, theta = 0.3, 0.7, -0.2, 1.1
+    p = Placement.from_modified_dh(a, alpha, d, theta).matrix()
+    rx = np.array([[1, 0, 0, 0], [0, math.cos(alpha), -math.sin(alpha), 0], [0, math.sin(alpha), math.cos(alpha), 0],
+                   [0, 0, 0, 1]])
+    tx = np.eye(4)
+    tx[0, 3] = a
+    rz = np.array([[math.cos(theta), -math.sin(theta), 0, 0], [math.sin(theta), math.cos(theta), 0, 0], [0, 0, 1, 0],
+                   [0, 0, 0, 1]])
+    tz = np.eye(4)
+    tz[2, 3] = d
+    np.testing.assert_allclose(p, rx @ tx @ rz @ tz, atol=1e-15)
