@@ -35,6 +35,11 @@ phases:
     transcription:
       bspline: {control_points: 4}
     nodes: 21
+    # Both feet on the floor; in the symmetric sagittal model they coincide, so each carries half of
+    # the ground reaction, applied at the zero-moment point (the paper's two-step inverse procedure).
+    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    # Table 2 of paper 000 for this subtask (SNOPT on an i5-1035G4 laptop).
+    reference: {design_variables: 56, constraints: 217, cpu_time_s: 0.99, source: "paper 000, Table 2"}
     costs:
       - name: torque_squared          # eq. 9, sum over the 11 body joints (i = 4..n)
         weight: 1.0
@@ -95,8 +100,6 @@ phases:
             knee_l: 4 deg
             ankle_l: 3 deg
             mtp_l: 0 deg
-      - name: rest                    # the lift starts and ends at rest
-        params: {at: [start, end]}
 
 solver:
   name: ipopt

@@ -106,6 +106,86 @@ def schema(
         console().print(f"wrote {output}")
 
 
+BUNDLED_LIFT = "lift_2d.yaml"
+
+
+def _bundled(name: str) -> Path:
+    from importlib import resources
+
+    return Path(str(resources.files("motionspec").joinpath("specs", name)))
+
+
+@app.command()
+@handle_errors
+def solve(
+    spec: Annotated[Optional[Path], typer.Argument(help="Spec to solve; default: the bundled 2D lift.",
+                                                   show_default=False)] = None,
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Result directory "
+                                                   "(default: motionspec-results/<task name>, never reused).")] = None,
+    set_: SetOpt = None,
+    phase: Annotated[Optional[list[str]], typer.Option("--phase", help="Solve only this phase (repeatable).")] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace results in an existing -o directory.")] = False,
+    no_cache: Annotated[bool, typer.Option("--no-cache", help="Do not read or write the derivative cache.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only print the outcome.")] = False,
+) -> None:
+    """Solve a task and write trajectories, torques, ground reactions and a summary (exit 3 if not converged)."""
+    import time
+
+    from motionspec.cli.output import EXIT_NOT_CONVERGED
+    from motionspec.cli.progress import ConsoleProgress
+    from motionspec.nlp.cache import default_cache
+    from motionspec.pipeline import converged, solve_task
+    from motionspec.results.files import default_output, prepare_output, write_results
+    from motionspec.spec.loader import load_spec
+
+    start = time.perf_counter()
+    spec_path = spec if spec is not None else _bundled(BUNDLED_LIFT)
+    task = load_spec(spec_path, set_ or ())
+    if phase:
+        unknown = [p for p in phase if p not in task.phases]
+        if unknown:
+            raise typer.BadParameter(f"unknown phase(s) {', '.join(unknown)}; the spec has {', '.join(task.phases)}")
+    out = prepare_output(output if output is not None else default_output(task.name), overwrite)
+    progress = ConsoleProgress(quiet=quiet)
+    outcomes = solve_task(task, progress=progress, cache=None if no_cache else default_cache(), phases=phase)
+    write_results(out, task, outcomes, time.perf_counter() - start, str(spec_path))
+    console().print(f"results written to {out}/ (summary.json, phases/*/trajectory.csv)")
+    if not converged(outcomes):
+        raise typer.Exit(EXIT_NOT_CONVERGED)
+
+
+@app.command("compile")
+@handle_errors
+def compile_(
+    spec: SpecArg,
+    phase: Annotated[Optional[str], typer.Option("--phase", help="Phase to compile (default: the first).")] = None,
+    pprint: Annotated[bool, typer.Option("--pprint", help="Print every Pyomo component.")] = False,
+    nl: Annotated[Optional[Path], typer.Option("--nl", help="Write the model as an AMPL .nl file.")] = None,
+    set_: SetOpt = None,
+) -> None:
+    """Build a phase's Pyomo model; print its size, its components, or export it as an .nl file."""
+    from motionspec.compile.problem import build_problem
+    from motionspec.compile.pyomo_model import compile_phase
+    from motionspec.spec.loader import load_spec
+
+    task = load_spec(spec, set_ or ())
+    name = phase or next(iter(task.phases))
+    if name not in task.phases:
+        raise typer.BadParameter(f"unknown phase {name!r}; the spec has {', '.join(task.phases)}")
+    compiled = compile_phase(build_problem(task, name))
+    m = compiled.model
+    if pprint:
+        m.pprint()
+    if nl is not None:
+        m.write(str(nl), format="nl", io_options={"symbolic_solver_labels": True})
+        console().print(f"wrote {nl} (variable and constraint names in {nl.with_suffix('.col')} / .row)")
+    import pyomo.environ as pyo
+
+    n_expr = sum(len(c) for c in m.component_objects(pyo.Expression, active=True))
+    console().print(f"phase {name}: {len(compiled.variables)} variables, {len(compiled.constraints)} constraints, "
+                    f"{n_expr} named expressions, {len(compiled.cost_terms)} cost terms")
+
+
 @plugins_app.command("list")
 @handle_errors
 def plugins_list(

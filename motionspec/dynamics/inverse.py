@@ -142,3 +142,58 @@ def center_of_mass(kin: KinematicState, loads: Sequence["Load"] = ()) -> tuple[V
             total_mass = add(total_mass, load.mass)
     com = tuple(w if is_zero(w) else w / total_mass for w in weighted)
     return com, total_mass  # type: ignore[return-value]
+
+
+def distribute_ground_reaction(
+    skeleton: "Skeleton",
+    result: DynamicsResult,
+    shares: Sequence[tuple[str, Scalar]],
+    height: Scalar = 0.0,
+) -> DynamicsResult:
+    """Second step of the two-step inverse procedure: apply the ground reaction at the feet.
+
+    Step one (``inverse_dynamics``) yields the total ground wrench as the
+    floating-base residual.  Here each contact body b carries ``share_b`` of it,
+    applied at the zero-moment point (with the free vertical moment), and the
+    generalized forces of the joints between the root and b are corrected:
+
+        tau_j -= a_j . ((p_zmp - o_j) x s_b F + s_b M_free)    (revolute)
+        tau_j -= a_j . s_b F                                   (prismatic)
+
+    With shares summing to one the floating-base residual vanishes and the
+    leg joints carry the ground reaction, as in a stance leg.
+    """
+    from motionspec.skeleton.model import JointKind
+
+    kin = result.kinematics
+    force, moment = result.ground_force, result.ground_moment
+    zx, zy = zero_moment_point(force, moment, height)
+    p = (zx, zy, height)
+    free = vsub(moment, cross(p, force))  # moment about the ZMP: vertical only
+    tau = list(result.tau)
+    index = skeleton.dof_index
+    for body, share in shares:
+        f_b = vscale(share, force)
+        m_b = vscale(share, (0.0, 0.0, free[2]))
+        for joint in _path_to(skeleton, body):
+            i = index[joint.name]
+            axis = kin.axes[joint.name]
+            if joint.kind is JointKind.REVOLUTE:
+                origin = kin.bodies[joint.child].p
+                delta = vadd(cross(vsub(p, origin), f_b), m_b)
+            else:
+                delta = f_b
+            tau[i] = sub(tau[i], dot(axis, delta))
+    return DynamicsResult(tau, kin, force, moment)
+
+
+def _path_to(skeleton: "Skeleton", body: str):
+    """Joints from the root to ``body``."""
+    from motionspec.skeleton.model import WORLD
+
+    path = []
+    while body != WORLD:
+        joint = skeleton.parent_joint_of(body)
+        path.append(joint)
+        body = joint.parent
+    return path[::-1]

@@ -85,12 +85,19 @@ class Row:
 
 
 class ConstraintTerm(Plugin):
-    """A constraint: ``rows(ctx)`` yields ``Row`` objects (bounds in SI)."""
+    """A constraint: ``rows(ctx)`` yields ``Row`` objects (bounds in SI).
+
+    ``guess(skeleton)`` may return [(s, {dof: value})] hints for the initial
+    guess (e.g. prescribed postures); the framework interpolates them.
+    """
 
     kind: ClassVar[str] = "constraint"
 
     def rows(self, ctx: Any) -> Iterable[Row]:
         raise TypeError(f"{type(self).__name__} does not define rows()")
+
+    def guess(self, skeleton: "Skeleton") -> list[tuple[float, dict[str, float]]]:  # noqa: ARG002
+        return []
 
 
 class SkeletonPreset(Plugin):

@@ -200,27 +200,36 @@ class Skeleton:
         q, qd, qdd = self._coords(q, qd, qdd)
         return forward_kinematics(self, list(q), list(qd), list(qdd), numpy_ops())
 
-    def inverse_dynamics(self, q, qd, qdd, loads: Sequence["Load"] = ()) -> np.ndarray:
+    def inverse_dynamics(
+        self, q, qd, qdd, loads: Sequence["Load"] = (), ground_contact: Mapping[str, float] | None = None
+    ) -> np.ndarray:
         """Generalized forces (N m / N) in ``dof_names`` order for numeric q, qd, qdd.
 
-        Floating-base entries are the residual generalized forces that the
-        environment (the ground) must supply.  Inputs may carry a trailing node
-        axis, shape (n_dof, n_nodes); the output then has the same shape.
+        Without ``ground_contact`` the floating-base entries are the residual
+        generalized forces the environment must supply and the legs move as in
+        the air.  With ``ground_contact={body: share, ...}`` that residual (the
+        ground reaction) is applied at the zero-moment point on the listed
+        bodies in the given shares — the two-step inverse procedure — so stance
+        legs carry it and the residual vanishes.  Inputs may carry a trailing
+        node axis, shape (n_dof, n_nodes); the output then has the same shape.
         """
         from motionspec.dynamics.algebra import numpy_ops
-        from motionspec.dynamics.inverse import inverse_dynamics
+        from motionspec.dynamics.inverse import distribute_ground_reaction, inverse_dynamics
 
         q, qd, qdd = self._coords(q, qd, qdd)
         result = inverse_dynamics(self, list(q), list(qd), list(qdd), loads, numpy_ops())
-        return np.array([np.broadcast_to(np.asarray(t, dtype=float), q.shape[1:]) for t in result.tau])
+        if ground_contact:
+            result = distribute_ground_reaction(self, result, list(ground_contact.items()))
+        return stack(result.tau, q.shape[1:])
 
     def point_position(self, name: str, q) -> np.ndarray:
         """World position (m) of a named point."""
         from motionspec.dynamics.kinematics import point_kinematics
 
+        q = np.asarray(q, dtype=float)
         kin = self.kinematics(q)
         point = self.points[name]
-        return np.array([np.asarray(x, dtype=float) for x in point_kinematics(kin, point.body, point.position).p])
+        return stack(point_kinematics(kin, point.body, point.position).p, q.shape[1:])
 
     def to_mjcf(self, loads: Sequence["Load"] = (), *, model_name: str | None = None) -> str:
         """MJCF XML of this model (joint order = ``dof_names``; full-precision numbers)."""
@@ -239,6 +248,11 @@ class Skeleton:
 
     def __repr__(self) -> str:
         return f"Skeleton({self.name!r}, {self.n_dof} DOF, {len(self.bodies)} bodies, {self.total_mass:.3f} kg)"
+
+
+def stack(values, shape: tuple[int, ...]) -> np.ndarray:
+    """Numeric results (floats where structurally zero, arrays elsewhere) as one array of ``shape`` per value."""
+    return np.array([np.broadcast_to(np.asarray(v, dtype=float), shape) for v in values])
 
 
 def _topological(joints: list[Joint], bodies: Mapping[str, Body]) -> tuple[Joint, ...]:

@@ -30,6 +30,7 @@ def semantic_diagnostics(raw: dict, smap: SourceMap, task_model: type[BaseModel]
     if skeleton is not None:
         _check_load(raw.get("load"), skeleton, add)
         _check_terms(raw.get("phases"), task_model, skeleton, add)
+        _check_contacts(raw.get("phases"), skeleton, add)
     _check_graph(raw, add)
     return out
 
@@ -123,6 +124,19 @@ def _check_one(term, skeleton: "Skeleton", base: PathKey, add) -> None:
         return
     for issue in issues:
         add((*base, "params", *issue.path), issue.message, issue.hint)
+
+
+def _check_contacts(raw_phases: Any, skeleton: "Skeleton", add) -> None:
+    if not isinstance(raw_phases, dict):
+        return
+    for name, phase in raw_phases.items():
+        contact = phase.get("ground_contact") if isinstance(phase, dict) else None
+        if not isinstance(contact, dict):
+            continue
+        for body in contact:
+            if body not in skeleton.bodies:
+                add(("phases", name, "ground_contact", body), f"unknown body {body!r}",
+                    did_you_mean(body, list(skeleton.bodies), "body"))
 
 
 def _check_graph(raw: dict, add) -> None:

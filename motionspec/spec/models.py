@@ -270,6 +270,19 @@ class ConstraintSpec(TermSpec):
     pass
 
 
+def _share_sums(shares: dict) -> tuple[float, float]:
+    start = sum(v.start if isinstance(v, ShareRamp) else v for v in shares.values())
+    end = sum(v.end if isinstance(v, ShareRamp) else v for v in shares.values())
+    return start, end
+
+
+class ShareRamp(Strict):
+    """A contact share changing linearly over the phase (weight transfer in double support)."""
+
+    start: float = Field(ge=0.0, le=1.0)
+    end: float = Field(ge=0.0, le=1.0)
+
+
 class PhaseSpec(Strict):
     """One subtask: an optimal control problem over its own time interval."""
 
@@ -277,8 +290,29 @@ class PhaseSpec(Strict):
     duration: Duration = Field(description="Fixed ('1.2 s') or free: {free: {lower, upper, initial}}.")
     transcription: TranscriptionSpec = Field(description="How joint trajectories are parameterized.")
     nodes: int = Field(40, ge=2, le=5000, description="Evaluation nodes (constraints and quadrature).")
+    ground_contact: dict[str, Annotated[float, Field(ge=0.0, le=1.0)] | ShareRamp] = Field(
+        default_factory=dict,
+        description="Bodies in contact with the floor and the share of the ground reaction each carries "
+        "(a number, or {start, end} for a linear transfer); shares sum to 1. The reaction is applied at the "
+        "zero-moment point (two-step inverse dynamics), so stance legs carry it. Empty: no contact, the "
+        "floating-base residual is left unapplied.",
+    )
     costs: list[CostSpec] = Field(default_factory=list)
     constraints: list[ConstraintSpec] = Field(default_factory=list)
+    @field_validator("ground_contact")
+    @classmethod
+    def _shares_sum_to_one(cls, shares: dict) -> dict:
+        if shares:
+            start, end = _share_sums(shares)
+            if abs(start - 1.0) > 1e-9 or abs(end - 1.0) > 1e-9:
+                raise ValueError(f"contact shares must sum to 1 at the start and the end (got {start:g} and {end:g})")
+        return shares
+
+    reference: dict[str, float | int | str] = Field(
+        default_factory=dict,
+        description="Published values to compare with, shown next to ours in summary.json "
+        "(e.g. design_variables, constraints, cpu_time_s, source).",
+    )
 
 
 # ------------------------------------------------------------------------------- graph

@@ -44,6 +44,10 @@ class Posture(ConstraintTerm):
             out[name] = (dof_quantity(value, joint), tol)
         return out
 
+    def guess(self, skeleton) -> list[tuple[float, dict[str, float]]]:
+        """The targets double as the initial guess at this time."""
+        return [(fraction(self.params.at), {name: t for name, (t, _) in self.targets(skeleton).items()})]
+
     def rows(self, ctx):
         s = fraction(self.params.at)
         for name, (target, tol) in self.targets(ctx.skeleton).items():

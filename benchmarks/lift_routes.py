@@ -1,0 +1,92 @@
+"""Benchmark: the 2D lift by the default route (IPOPT, exact derivatives) against scipy-slsqp.
+
+Each route runs in a fresh Python process (so "cold" really is cold and peak
+memory is per route) at 20, 40 and 80 nodes:
+
+* ipopt-cold   — no derivative cache: build the Pyomo model, translate, generate derivatives, solve
+* ipopt-warm   — derivative cache filled by ipopt-cold: load functions, solve
+* slsqp        — same compiled NLP, values only, scipy SLSQP with finite differences
+
+Prints build / derivative-setup / solve seconds, iterations, objective, peak
+RSS, and the speed-up of each IPOPT route over SLSQP; checks that the
+objectives agree.  Run:  python benchmarks/lift_routes.py [--nodes 20 40 80]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "specs" / "lift_2d.yaml"
+
+
+def run_route(route: str, nodes: int, cache_dir: str) -> dict:
+    """Executed in a child process: one route, one node count; returns timings as a dict."""
+    import resource
+    import time
+
+    from motionspec.nlp.cache import OracleCache
+    from motionspec.pipeline import solve_phase
+    from motionspec.spec.loader import load_spec
+
+    solver = "scipy-slsqp" if route == "slsqp" else "ipopt"
+    task = load_spec(SPEC, [f"phases.lift.nodes={nodes}", f"solver.name={solver}"])
+    cache = OracleCache(Path(cache_dir)) if route != "slsqp" else None
+    start = time.perf_counter()
+    outcome = solve_phase(task, "lift", cache=cache)
+    end_to_end = time.perf_counter() - start
+    t = outcome.timings
+    return {
+        "route": route, "nodes": nodes, "status": outcome.status.value, "iterations": outcome.result.iterations,
+        "objective": outcome.result.objective, "build_s": t["build_s"], "derivative_setup_s": t["derivative_setup_s"],
+        "solve_s": t["solve_s"], "end_to_end_s": end_to_end, "cache": outcome.cache,
+        "n_variables": outcome.problem.n_x, "n_constraints": len(outcome.rows.labels),
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
+
+
+def _child(route: str, nodes: int, cache_dir: str) -> dict:
+    code = (f"import json, sys; sys.path.insert(0, {str(ROOT / 'benchmarks')!r}); import lift_routes as b; "
+            f"print(json.dumps(b.run_route({route!r}, {nodes}, {cache_dir!r})))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--nodes", type=int, nargs="+", default=[20, 40, 80])
+    parser.add_argument("--tolerance", type=float, default=0.01, help="relative objective agreement required")
+    args = parser.parse_args(argv)
+    rows, ok = [], True
+    for nodes in args.nodes:
+        with tempfile.TemporaryDirectory() as cache_dir:
+            cold = _child("ipopt-cold", nodes, cache_dir)
+            warm = _child("ipopt-warm", nodes, cache_dir)
+        slsqp = _child("slsqp", nodes, tempfile.gettempdir())
+        for r in (cold, warm, slsqp):
+            r["speedup_vs_slsqp"] = slsqp["end_to_end_s"] / r["end_to_end_s"]
+            rows.append(r)
+        agree = abs(cold["objective"] - slsqp["objective"]) <= args.tolerance * abs(slsqp["objective"])
+        ok &= agree and cold["status"] == "optimal"
+        print(f"nodes {nodes}: objectives ipopt {cold['objective']:.6g} slsqp {slsqp['objective']:.6g} "
+              f"({'agree' if agree else 'DISAGREE'} within {args.tolerance:.0%})", flush=True)
+    header = f"{'route':<11} {'nodes':>5} {'vars':>4} {'rows':>5} {'build':>6} {'deriv':>6} {'solve':>6} " \
+             f"{'e2e s':>6} {'iter':>4} {'RSS MB':>7} {'x slsqp':>7}"
+    print(header)
+    for r in rows:
+        print(f"{r['route']:<11} {r['nodes']:>5} {r['n_variables']:>4} {r['n_constraints']:>5} {r['build_s']:6.2f} "
+              f"{r['derivative_setup_s']:6.2f} {r['solve_s']:6.2f} {r['end_to_end_s']:6.2f} {r['iterations']:>4} "
+              f"{r['peak_rss_mb']:7.0f} {r['speedup_vs_slsqp']:7.1f}")
+    print(json.dumps(rows))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,61 @@
+"""Progress of a solve on the console: phase steps, solver iterations, outcome."""
+
+from __future__ import annotations
+
+import time
+
+from motionspec.cli.output import console
+
+
+class ConsoleProgress:
+    """Prints one line per step; solver iterations every ``every`` iterations (every one on a terminal)."""
+
+    def __init__(self, quiet: bool = False, every: int = 10):
+        self.out = console()
+        self.quiet = quiet
+        self.every = 1 if self.out.is_terminal else every
+        self._t0 = time.perf_counter()
+        self._status = None
+
+    def __call__(self, phase: str, event: str, data: dict) -> None:
+        if self.quiet:
+            return
+        handler = getattr(self, f"_on_{event}", None)
+        if handler is not None:
+            handler(phase, data)
+
+    def _on_build(self, phase, data):
+        self.out.print(f"[bold]{phase}[/bold]: building the Pyomo model")
+
+    def _on_derivatives(self, phase, data):
+        self.out.print(f"[bold]{phase}[/bold]: generating exact derivatives")
+
+    def _on_cache(self, phase, data):
+        self.out.print(f"[bold]{phase}[/bold]: derivatives loaded from the cache")
+
+    def _on_solve(self, phase, data):
+        self.out.print(f"[bold]{phase}[/bold]: solving with {data['solver']} "
+                       f"({data['n_x']} variables, {data['n_g']} constraints)")
+        self.out.print("      iter   objective      infeasibility", style="dim")
+
+    def _on_iteration(self, phase, data):
+        it = data["iteration"]
+        if it % self.every == 0:
+            self.out.print(f"    {it:6d}   {data['objective']:.6e}   {data['infeasibility']:.2e}", highlight=False)
+
+    def _on_done(self, phase, data):
+        o = data["outcome"]
+        r = o.result
+        style = "green" if r.status.value == "optimal" else ("yellow" if r.status.converged else "red")
+        t = o.timings
+        self.out.print(
+            f"[bold]{phase}[/bold]: [{style}]{r.status.value}[/{style}] after {r.iterations} iterations, "
+            f"objective {r.objective:.6g}; build {t.get('build_s', 0):.2f} s, derivatives "
+            f"{t.get('derivative_setup_s', 0):.2f} s ({o.cache if o.cache != 'off' else 'no cache'}), "
+            f"solve {t.get('solve_s', 0):.2f} s"
+        )
+        if not r.status.converged:
+            self.out.print(f"    solver: {r.message}", style="red", markup=False)
+            for w in o.rows.worst(5):
+                self.out.print(f"    violated: {w['term']} {w['row']}: {w['value']:.4g} outside "
+                               f"[{w['lower']}, {w['upper']}] by {w['violation']:.3g}", style="red", markup=False)

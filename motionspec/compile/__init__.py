@@ -1,0 +1,1 @@
+"""Phase -> Pyomo model: design variables, named Expressions for kinematics and dynamics, plugin rows."""

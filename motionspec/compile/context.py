@@ -1,0 +1,200 @@
+"""``PhaseContext``: the narrow view of one phase that cost and constraint plugins receive.
+
+The same plugin code runs on two backends:
+
+* ``PyomoPhaseContext`` — quantities are Pyomo expressions; kinematic and
+  dynamic intermediates become named ``Expression`` components (the probe's
+  lesson: shared Python sub-expressions blow up the NL writer and the
+  translation);
+* ``NumericPhaseContext`` — quantities are numbers, all nodes evaluated at
+  once with numpy (results, reports, constraint checks on a solution).
+
+Plugins never see variables or the solver, only these quantities (SI, world
+frame: x anterior, y left, z up).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from motionspec.dynamics.algebra import Ops, Vec3
+from motionspec.dynamics.inverse import DynamicsResult, center_of_mass, inverse_dynamics, zero_moment_point
+from motionspec.dynamics.kinematics import PointState, point_kinematics
+from motionspec.skeleton.model import Skeleton
+
+
+class PhaseContext(ABC):
+    """What a plugin may read about one phase at its evaluation nodes (k = 0 .. n_nodes-1)."""
+
+    def __init__(self, skeleton: Skeleton, load, s_nodes: np.ndarray, transcription, duration: Any, ops: Ops,
+                 contact: Sequence[tuple[str, float, float]] = ()):
+        self.skeleton = skeleton
+        self.contact = list(contact)  # (body, share at start, share at end) of the ground reaction
+        self.load = load
+        self.s = np.asarray(s_nodes, dtype=float)
+        self.transcription = transcription
+        self.duration = duration
+        self.ops = ops
+        self._dofs = skeleton.dof_index
+        self._points: dict[tuple, PointState] = {}
+
+    # ---------------------------------------------------------------- sizes
+    @property
+    def n_nodes(self) -> int:
+        return len(self.s)
+
+    @property
+    def loads(self) -> list:
+        return [self.load] if self.load is not None else []
+
+    @cached_property
+    def total_weight(self) -> float:
+        """(body + load) weight in N: a constant for making constraints dimensionless."""
+        load_mass = float(self.load.mass) if self.load is not None and _is_number(self.load.mass) else 0.0
+        return (self.skeleton.total_mass + load_mass) * self.skeleton.gravity
+
+    def time(self, k: int):
+        """Time of node k from the phase start (s)."""
+        return self.s[k] * self.duration
+
+    # --------------------------------------------------------- coordinates
+    def q(self, k: int, dof: str):
+        return self._coordinate(0, k, self._dofs[dof])
+
+    def qd(self, k: int, dof: str):
+        return self._coordinate(1, k, self._dofs[dof])
+
+    def qdd(self, k: int, dof: str):
+        return self._coordinate(2, k, self._dofs[dof])
+
+    def q_at(self, s: float, dof: str):
+        """q at normalized time s (need not be a node)."""
+        return self._at(0, s, self._dofs[dof])
+
+    def qd_at(self, s: float, dof: str):
+        return self._at(1, s, self._dofs[dof])
+
+    def qdd_at(self, s: float, dof: str):
+        return self._at(2, s, self._dofs[dof])
+
+    # ------------------------------------------------------------- dynamics
+    def tau(self, k: int, dof: str):
+        """Generalized force of ``dof`` at node k (floating-base DOFs: the ground's residual)."""
+        return self._pick(self._dynamics(k).tau[self._dofs[dof]], k)
+
+    def point(self, k: int, name: str) -> PointState:
+        """World position, velocity and acceleration of a named skeleton point."""
+        key = (self._node_key(k), name)
+        if key not in self._points:
+            point = self.skeleton.points[name]
+            self._points[key] = point_kinematics(self._dynamics(k).kinematics, point.body, point.position)
+        state = self._points[key]
+        return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
+
+    def ground_wrench(self, k: int) -> tuple[Vec3, Vec3]:
+        """(force, moment about the world origin) the ground must apply to the body + load."""
+        dyn = self._dynamics(k)
+        return self._pick_vec(dyn.ground_force, k), self._pick_vec(dyn.ground_moment, k)
+
+    def zmp(self, k: int):
+        """(x, y) of the zero-moment point on the floor z = 0."""
+        force, moment = self.ground_wrench(k)
+        return zero_moment_point(force, moment)
+
+    def com(self, k: int) -> Vec3:
+        """Whole-body centre of mass (without the load)."""
+        com, _ = center_of_mass(self._dynamics(k).kinematics)
+        return self._pick_vec(com, k)
+
+    def load_state(self, k: int) -> PointState:
+        """Kinematics of the load's centre of mass."""
+        if self.load is None:
+            raise ValueError("this phase has no load (add a 'load:' section to the spec)")
+        state = self.load.state(self._dynamics(k).kinematics)
+        return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
+
+    def _with_contact(self, result: DynamicsResult, s) -> DynamicsResult:
+        """Apply the ground reaction at the contact bodies (two-step inverse dynamics), if any."""
+        if not self.contact:
+            return result
+        from motionspec.dynamics.inverse import distribute_ground_reaction
+
+        shares = [(body, a if a == b else a + (b - a) * s) for body, a, b in self.contact]
+        return distribute_ground_reaction(self.skeleton, result, shares)
+
+    # ------------------------------------------------------------ backend
+    @abstractmethod
+    def _coordinate(self, order: int, k: int, i: int):
+        """d^order q_i / dt^order at node k."""
+
+    @abstractmethod
+    def _at(self, order: int, s: float, i: int):
+        """d^order q_i / dt^order at normalized time s."""
+
+    @abstractmethod
+    def _dynamics(self, k: int) -> DynamicsResult:
+        """Inverse dynamics (with kinematics) at node k."""
+
+    def _node_key(self, k: int):
+        return k
+
+    def _pick(self, value, k: int):
+        return value
+
+    def _pick_vec(self, v: Sequence, k: int) -> Vec3:
+        return tuple(self._pick(x, k) for x in v)  # type: ignore[return-value]
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+class NumericPhaseContext(PhaseContext):
+    """All nodes at once with numpy, from the parameters P (n_dof x n_params) and duration T."""
+
+    def __init__(self, skeleton, load, s_nodes, transcription, params: np.ndarray, duration: float,
+                 contact: Sequence[tuple[str, float, float]] = ()):
+        from motionspec.dynamics.algebra import numpy_ops
+
+        super().__init__(skeleton, load, s_nodes, transcription, float(duration), numpy_ops(), contact)
+        self.params = np.asarray(params, dtype=float)
+        T = self.duration
+        scale = (1.0, 1.0 / T, 1.0 / T**2)
+        self.coords = [self.params @ transcription.basis(self.s, d).T * scale[d] for d in range(3)]
+
+    def _coordinate(self, order, k, i):
+        return float(self.coords[order][i, k])
+
+    def _at(self, order, s, i):
+        row = self.transcription.basis(np.array([s]), order)[0]
+        return float(row @ self.params[i]) / self.duration**order
+
+    @cached_property
+    def _all(self) -> DynamicsResult:
+        q, qd, qdd = (list(c) for c in self.coords)
+        return self._with_contact(inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops), self.s)
+
+    def _dynamics(self, k):
+        return self._all
+
+    def _node_key(self, k):
+        return "all"
+
+    def _pick(self, value, k):
+        return float(value[k]) if isinstance(value, np.ndarray) else float(value)
+
+    # whole-trajectory arrays for result files
+    def series(self, name: str) -> np.ndarray:
+        """An (n_nodes,) array of a named quantity: 'q.<dof>', 'tau.<dof>', ... (see results)."""
+        kind, _, key = name.partition(".")
+        n = self.n_nodes
+        if kind in ("q", "qd", "qdd"):
+            return self.coords[("q", "qd", "qdd").index(kind)][self._dofs[key]]
+        if kind == "tau":
+            return np.broadcast_to(np.asarray(self._all.tau[self._dofs[key]], dtype=float), (n,)).copy()
+        raise KeyError(name)

@@ -1,0 +1,206 @@
+"""``PhaseProblem``: one phase resolved from the spec — skeleton, load, transcription, terms, variables.
+
+Pure numbers and plugin objects, no Pyomo: it fixes the layout of the design
+vector x = [P (DOF-major: dof 0 control points, dof 1 ...), T if free], its
+bounds and initial guess, so the Pyomo model, the derivative oracle, the
+solvers and the result writers all agree on what x means.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from motionspec.skeleton.model import Skeleton
+from motionspec.transcription.base import Transcription, node_grid, transcription_for, trapezoid_weights
+
+
+@dataclass
+class Term:
+    """An enabled cost or constraint entry of the phase, with its plugin instance."""
+
+    key: str  # label or plugin name, unique within the phase
+    name: str  # plugin name
+    kind: str  # "cost" | "constraint"
+    plugin: Any
+    weight: float = 1.0
+
+
+@dataclass
+class PhaseProblem:
+    name: str
+    skeleton: Skeleton
+    load: Any
+    transcription: Transcription
+    s_nodes: np.ndarray
+    quadrature: np.ndarray  # weights over s in [0, 1]
+    duration: float  # fixed value, or the initial guess when free
+    duration_bounds: tuple[float, float] | None  # None: fixed
+    costs: list[Term]
+    constraints: list[Term]
+    contact: list[tuple[str, float, float]] = field(default_factory=list)  # (body, share at start, at end)
+    x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    x_lower: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    x_upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    # ----------------------------------------------------------- layout
+    @property
+    def n_dof(self) -> int:
+        return self.skeleton.n_dof
+
+    @property
+    def n_params(self) -> int:
+        return self.transcription.n_params
+
+    @property
+    def free_duration(self) -> bool:
+        return self.duration_bounds is not None
+
+    @property
+    def n_x(self) -> int:
+        return self.n_dof * self.n_params + (1 if self.free_duration else 0)
+
+    def variable_names(self) -> list[str]:
+        names = [f"P[{dof},{j}]" for dof in self.skeleton.dof_names for j in range(self.n_params)]
+        if self.free_duration:
+            names.append("T")
+        return names
+
+    def split(self, x: np.ndarray) -> tuple[np.ndarray, float]:
+        """(P with shape (n_dof, n_params), T) from a design vector."""
+        x = np.asarray(x, dtype=float)
+        P = x[: self.n_dof * self.n_params].reshape(self.n_dof, self.n_params)
+        T = float(x[-1]) if self.free_duration else self.duration
+        return P, T
+
+    def join(self, P: np.ndarray, T: float | None = None) -> np.ndarray:
+        parts = [np.asarray(P, dtype=float).ravel()]
+        if self.free_duration:
+            parts.append(np.array([self.duration if T is None else T]))
+        return np.concatenate(parts)
+
+    def numeric_context(self, x: np.ndarray):
+        from motionspec.compile.context import NumericPhaseContext
+
+        P, T = self.split(x)
+        return NumericPhaseContext(self.skeleton, self.load, self.s_nodes, self.transcription, P, T, self.contact)
+
+
+def build_problem(task, phase_name: str) -> PhaseProblem:
+    """Resolve one phase of a validated ``TaskSpec``."""
+    from motionspec.skeleton.build import build_load, build_skeleton
+
+    phase = task.phases[phase_name]
+    skeleton = build_skeleton(task.skeleton)
+    load = build_load(task.load, skeleton) if task.load is not None else None
+    transcription = transcription_for(phase.transcription)
+    if isinstance(phase.duration, float):
+        duration, bounds = phase.duration, None
+    else:
+        free = phase.duration.free
+        duration, bounds = free.initial, (free.lower, free.upper)
+    problem = PhaseProblem(
+        phase_name, skeleton, load, transcription, node_grid(phase.nodes), trapezoid_weights(phase.nodes),
+        duration, bounds, _terms(phase.costs, "cost"), _terms(phase.constraints, "constraint"),
+        [(body, *(_ramp(v))) for body, v in phase.ground_contact.items()],
+    )
+    _set_variables(problem)
+    return problem
+
+
+def _ramp(value) -> tuple[float, float]:
+    return (float(value.start), float(value.end)) if hasattr(value, "start") else (float(value), float(value))
+
+
+def _terms(entries, kind: str) -> list[Term]:
+    out, seen = [], set()
+    for entry in entries:
+        if not entry.enabled:
+            continue
+        key = entry.key
+        if key in seen:
+            key = f"{key}#{len(seen)}"
+        seen.add(key)
+        out.append(Term(key, entry.name, kind, entry.plugin(), getattr(entry, "weight", 1.0)))
+    return out
+
+
+def _set_variables(problem: PhaseProblem) -> None:
+    """Bounds (none on control points, the duration's on T) and the initial guess."""
+    P0 = initial_parameters(problem)
+    problem.x0 = problem.join(P0)
+    lower = np.full(problem.n_x, -np.inf)
+    upper = np.full(problem.n_x, np.inf)
+    if problem.free_duration:
+        lower[-1], upper[-1] = problem.duration_bounds  # type: ignore[misc]
+    problem.x_lower, problem.x_upper = lower, upper
+
+
+def initial_parameters(problem: PhaseProblem) -> np.ndarray:
+    """Each DOF interpolated linearly through the values constraint plugins suggest (posture targets).
+
+    DOFs nobody suggests (typically the floating base) are placed, at each
+    suggested time, where the phase's constraints are best satisfied with the
+    suggested joints held still (``_place_free_dofs``: feet on their marks,
+    hands clear of the body); elsewhere they start at 0, or at the middle of
+    their range when it excludes 0.
+    """
+    sk = problem.skeleton
+    hints: dict[str, list[tuple[float, float]]] = {d: [] for d in sk.dof_names}
+    for term in problem.constraints:
+        for s, values in term.plugin.guess(sk):
+            for dof, value in values.items():
+                hints[dof].append((float(s), float(value)))
+    default = np.array([_neutral(j) for j in sk.joints])
+    free = [i for i, d in enumerate(sk.dof_names) if not hints[d]]
+    times = sorted({s for pts in hints.values() for s, _ in pts})
+    if free and times:
+        for s in times:
+            q = default.copy()
+            for i, dof in enumerate(sk.dof_names):
+                if hints[dof]:
+                    q[i] = np.interp(s, *zip(*sorted(hints[dof])))
+            q[free] = _place_free_dofs(problem, s, q, free)
+            for i in free:
+                hints[sk.dof_names[i]].append((s, float(q[i])))
+    grid = np.linspace(0.0, 1.0, 41)
+    P = np.zeros((sk.n_dof, problem.n_params))
+    for i, dof in enumerate(sk.dof_names):
+        points = sorted(hints[dof])
+        values = np.interp(grid, *zip(*points)) if points else np.full_like(grid, default[i])
+        P[i] = problem.transcription.parameters_through(grid, values)
+    return P
+
+
+def _neutral(joint) -> float:
+    lo, hi = joint.limits if joint.limits else (0.0, 0.0)
+    return 0.0 if lo <= 0.0 <= hi else 0.5 * (lo + hi)
+
+
+def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[int]) -> np.ndarray:
+    """Values of the free DOFs that minimize the constraint violations of a static pose at time s."""
+    from scipy.optimize import least_squares
+
+    from motionspec.compile.context import NumericPhaseContext
+
+    def violations(values: np.ndarray) -> np.ndarray:
+        pose = q.copy()
+        pose[free] = values
+        P = np.repeat(pose[:, None], problem.n_params, axis=1)  # a constant trajectory: at rest
+        ctx = NumericPhaseContext(problem.skeleton, problem.load, np.array([s]), problem.transcription, P,
+                                  problem.duration, problem.contact)
+        out = []
+        for term in problem.constraints:
+            for row in term.plugin.rows(ctx):
+                value = float(row.expr)
+                if row.lower is not None and value < row.lower:
+                    out.append(row.lower - value)
+                elif row.upper is not None and value > row.upper:
+                    out.append(value - row.upper)
+                else:
+                    out.append(0.0)
+        return np.array(out) if out else np.zeros(1)
+
+    return least_squares(violations, q[free], method="trf", x_scale=1.0).x

@@ -1,0 +1,192 @@
+"""Compile a ``PhaseProblem`` into a Pyomo ``ConcreteModel``.
+
+Components (inspect with ``motionspec compile SPEC --phase NAME --pprint``):
+
+* ``P[dof, j]`` — control points (design variables); ``T`` — duration if free;
+* ``q[k, dof]``, ``qs[k, dof]``, ``qss[k, dof]`` — q and its first and second
+  s-derivatives at node k: *linear* named Expressions of P (the oracle's leaves);
+* ``qd[k, dof] = qs / T``, ``qdd[k, dof] = qss / T^2``;
+* ``kin[k, label]`` — named Expressions of every body's kinematics and joint
+  forces at node k, produced by the generic dynamics code through
+  ``ops.keep``;  ``tau[k, dof]`` the generalized forces;
+* ``integrand[term, k]``, ``cost[term]`` — cost terms (framework-applied
+  quadrature: cost = T sum_k w_k integrand_k);  ``objective`` their weighted sum;
+* ``con_<term>[i]`` — the rows of each constraint term, labelled in ``rows``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pyomo.environ as pyo
+
+from motionspec.compile.context import PhaseContext
+from motionspec.compile.problem import PhaseProblem
+from motionspec.dynamics.algebra import Ops, is_number
+from motionspec.dynamics.inverse import DynamicsResult, inverse_dynamics
+
+
+@dataclass
+class RowInfo:
+    term: str
+    label: str
+    lower: float | None
+    upper: float | None
+
+
+@dataclass
+class CompiledPhase:
+    problem: PhaseProblem
+    model: pyo.ConcreteModel
+    variables: list  # VarData in design-vector order
+    rows: list[RowInfo]
+    constraints: list  # ConstraintData in row order
+    cost_terms: list[tuple[str, float, Any]]  # (key, weight, cost Expression)
+    leaves: list = field(default_factory=list)  # linear leaf ExpressionData: q, qs, qss at nodes and samples
+
+
+class PyomoOps(Ops):
+    """Backend functions for Pyomo, keeping intermediates as named ``kin[k, label]`` Expressions."""
+
+    def __init__(self, model: pyo.ConcreteModel, node: int):
+        super().__init__(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo")
+        self.model = model
+        self.node = node
+
+    def keep(self, label: str, value):
+        if is_number(value):
+            return value
+        key = (self.node, label)
+        self.model.kin[key] = value
+        return self.model.kin[key]
+
+
+class PyomoPhaseContext(PhaseContext):
+    """Plugins' view of the Pyomo model: expressions at the nodes (see ``PhaseContext``)."""
+
+    def __init__(self, problem: PhaseProblem, model: pyo.ConcreteModel, leaves: list):
+        super().__init__(problem.skeleton, problem.load, problem.s_nodes, problem.transcription, model.T_expr,
+                         Ops(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo"), problem.contact)
+        self.model = model
+        self._leaves = leaves
+        self._dyn: dict[int, DynamicsResult] = {}
+        self._node_of_s = {float(s): k for k, s in enumerate(problem.s_nodes)}
+
+    def _coordinate(self, order, k, i):
+        m = self.model
+        return (m.q, m.qd, m.qdd)[order][k, i]
+
+    def _at(self, order, s, i):
+        k = self._node_of_s.get(float(s))
+        if k is not None:
+            return self._coordinate(order, k, i)
+        m = self.model
+        key = (order, float(s), i)
+        if key not in m.sample:
+            row = self.transcription.basis(np.array([s]), order)[0]
+            m.sample[key] = sum(float(c) * m.P[i, j] for j, c in enumerate(row) if c != 0.0)
+            self._leaves.append(m.sample[key])
+        value = m.sample[key]
+        return value if order == 0 else value / m.T_expr**order
+
+    def _dynamics(self, k):
+        if k not in self._dyn:
+            m, n = self.model, self.skeleton.n_dof
+            q = [m.q[k, i] for i in range(n)]
+            qd = [m.qd[k, i] for i in range(n)]
+            qdd = [m.qdd[k, i] for i in range(n)]
+            result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, PyomoOps(m, k))
+            result = self._with_contact(result, float(self.s[k]))
+            for i, tau in enumerate(result.tau):
+                m.tau[k, i] = tau
+            tau = [m.tau[k, i] for i in range(n)]
+            self._dyn[k] = DynamicsResult(tau, result.kinematics, result.ground_force, result.ground_moment)
+        return self._dyn[k]
+
+
+def compile_phase(problem: PhaseProblem) -> CompiledPhase:
+    """The Pyomo model of one phase (see module docstring)."""
+    m = pyo.ConcreteModel(name=problem.name)
+    variables = _design_variables(m, problem)
+    leaves = _coordinates(m, problem)
+    m.kin = pyo.Expression(pyo.Any)
+    m.tau = pyo.Expression(pyo.Any)
+    m.sample = pyo.Expression(pyo.Any)
+    ctx = PyomoPhaseContext(problem, m, leaves)
+    cost_terms = _costs(m, problem, ctx)
+    rows, constraints = _constraints(m, problem, ctx)
+    m.objective = pyo.Objective(expr=sum(w * c for _, w, c in cost_terms) if cost_terms else 0.0, sense=pyo.minimize)
+    return CompiledPhase(problem, m, variables, rows, constraints, cost_terms, leaves)
+
+
+def _design_variables(m: pyo.ConcreteModel, problem: PhaseProblem) -> list:
+    n, p = problem.n_dof, problem.n_params
+    P0 = problem.x0[: n * p].reshape(n, p)
+    m.P = pyo.Var(range(n), range(p), initialize=lambda _m, i, j: float(P0[i, j]))
+    variables = [m.P[i, j] for i in range(n) for j in range(p)]
+    if problem.free_duration:
+        lo, hi = problem.duration_bounds  # type: ignore[misc]
+        m.T = pyo.Var(bounds=(lo, hi), initialize=float(problem.x0[-1]))
+        variables.append(m.T)
+        m.T_expr = pyo.Expression(expr=m.T)
+    else:
+        m.T_expr = pyo.Expression(expr=float(problem.duration))
+    return variables
+
+
+def _coordinates(m: pyo.ConcreteModel, problem: PhaseProblem) -> list:
+    """q, q', q'' at the nodes as linear Expressions of P; q-dot and q-ddot scaled by T."""
+    n, p, N = problem.n_dof, problem.n_params, len(problem.s_nodes)
+    bases = [problem.transcription.basis(problem.s_nodes, d) for d in range(3)]
+
+    def linear(basis):
+        return lambda _m, k, i: sum(float(basis[k, j]) * m.P[i, j] for j in range(p) if basis[k, j] != 0.0)
+
+    m.q = pyo.Expression(range(N), range(n), rule=linear(bases[0]))
+    m.qs = pyo.Expression(range(N), range(n), rule=linear(bases[1]))
+    m.qss = pyo.Expression(range(N), range(n), rule=linear(bases[2]))
+    T = m.T_expr
+    m.qd = pyo.Expression(range(N), range(n), rule=lambda _m, k, i: m.qs[k, i] / T)
+    m.qdd = pyo.Expression(range(N), range(n), rule=lambda _m, k, i: m.qss[k, i] / T**2)
+    return [c[k, i] for c in (m.q, m.qs, m.qss) for k in range(N) for i in range(n)]
+
+
+def _component_name(prefix: str, key: str) -> str:
+    return f"{prefix}_{re.sub(r'[^0-9A-Za-z_]', '_', key)}"
+
+
+def _costs(m: pyo.ConcreteModel, problem: PhaseProblem, ctx: PyomoPhaseContext):
+    m.integrand = pyo.Expression(pyo.Any)
+    m.cost = pyo.Expression(pyo.Any)
+    out = []
+    for term in problem.costs:
+        if term.plugin.mode == "integral":
+            for k, w in enumerate(problem.quadrature):
+                m.integrand[term.key, k] = term.plugin.integrand(ctx, k)
+            # Framework-applied quadrature: T * sum_k w_k f_k, one product per node (keeps nodes separable).
+            m.cost[term.key] = sum(float(w) * m.T_expr * m.integrand[term.key, k]
+                                   for k, w in enumerate(problem.quadrature) if w != 0.0)
+        else:
+            m.cost[term.key] = term.plugin.value(ctx)
+        out.append((term.key, float(term.weight), m.cost[term.key]))
+    return out
+
+
+def _constraints(m: pyo.ConcreteModel, problem: PhaseProblem, ctx: PyomoPhaseContext):
+    rows: list[RowInfo] = []
+    datas: list = []
+    for term in problem.constraints:
+        bodies = []
+        for row in term.plugin.rows(ctx):
+            if row.lower is None and row.upper is None:
+                continue
+            bodies.append(row)
+            rows.append(RowInfo(term.key, row.label, row.lower, row.upper))
+        name = _component_name("con", term.key)
+        component = pyo.Constraint(range(len(bodies)), rule=lambda _m, i, b=bodies: (b[i].lower, b[i].expr, b[i].upper))
+        m.add_component(name, component)
+        datas += [component[i] for i in range(len(bodies))]
+    return rows, datas

@@ -1,0 +1,1 @@
+"""NLP back end: Pyomo -> CasADi translation, the derivative oracle, solver bridges, status map."""

@@ -1,0 +1,186 @@
+"""Build the derivative oracle of a compiled phase (see ``nlp.oracle`` for the method).
+
+1. Leaves: q, q', q'' of every node (and samples at other times) are linear
+   in the design variables; each gets a positional symbol and a linear map.
+2. Fingerprints group every objective piece and constraint row by the nodes
+   it touches and hash each group's structure.
+3. One representative group per structure class is translated to CasADi
+   (memoized, nodes kept alive); its value, gradient/Jacobian and Hessian
+   functions are generated once and mapped over all members.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from pyomo.repn import generate_standard_repn
+
+from motionspec.compile.pyomo_model import CompiledPhase
+from motionspec.nlp.fingerprint import Fingerprinter
+from motionspec.nlp.oracle import GroupClass, Oracle
+from motionspec.nlp.translate import PyomoToCasadi
+
+
+@dataclass
+class _Group:
+    sites: tuple
+    var_ids: set = field(default_factory=set)
+    pieces: list = field(default_factory=list)  # (coefficient, Pyomo expression, hash)
+    rows: list = field(default_factory=list)  # (global row index, Pyomo expression, hash)
+
+    def signature(self) -> tuple:
+        return (len(self.sites), tuple(sorted(self.var_ids)),
+                tuple((c, h) for c, _, h in self.pieces), tuple(h for _, _, h in self.rows))
+
+
+def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
+    """Exact-derivative oracle of ``compiled`` (see module docstring).
+
+    ``derivatives=False`` builds values only (the finite-difference route needs no more).
+    """
+    variables = compiled.variables
+    n_x = len(variables)
+    var_index = {id(v): i for i, v in enumerate(variables)}
+    sites, leaf_pos, leaf_maps = _leaves(compiled, var_index)
+    fingerprint = Fingerprinter(leaf_pos, var_index)
+    groups: dict[tuple, _Group] = {}
+
+    def group_of(expr):
+        digest, touched, var_ids = fingerprint(expr)
+        key = tuple(sorted(touched, key=_site_order))
+        group = groups.setdefault(key, _Group(key))
+        group.var_ids |= var_ids
+        return group, digest
+
+    for coefficient, piece in _objective_pieces(compiled.model.objective.expr):
+        group, digest = group_of(piece)
+        group.pieces.append((coefficient, piece, digest))
+    for row, data in enumerate(compiled.constraints):
+        group, digest = group_of(data.body)
+        group.rows.append((row, data.body, digest))
+    classes: dict[tuple, list[_Group]] = defaultdict(list)
+    for group in groups.values():
+        classes[group.signature()].append(group)
+    built = [_make_class(members, sites, leaf_maps, variables, derivatives) for members in classes.values()]
+    return Oracle(n_x, len(compiled.constraints), built)
+
+
+def _site_order(site) -> tuple:
+    return (0, site, 0.0) if isinstance(site, int) else (1, 0, site[1])
+
+
+def _leaves(compiled: CompiledPhase, var_index: dict):
+    """Leaves by site: (site -> [leaf Expression]), id -> (site, position), site -> [(coefs, constant)]."""
+    m = compiled.model
+    N, n = len(compiled.problem.s_nodes), compiled.problem.n_dof
+    sites: dict = defaultdict(list)
+    for k in range(N):
+        for comp in (m.q, m.qs, m.qss):
+            sites[k] += [comp[k, i] for i in range(n)]
+    for (_order, s, _i), data in m.sample.items():
+        sites[("s", float(s))].append(data)
+    leaf_pos = {id(d): (site, pos) for site, datas in sites.items() for pos, d in enumerate(datas)}
+    leaf_maps = {site: [_linear(d, var_index) for d in datas] for site, datas in sites.items()}
+    return sites, leaf_pos, leaf_maps
+
+
+def _linear(data, var_index) -> tuple[dict[int, float], float]:
+    repn = generate_standard_repn(data.expr, compute_values=True, quadratic=False)
+    if not repn.is_linear():
+        raise TypeError(f"leaf expression {data.name} is not linear in the design variables")
+    return {var_index[id(v)]: float(c) for v, c in zip(repn.linear_vars, repn.linear_coefs)}, float(repn.constant)
+
+
+def _objective_pieces(expr, coefficient: float = 1.0):
+    """Split the objective into a sum of (constant, sub-expression) through sums, scalings and names."""
+    from pyomo.core.expr.numvalue import native_numeric_types
+
+    if type(expr) in native_numeric_types:
+        return
+    if expr.is_named_expression_type():
+        yield from _objective_pieces(expr.expr, coefficient)
+        return
+    name = type(expr).__name__
+    if name in ("SumExpression", "LinearExpression"):
+        for arg in expr.args:
+            yield from _objective_pieces(arg, coefficient)
+        return
+    if name in ("ProductExpression", "MonomialTermExpression"):
+        a, b = expr.args
+        if type(a) in native_numeric_types:
+            yield from _objective_pieces(b, coefficient * float(a))
+            return
+        if type(b) in native_numeric_types:
+            yield from _objective_pieces(a, coefficient * float(b))
+            return
+    yield coefficient, expr
+
+
+def _representative_function(group: _Group, sites: dict, variables: list) -> tuple[ca.Function, int]:
+    """Translate one group into F(z) -> (f, g) with positional input symbols."""
+    leaf_data = [d for site in group.sites for d in sites[site]]
+    var_ids = sorted(group.var_ids)
+    z = ca.SX.sym("z", len(leaf_data) + len(var_ids))
+    symbols = {id(d): z[i] for i, d in enumerate(leaf_data)}
+    symbols.update({id(variables[v]): z[len(leaf_data) + j] for j, v in enumerate(var_ids)})
+    translate = PyomoToCasadi(symbols)
+    f = sum((c * translate(e) for c, e, _ in group.pieces), ca.SX(0.0))
+    g = ca.vertcat(*[translate(e) for _, e, _ in group.rows]) if group.rows else ca.SX(0, 1)
+    return ca.Function("F", [z], [f, g]), z.shape[0]
+
+
+def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives: bool) -> GroupClass:
+    fn, n_z = _representative_function(members[0], sites, variables)
+    z = ca.SX.sym("z", n_z)
+    f, g = fn(z)
+    n_rows = g.shape[0]
+    n = len(members)
+    value = ca.Function("value", [z], [ca.densify(f), ca.densify(g)]).map(n)
+    first = second = None
+    jac = hess = ca.SX(n_rows, n_z)
+    if derivatives:
+        lam = ca.SX.sym("lam", n_rows)
+        sigma = ca.SX.sym("sigma")
+        grad = ca.gradient(f, z)
+        jac = ca.jacobian(g, z)
+        hess, _ = ca.hessian(sigma * f + (ca.dot(lam, g) if n_rows else 0), z)
+        first = ca.Function("first", [z], [ca.densify(grad), jac]).map(n)
+        second = ca.Function("second", [z, sigma, lam], [hess]).map(n)
+    maps = [_linear_map(grp, leaf_maps) for grp in members]
+    n_cols = max(1, max(len(cols) for cols, _, _ in maps))
+    A = np.zeros((n, n_z, n_cols))
+    C = np.zeros((n, n_z))
+    cols = np.zeros((n, n_cols), dtype=int)
+    for i, (c_list, block, const) in enumerate(maps):
+        width = len(c_list)
+        cols[i, :width] = c_list
+        cols[i, width:] = c_list[0] if c_list else 0  # padding columns carry zero coefficients
+        A[i, :, :width] = block
+        C[i] = const
+    rows = np.array([[r for r, _, _ in grp.rows] for grp in members], dtype=int).reshape(n, n_rows)
+    return GroupClass(n_z, n_rows, value, first, second, _nonzeros(jac), _nonzeros(hess), A, C, cols, rows)
+
+
+def _nonzeros(expr) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) of a sparse matrix's nonzeros in CasADi's (column-major) storage order."""
+    sp = expr.sparsity()
+    rows = np.array(sp.row(), dtype=int)
+    cols = np.repeat(np.arange(sp.size2()), np.diff(np.array(sp.colind(), dtype=int)))
+    return rows, cols
+
+
+def _linear_map(group: _Group, leaf_maps: dict):
+    """(columns, dense block (n_z, len(columns)), constants) of z = A x + c for one group."""
+    entries = [leaf for site in group.sites for leaf in leaf_maps[site]]
+    entries += [({i: 1.0}, 0.0) for i in sorted(group.var_ids)]
+    cols = sorted({c for coefs, _ in entries for c in coefs})
+    position = {c: j for j, c in enumerate(cols)}
+    block = np.zeros((len(entries), len(cols)))
+    for r, (coefs, _) in enumerate(entries):
+        for c, v in coefs.items():
+            block[r, position[c]] = v
+    const = np.array([c for _, c in entries])
+    return cols, block, const

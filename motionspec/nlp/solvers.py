@@ -1,0 +1,195 @@
+"""Solver routes on one NLP: IPOPT through cyipopt (exact derivatives) and scipy SLSQP (finite differences).
+
+    min f(x)  s.t.  x_L <= x <= x_U,  g_L <= g(x) <= g_U
+
+Both take an ``Oracle`` (``objective``, ``constraints`` and, for IPOPT,
+``gradient``, ``jacobian``, ``hessian``) and report a ``SolverResult``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from motionspec.errors import MotionspecError
+from motionspec.nlp.status import Status, from_ipopt
+
+# Defaults chosen for these problems; every IPOPT option can be overridden from the spec.
+IPOPT_DEFAULTS: dict[str, Any] = {
+    "tol": 1e-6,
+    "max_iter": 1000,
+    "mu_strategy": "adaptive",
+    "print_level": 0,
+    "sb": "yes",  # no banner
+    "linear_solver": "mumps",
+    "hessian_approximation": "exact",
+    "nlp_scaling_method": "gradient-based",
+    # MUMPS' own row/column scaling costs more than it helps on these KKT systems (measured: half the
+    # linear-algebra time of the lift, same iterations); IPOPT's gradient-based NLP scaling stays on.
+    "mumps_permuting_scaling": 0,
+    "mumps_scaling": 0,
+}
+
+Progress = Callable[[int, float, float], None]  # (iteration, objective, primal infeasibility)
+
+
+@dataclass
+class SolverResult:
+    x: np.ndarray
+    status: Status
+    message: str
+    iterations: int
+    objective: float
+    solve_time_s: float
+    solver: str
+    history: list[tuple[int, float, float]] = field(default_factory=list)
+
+
+@dataclass
+class NLP:
+    """The problem data both routes need."""
+
+    oracle: Any
+    x0: np.ndarray
+    x_lower: np.ndarray
+    x_upper: np.ndarray
+    g_lower: np.ndarray
+    g_upper: np.ndarray
+
+
+class _IpoptAdapter:
+    def __init__(self, nlp: NLP, progress: Progress | None):
+        self.o = nlp.oracle
+        self.progress = progress
+        self.history: list[tuple[int, float, float]] = []
+
+    def objective(self, x):
+        return self.o.objective(x)
+
+    def gradient(self, x):
+        return self.o.gradient(x)
+
+    def constraints(self, x):
+        return self.o.constraints(x)
+
+    def jacobian(self, x):
+        return self.o.jacobian(x)
+
+    def jacobianstructure(self):
+        return self.o.jacobian_structure()
+
+    def hessian(self, x, lagrange, obj_factor):
+        return self.o.hessian(x, np.asarray(lagrange), float(obj_factor))
+
+    def hessianstructure(self):
+        return self.o.hessian_structure()
+
+    def intermediate(self, alg_mod, iter_count, obj_value, inf_pr, inf_du, mu, d_norm, regularization_size,
+                     alpha_du, alpha_pr, ls_trials):
+        self.history.append((int(iter_count), float(obj_value), float(inf_pr)))
+        if self.progress is not None:
+            self.progress(int(iter_count), float(obj_value), float(inf_pr))
+        return True
+
+
+def solve_ipopt(nlp: NLP, options: dict[str, Any] | None = None, progress: Progress | None = None) -> SolverResult:
+    import cyipopt
+
+    adapter = _IpoptAdapter(nlp, progress)
+    infinite = 1e20  # IPOPT's nlp_upper_bound_inf
+    problem = cyipopt.Problem(
+        n=len(nlp.x0), m=len(nlp.g_lower), problem_obj=adapter,
+        lb=np.where(np.isfinite(nlp.x_lower), nlp.x_lower, -infinite),
+        ub=np.where(np.isfinite(nlp.x_upper), nlp.x_upper, infinite),
+        cl=np.where(np.isfinite(nlp.g_lower), nlp.g_lower, -infinite),
+        cu=np.where(np.isfinite(nlp.g_upper), nlp.g_upper, infinite),
+    )
+    for key, value in {**IPOPT_DEFAULTS, **(options or {})}.items():
+        _set_option(problem, key, value)
+    start = time.perf_counter()
+    x, info = problem.solve(np.asarray(nlp.x0, dtype=float))
+    elapsed = time.perf_counter() - start
+    message = info["status_msg"].decode() if isinstance(info["status_msg"], bytes) else str(info["status_msg"])
+    iterations = adapter.history[-1][0] if adapter.history else 0
+    return SolverResult(np.asarray(x), from_ipopt(info["status"]), message, iterations, float(info["obj_val"]),
+                        elapsed, "ipopt", adapter.history)
+
+
+class SolverOptionError(MotionspecError, ValueError):
+    """A solver option from the spec is unknown or has the wrong type."""
+
+
+def _set_option(problem, key: str, value) -> None:
+    """IPOPT distinguishes integer and real options; YAML's 100 may be meant as 100.0."""
+    try:
+        problem.add_option(key, value)
+        return
+    except TypeError:
+        if isinstance(value, int) and not isinstance(value, bool):
+            try:
+                problem.add_option(key, float(value))
+                return
+            except TypeError:
+                pass
+    raise SolverOptionError(
+        f"IPOPT rejected option solver.options.{key} = {value!r}: unknown name or wrong type; "
+        "see https://coin-or.github.io/Ipopt/OPTIONS.html for the names and types"
+    )
+
+
+def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progress | None = None) -> SolverResult:
+    """scipy SLSQP with 2-point finite-difference gradients and Jacobians (the baseline route)."""
+    from scipy.optimize import Bounds, minimize
+
+    o = nlp.oracle
+    opts = {"maxiter": 500, "ftol": 1e-9, **(options or {})}
+    eq = np.isfinite(nlp.g_lower) & (nlp.g_lower == nlp.g_upper)
+    lo = np.isfinite(nlp.g_lower) & ~eq
+    hi = np.isfinite(nlp.g_upper) & ~eq
+    cache: dict[bytes, np.ndarray] = {}
+
+    def g(x):
+        key = x.tobytes()
+        if key not in cache:
+            cache.clear()
+            cache[key] = o.constraints(x)
+        return cache[key]
+
+    constraints = []
+    if eq.any():
+        constraints.append({"type": "eq", "fun": lambda x: g(x)[eq] - nlp.g_lower[eq]})
+    if lo.any() or hi.any():
+        constraints.append({"type": "ineq", "fun": lambda x: np.concatenate([g(x)[lo] - nlp.g_lower[lo],
+                                                                             nlp.g_upper[hi] - g(x)[hi]])})
+    history: list[tuple[int, float, float]] = []
+
+    def callback(xk):
+        gk = g(xk)
+        violation = float(np.max(np.concatenate([[0.0], nlp.g_lower - gk, gk - nlp.g_upper])[
+            np.isfinite(np.concatenate([[0.0], nlp.g_lower - gk, gk - nlp.g_upper]))]))
+        history.append((len(history) + 1, float(o.objective(xk)), violation))
+        if progress is not None:
+            progress(*history[-1])
+
+    bounds = Bounds(nlp.x_lower, nlp.x_upper)
+    start = time.perf_counter()
+    res = minimize(o.objective, np.asarray(nlp.x0, dtype=float), method="SLSQP", bounds=bounds,
+                   constraints=constraints, options=opts, callback=callback)
+    elapsed = time.perf_counter() - start
+    if res.success:
+        status = Status.OPTIMAL
+    elif res.status == 9:
+        status = Status.ITERATION_LIMIT
+    elif res.status == 4:  # "Inequality constraints incompatible"
+        status = Status.INFEASIBLE
+    else:
+        status = Status.ERROR
+    return SolverResult(np.asarray(res.x), status, str(res.message), int(res.nit), float(res.fun), elapsed,
+                        "scipy-slsqp", history)
+
+
+SOLVERS = {"ipopt": solve_ipopt, "scipy-slsqp": solve_slsqp}

@@ -1,0 +1,90 @@
+"""Memoizing translation of Pyomo expressions into CasADi SX.
+
+Every visited Pyomo node is kept alive in ``self._alive`` for the
+translator's lifetime: the memo is keyed by ``id()``, and an expression built
+on the fly (a constraint body) could otherwise be freed and its id reused by
+a different node — the probe's silent wrong-translation bug.  Named
+``Expression`` components translate once however often they are referenced,
+which is what keeps the graph linear in the model size.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+from pyomo.core.expr.numvalue import native_numeric_types
+
+_UNARY = {
+    "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "asin": ca.asin, "acos": ca.acos, "atan": ca.atan,
+    "exp": ca.exp, "log": ca.log, "log10": ca.log10, "sqrt": ca.sqrt, "sinh": ca.sinh, "cosh": ca.cosh,
+    "tanh": ca.tanh, "asinh": ca.asinh, "acosh": ca.acosh, "atanh": ca.atanh, "ceil": ca.ceil, "floor": ca.floor,
+}
+
+
+class TranslationError(TypeError):
+    pass
+
+
+class PyomoToCasadi:
+    """Translate Pyomo expressions; Vars and designated leaf Expressions map to given SX symbols."""
+
+    def __init__(self, symbols: dict[int, Any]):
+        self._symbols = dict(symbols)  # id(VarData or leaf ExpressionData) -> SX
+        self._memo: dict[int, Any] = {}
+        self._alive: list[Any] = []
+
+    def __call__(self, expr: Any):
+        return self._visit(expr)
+
+    def _visit(self, node: Any):
+        if type(node) in native_numeric_types:
+            return float(node)
+        key = id(node)
+        sym = self._symbols.get(key)
+        if sym is not None:
+            return sym
+        hit = self._memo.get(key)
+        if hit is not None:
+            return hit
+        result = self._translate(node)
+        self._memo[key] = result
+        self._alive.append(node)
+        return result
+
+    def _translate(self, node: Any):
+        if node.is_variable_type():
+            if node.fixed:
+                return float(node.value)
+            raise TranslationError(f"variable {node.name} has no symbol (not a design variable of this model)")
+        if node.is_named_expression_type():
+            return self._visit(node.expr)
+        if not node.is_expression_type():
+            return float(node.value) if hasattr(node, "value") else float(node)  # Param, constants
+        if not node.is_potentially_variable():
+            from pyomo.environ import value
+
+            return float(value(node))
+        name = type(node).__name__
+        args = [self._visit(a) for a in node.args]
+        if name in ("SumExpression", "LinearExpression", "NPV_SumExpression"):
+            total = args[0]
+            for a in args[1:]:
+                total = total + a
+            return total
+        if name in ("ProductExpression", "MonomialTermExpression", "NPV_ProductExpression"):
+            return args[0] * args[1]
+        if name in ("DivisionExpression", "NPV_DivisionExpression"):
+            return args[0] / args[1]
+        if name in ("PowExpression", "NPV_PowExpression"):
+            return args[0] ** args[1]
+        if name in ("NegationExpression", "NPV_NegationExpression"):
+            return -args[0]
+        if name in ("UnaryFunctionExpression", "NPV_UnaryFunctionExpression"):
+            fn = _UNARY.get(node.getname())
+            if fn is None:
+                raise TranslationError(f"unsupported function {node.getname()!r}")
+            return fn(args[0])
+        if name in ("AbsExpression", "NPV_AbsExpression"):
+            return ca.fabs(args[0])
+        raise TranslationError(f"cannot translate Pyomo node {name}")

@@ -1,0 +1,127 @@
+"""Solve the phases of a task: problem -> Pyomo model -> oracle -> solver -> evaluated outcome.
+
+Each step is timed separately (build, derivative setup, solve) because those
+are the numbers a user tuning nodes or control points needs.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from motionspec.compile.problem import PhaseProblem, build_problem
+from motionspec.compile.rows import RowTable, evaluate_costs, evaluate_rows
+from motionspec.errors import InternalError, MotionspecError
+from motionspec.nlp.solvers import NLP, SOLVERS, SolverResult
+from motionspec.nlp.status import Status
+
+PhaseProgress = Callable[[str, str, dict], None]  # (phase, event, data)
+
+
+@dataclass
+class PhaseOutcome:
+    problem: PhaseProblem
+    result: SolverResult
+    rows: RowTable
+    costs: dict[str, dict[str, float]]
+    timings: dict[str, float]
+    cache: str = "off"  # off | miss | hit
+    n_classes: int = 0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.problem.name
+
+    @property
+    def status(self) -> Status:
+        return self.result.status
+
+
+class GraphNotSupported(MotionspecError, ValueError):
+    """The spec chains phases with graph edges; that solve strategy is not available here."""
+
+
+def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None, cache=None) -> PhaseOutcome:
+    """Build, differentiate and solve one phase; evaluate constraints and costs at the result."""
+    say = progress or (lambda *_: None)
+    start = time.perf_counter()
+    problem = build_problem(task, phase_name)
+    bounds = evaluate_rows(problem, problem.x0)
+    solver = task.solver.name
+    oracle, timings, cache_state, n_classes = _oracle(task, problem, bounds, solver, cache, say)
+    nlp = NLP(oracle, problem.x0, problem.x_lower, problem.x_upper, bounds.lower, bounds.upper)
+    say(phase_name, "solve", {"solver": solver, "n_x": problem.n_x, "n_g": len(bounds.labels)})
+
+    def on_iteration(it: int, obj: float, inf_pr: float) -> None:
+        say(phase_name, "iteration", {"iteration": it, "objective": obj, "infeasibility": inf_pr})
+
+    result = SOLVERS[solver](nlp, dict(task.solver.options), on_iteration)
+    timings["solve_s"] = result.solve_time_s
+    rows = evaluate_rows(problem, result.x)
+    costs = evaluate_costs(problem, result.x)
+    timings["total_s"] = time.perf_counter() - start
+    outcome = PhaseOutcome(problem, result, rows, costs, timings, cache_state, n_classes)
+    say(phase_name, "done", {"outcome": outcome})
+    return outcome
+
+
+def _oracle(task, problem: PhaseProblem, bounds: RowTable, solver: str, cache, say):
+    from motionspec.compile.pyomo_model import compile_phase
+    from motionspec.nlp.build import build_oracle
+
+    timings = {"build_s": 0.0, "derivative_setup_s": 0.0}
+    exact = solver == "ipopt"
+    key = cache.key(task, problem.name) if cache is not None and exact else None
+    if key is not None:
+        t = time.perf_counter()
+        oracle = cache.load(key)
+        if oracle is not None:
+            timings["derivative_setup_s"] = time.perf_counter() - t
+            say(problem.name, "cache", {"hit": True})
+            return oracle, timings, "hit", len(oracle.classes)
+    say(problem.name, "build", {})
+    t = time.perf_counter()
+    compiled = compile_phase(problem)
+    timings["build_s"] = time.perf_counter() - t
+    if [(r.term, r.label) for r in compiled.rows] != list(zip(bounds.terms, bounds.labels)):
+        raise InternalError("the Pyomo rows and the numeric rows of a phase disagree")
+    say(problem.name, "derivatives", {})
+    t = time.perf_counter()
+    oracle = build_oracle(compiled, derivatives=exact)
+    timings["derivative_setup_s"] = time.perf_counter() - t
+    if key is not None:
+        cache.store(key, oracle)
+    return oracle, timings, ("miss" if key is not None else "off"), len(oracle.classes)
+
+
+def solve_task(task, *, progress: PhaseProgress | None = None, cache=None, phases: list[str] | None = None
+               ) -> list[PhaseOutcome]:
+    """Solve every phase (or the named ones) of a task whose phases are independent."""
+    if task.graph.edges:
+        raise GraphNotSupported(
+            "this spec links phases with graph edges; solving a phase graph is not implemented in this version "
+            "(solve single phases with --phase, or remove 'graph.edges')"
+        )
+    names = phases or list(task.phases)
+    return [solve_phase(task, name, progress=progress, cache=cache) for name in names]
+
+
+def converged(outcomes: list[PhaseOutcome]) -> bool:
+    return all(o.status.converged for o in outcomes)
+
+
+def overall_status(outcomes: list[PhaseOutcome]) -> Status:
+    for status in (Status.ERROR, Status.INFEASIBLE, Status.ITERATION_LIMIT, Status.ACCEPTABLE):
+        if any(o.status is status for o in outcomes):
+            return status
+    return Status.OPTIMAL
+
+
+def max_violation(rows: RowTable) -> float:
+    v = rows.violations()
+    return float(np.max(v)) if v.size else 0.0

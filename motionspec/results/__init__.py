@@ -1,0 +1,1 @@
+"""Result files: trajectories (CSV), summary (JSON), the resolved spec, constraint reports."""

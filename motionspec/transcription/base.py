@@ -1,0 +1,53 @@
+"""What a transcription provides: constant linear maps from parameters to q and its s-derivatives.
+
+Each DOF's trajectory is q(s) = B(s) @ p with p its parameters (e.g. B-spline
+control points) and s = t / T the normalized time.  Derivatives in time
+follow from the s-derivatives: q-dot = q' / T, q-ddot = q'' / T^2.  Because
+the maps are constant, q, q', q'' at the nodes are linear in the design
+variables — the derivative oracle exploits that.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+
+class Transcription(ABC):
+    """A parameterization of one DOF's trajectory over s in [0, 1]."""
+
+    n_params: int
+
+    @abstractmethod
+    def basis(self, s: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """Matrix (len(s), n_params): row i maps parameters to d^derivative q / ds^derivative at s[i]."""
+
+    @abstractmethod
+    def parameters_through(self, s: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """Parameters whose curve best passes through (s, values) (an initial guess)."""
+
+    @property
+    def describe(self) -> str:
+        return type(self).__name__
+
+
+def node_grid(n_nodes: int) -> np.ndarray:
+    """Uniform evaluation nodes in normalized time, both ends included."""
+    return np.linspace(0.0, 1.0, n_nodes)
+
+
+def trapezoid_weights(n_nodes: int) -> np.ndarray:
+    """Quadrature weights on the uniform node grid over s in [0, 1] (multiply by T for time)."""
+    w = np.full(n_nodes, 1.0 / (n_nodes - 1))
+    w[0] = w[-1] = 0.5 / (n_nodes - 1)
+    return w
+
+
+def transcription_for(spec) -> Transcription:
+    """The transcription a ``TranscriptionSpec`` selects."""
+    if spec.bspline is not None:
+        from motionspec.transcription.bspline import ClampedBSpline
+
+        return ClampedBSpline(spec.bspline.control_points, spec.bspline.degree)
+    raise ValueError("no transcription selected")
