@@ -7,6 +7,10 @@ memory is per route) at 20, 40 and 80 nodes:
 * ipopt-warm   — derivative cache filled by ipopt-cold: load functions, solve
 * slsqp        — same compiled NLP, values only, scipy SLSQP with finite differences
 
+"e2e" is everything ``solve_phase`` does for the phase (initial guess, build,
+derivatives, solve, evaluation of the result), after the libraries are
+imported; import time is reported apart ("imports") since both routes pay it.
+
 Prints build / derivative-setup / solve seconds, iterations, objective, peak
 RSS, and the speed-up of each IPOPT route over SLSQP; checks that the
 objectives agree.  Run:  python benchmarks/lift_routes.py [--nodes 20 40 80]
@@ -31,12 +35,21 @@ def run_route(route: str, nodes: int, cache_dir: str) -> dict:
     import resource
     import time
 
+    t_import = time.perf_counter()
+    import casadi  # noqa: F401  heavy imports are timed apart from the route
+    import cyipopt  # noqa: F401
+    import pyomo.environ  # noqa: F401
+    import scipy.optimize  # noqa: F401
+
+    from motionspec.compile import pyomo_model  # noqa: F401
+    from motionspec.nlp import build  # noqa: F401
     from motionspec.nlp.cache import OracleCache
     from motionspec.pipeline import solve_phase
     from motionspec.spec.loader import load_spec
 
     solver = "scipy-slsqp" if route == "slsqp" else "ipopt"
     task = load_spec(SPEC, [f"phases.lift.nodes={nodes}", f"solver.name={solver}"])
+    imports_s = time.perf_counter() - t_import
     cache = OracleCache(Path(cache_dir)) if route != "slsqp" else None
     start = time.perf_counter()
     outcome = solve_phase(task, "lift", cache=cache)
@@ -45,7 +58,7 @@ def run_route(route: str, nodes: int, cache_dir: str) -> dict:
     return {
         "route": route, "nodes": nodes, "status": outcome.status.value, "iterations": outcome.result.iterations,
         "objective": outcome.result.objective, "build_s": t["build_s"], "derivative_setup_s": t["derivative_setup_s"],
-        "solve_s": t["solve_s"], "end_to_end_s": end_to_end, "cache": outcome.cache,
+        "solve_s": t["solve_s"], "end_to_end_s": end_to_end, "cache": outcome.cache, "imports_s": imports_s,
         "n_variables": outcome.problem.n_x, "n_constraints": len(outcome.rows.labels),
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
@@ -77,11 +90,12 @@ def main(argv=None) -> int:
         ok &= agree and cold["status"] == "optimal"
         print(f"nodes {nodes}: objectives ipopt {cold['objective']:.6g} slsqp {slsqp['objective']:.6g} "
               f"({'agree' if agree else 'DISAGREE'} within {args.tolerance:.0%})", flush=True)
-    header = f"{'route':<11} {'nodes':>5} {'vars':>4} {'rows':>5} {'build':>6} {'deriv':>6} {'solve':>6} " \
-             f"{'e2e s':>6} {'iter':>4} {'RSS MB':>7} {'x slsqp':>7}"
+    header = f"{'route':<11} {'nodes':>5} {'vars':>4} {'rows':>5} {'imports':>7} {'build':>6} {'deriv':>6} " \
+             f"{'solve':>6} {'e2e s':>6} {'iter':>4} {'RSS MB':>7} {'x slsqp':>7}"
     print(header)
     for r in rows:
-        print(f"{r['route']:<11} {r['nodes']:>5} {r['n_variables']:>4} {r['n_constraints']:>5} {r['build_s']:6.2f} "
+        print(f"{r['route']:<11} {r['nodes']:>5} {r['n_variables']:>4} {r['n_constraints']:>5} {r['imports_s']:7.2f} "
+              f"{r['build_s']:6.2f} "
               f"{r['derivative_setup_s']:6.2f} {r['solve_s']:6.2f} {r['end_to_end_s']:6.2f} {r['iterations']:>4} "
               f"{r['peak_rss_mb']:7.0f} {r['speedup_vs_slsqp']:7.1f}")
     print(json.dumps(rows))

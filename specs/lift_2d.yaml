@@ -60,6 +60,12 @@ phases:
       - name: zmp_in_support          # eq. 14: both feet coincide in the sagittal plane
         params: {rear: heel_r, front: toe_r, margin: 1 cm}
       - name: box_body_clearance      # eq. 15: circles at hip, thigh, knee, shank, ankle, low/high spine
+      - name: load_position           # the box starts on the floor: centre 0.40 m ahead of the ankles, 0.13 m up
+        label: box_on_floor
+        params: {at: start, x: 0.40 m, z: 0.13 m, tolerance: 1 cm}
+      - name: load_position           # ... and ends at waist height
+        label: box_at_waist
+        params: {at: end, x: 0.35 m, z: 0.95 m, tolerance: 2 cm}
       - name: posture                 # eq. 16 at t = 0, epsilon = 10 deg
         # Start posture: not tabulated in the paper; computed by inverse kinematics of this skeleton for
         # the box centre 0.40 m in front of the ankles and 0.13 m high (box on the floor), feet flat,

@@ -12,7 +12,7 @@ from motionspec.registry import REGISTRIES, constraints, costs, skeletons
 BUILTIN = {
     "cost": {"torque_squared"},
     "constraint": {"joint_limits", "torque_limits", "foot_contact", "ground_clearance", "zmp_in_support",
-                   "box_body_clearance", "posture", "rest"},
+                   "box_body_clearance", "posture", "rest", "load_position"},
     "skeleton": {"sagittal-14dof"},
 }
 

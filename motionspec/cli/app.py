@@ -159,7 +159,8 @@ def solve(
 def compile_(
     spec: SpecArg,
     phase: Annotated[Optional[str], typer.Option("--phase", help="Phase to compile (default: the first).")] = None,
-    pprint: Annotated[bool, typer.Option("--pprint", help="Print every Pyomo component.")] = False,
+    pprint: Annotated[bool, typer.Option("--pprint", help="Print every component (named sub-expressions by name).")
+                      ] = False,
     nl: Annotated[Optional[Path], typer.Option("--nl", help="Write the model as an AMPL .nl file.")] = None,
     set_: SetOpt = None,
 ) -> None:
@@ -175,7 +176,11 @@ def compile_(
     compiled = compile_phase(build_problem(task, name))
     m = compiled.model
     if pprint:
-        m.pprint()
+        import sys
+
+        from motionspec.compile.inspect import describe
+
+        describe(m, sys.stdout)
     if nl is not None:
         m.write(str(nl), format="nl", io_options={"symbolic_solver_labels": True})
         console().print(f"wrote {nl} (variable and constraint names in {nl.with_suffix('.col')} / .row)")

@@ -155,13 +155,22 @@ def _is_number(x) -> bool:
 
 
 class NumericPhaseContext(PhaseContext):
-    """All nodes at once with numpy, from the parameters P (n_dof x n_params) and duration T."""
+    """Numbers from the parameters P (n_dof x n_params) and duration T.
+
+    ``vectorized`` evaluates all nodes at once with numpy arrays (fast for many
+    nodes); otherwise each node is evaluated on demand with Python floats
+    (fast for one or two nodes, as when placing an initial guess).
+    """
 
     def __init__(self, skeleton, load, s_nodes, transcription, params: np.ndarray, duration: float,
-                 contact: Sequence[tuple[str, float, float]] = ()):
-        from motionspec.dynamics.algebra import numpy_ops
+                 contact: Sequence[tuple[str, float, float]] = (), vectorized: bool = True):
+        from motionspec.dynamics.algebra import numpy_ops, ops_for
 
         super().__init__(skeleton, load, s_nodes, transcription, float(duration), numpy_ops(), contact)
+        self.vectorized = vectorized
+        self._per_node: dict[int, DynamicsResult] = {}
+        if not vectorized:
+            self.ops = ops_for(0.0)
         self.params = np.asarray(params, dtype=float)
         T = self.duration
         scale = (1.0, 1.0 / T, 1.0 / T**2)
@@ -180,13 +189,21 @@ class NumericPhaseContext(PhaseContext):
         return self._with_contact(inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops), self.s)
 
     def _dynamics(self, k):
-        return self._all
+        if self.vectorized:
+            return self._all
+        if k not in self._per_node:
+            q, qd, qdd = ([float(v) for v in c[:, k]] for c in self.coords)
+            result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops)
+            self._per_node[k] = self._with_contact(result, float(self.s[k]))
+        return self._per_node[k]
 
     def _node_key(self, k):
-        return "all"
+        return "all" if self.vectorized else k
 
     def _pick(self, value, k):
-        return float(value[k]) if isinstance(value, np.ndarray) else float(value)
+        if isinstance(value, np.ndarray):
+            return float(value[k]) if value.ndim else float(value)
+        return float(value)
 
     # whole-trajectory arrays for result files
     def series(self, name: str) -> np.ndarray:

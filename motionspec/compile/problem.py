@@ -162,7 +162,7 @@ def initial_parameters(problem: PhaseProblem) -> np.ndarray:
             for i, dof in enumerate(sk.dof_names):
                 if hints[dof]:
                     q[i] = np.interp(s, *zip(*sorted(hints[dof])))
-            q[free] = _place_free_dofs(problem, s, q, free)
+            q[free] = _place_free_dofs(problem, s, q, free, np.array(times))
             for i in free:
                 hints[sk.dof_names[i]].append((s, float(q[i])))
     grid = np.linspace(0.0, 1.0, 41)
@@ -179,8 +179,12 @@ def _neutral(joint) -> float:
     return 0.0 if lo <= 0.0 <= hi else 0.5 * (lo + hi)
 
 
-def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[int]) -> np.ndarray:
-    """Values of the free DOFs that minimize the constraint violations of a static pose at time s."""
+def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[int], times: np.ndarray) -> np.ndarray:
+    """Values of the free DOFs that minimize the constraint violations of a static pose at time s.
+
+    The pose is evaluated on a grid of just the suggested ``times`` (so rows
+    tied to any of them can be generated) and only rows about time s count.
+    """
     from scipy.optimize import least_squares
 
     from motionspec.compile.context import NumericPhaseContext
@@ -189,11 +193,13 @@ def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[
         pose = q.copy()
         pose[free] = values
         P = np.repeat(pose[:, None], problem.n_params, axis=1)  # a constant trajectory: at rest
-        ctx = NumericPhaseContext(problem.skeleton, problem.load, np.array([s]), problem.transcription, P,
-                                  problem.duration, problem.contact)
+        ctx = NumericPhaseContext(problem.skeleton, problem.load, times, problem.transcription, P,
+                                  problem.duration, problem.contact, vectorized=False)
         out = []
         for term in problem.constraints:
             for row in term.plugin.rows(ctx):
+                if row.s is not None and abs(row.s - s) > 1e-9:
+                    continue  # a row about another time of the phase
                 value = float(row.expr)
                 if row.lower is not None and value < row.lower:
                     out.append(row.lower - value)
@@ -203,4 +209,5 @@ def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[
                     out.append(0.0)
         return np.array(out) if out else np.zeros(1)
 
-    return least_squares(violations, q[free], method="trf", x_scale=1.0).x
+    # A guess needs millimetre accuracy, not machine precision.
+    return least_squares(violations, q[free], method="trf", xtol=1e-6, ftol=1e-6, gtol=1e-8).x

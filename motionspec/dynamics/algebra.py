@@ -18,6 +18,8 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 Scalar = Any
 Vec3 = tuple[Scalar, Scalar, Scalar]
 Mat3 = tuple[Vec3, Vec3, Vec3]
@@ -26,60 +28,70 @@ ZERO3: Vec3 = (0.0, 0.0, 0.0)
 IDENTITY3: Mat3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
+_NUMBERS = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
+
+
 def is_number(x: Scalar) -> bool:
-    """True for plain Python/numpy scalar numbers (not arrays, not expressions)."""
-    return isinstance(x, (int, float)) and not isinstance(x, bool)
+    """True for plain Python/numpy scalar numbers (not arrays, not expressions, not bools)."""
+    return type(x) in _NUMBERS
 
 
 def is_zero(x: Scalar) -> bool:
-    return is_number(x) and x == 0
+    return type(x) in _NUMBERS and x == 0
 
 
 def is_one(x: Scalar) -> bool:
-    return is_number(x) and x == 1
+    return type(x) in _NUMBERS and x == 1
 
 
+# The helpers below are the hot path of every model build: one type lookup per operand.
 def add(a: Scalar, b: Scalar) -> Scalar:
-    if is_zero(a):
-        return b
-    if is_zero(b):
+    na, nb = type(a) in _NUMBERS, type(b) in _NUMBERS
+    if na:
+        if nb:
+            return float(a + b)
+        return b if a == 0 else a + b
+    if nb and b == 0:
         return a
-    if is_number(a) and is_number(b):
-        return float(a + b)
     return a + b
 
 
 def sub(a: Scalar, b: Scalar) -> Scalar:
-    if is_zero(b):
-        return a
-    if is_zero(a):
-        return neg(b)
-    if is_number(a) and is_number(b):
-        return float(a - b)
+    na, nb = type(a) in _NUMBERS, type(b) in _NUMBERS
+    if nb:
+        if na:
+            return float(a - b)
+        return a if b == 0 else a - b
+    if na and a == 0:
+        return -b
     return a - b
 
 
 def neg(a: Scalar) -> Scalar:
-    if is_zero(a):
-        return 0.0
-    if is_number(a):
-        return float(-a)
+    if type(a) in _NUMBERS:
+        return float(-a) if a != 0 else 0.0
     return -a
 
 
 def mul(a: Scalar, b: Scalar) -> Scalar:
-    if is_zero(a) or is_zero(b):
-        return 0.0
-    if is_one(a):
-        return b
-    if is_one(b):
-        return a
-    if is_number(a) and is_number(b):
-        return float(a * b)
-    if is_number(a) and a == -1:
-        return neg(b)
-    if is_number(b) and b == -1:
-        return neg(a)
+    na, nb = type(a) in _NUMBERS, type(b) in _NUMBERS
+    if na:
+        if a == 0:
+            return 0.0
+        if nb:
+            return float(a * b)
+        if a == 1:
+            return b
+        if a == -1:
+            return -b
+        return a * b
+    if nb:
+        if b == 0:
+            return 0.0
+        if b == 1:
+            return a
+        if b == -1:
+            return -a
     return a * b
 
 

@@ -22,7 +22,10 @@ from motionspec.nlp.status import Status, from_ipopt
 IPOPT_DEFAULTS: dict[str, Any] = {
     "tol": 1e-6,
     "max_iter": 1000,
-    "mu_strategy": "adaptive",
+    # Monotone barrier from a small mu: the adaptive strategy drove mu to 1e-8 within ~20 iterations on
+    # the lift and then crawled with tiny steps (80 iterations vs 28-57 measured over 20-80 nodes, same optimum).
+    "mu_strategy": "monotone",
+    "mu_init": 1e-3,
     "print_level": 0,
     "sb": "yes",  # no banner
     "linear_solver": "mumps",

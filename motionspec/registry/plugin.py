@@ -76,12 +76,18 @@ class CostTerm(Plugin):
 
 @dataclass(frozen=True)
 class Row:
-    """One constraint row: lower <= expr <= upper (None = unbounded), with a readable label."""
+    """One constraint row: lower <= expr <= upper (None = unbounded), with a readable label.
+
+    ``s`` is the normalized time the row refers to (``ctx.s[k]`` for a node
+    row), when it refers to one; the framework uses it to build initial
+    guesses from the rows at a given time and to report violations by time.
+    """
 
     label: str
     expr: Any
     lower: float | None = None
     upper: float | None = None
+    s: float | None = None
 
 
 class ConstraintTerm(Plugin):

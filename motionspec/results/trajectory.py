@@ -65,3 +65,13 @@ def write_csv(path, columns: dict[str, np.ndarray]) -> None:
     names = list(columns)
     data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
     np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+
+
+def read_csv(path) -> dict[str, np.ndarray]:
+    """A result CSV (e.g. trajectory.csv) as {column name: array}, names exactly as in the header."""
+    from pathlib import Path
+
+    text = Path(path).read_text(encoding="utf-8").splitlines()
+    names = text[0].split(",")
+    data = np.loadtxt(text[1:], delimiter=",", ndmin=2)
+    return {name: data[:, i] for i, name in enumerate(names)}

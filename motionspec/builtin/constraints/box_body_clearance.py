@@ -47,4 +47,4 @@ class BoxBodyClearance(ConstraintTerm):
                 c = ctx.point(k, name).p
                 b = ctx.load_state(k).p
                 dx, dz = b[0] - c[0], b[2] - c[2]
-                yield Row(f"{name}@{k}", dx * dx + dz * dz, (r_box + radius) ** 2, None)
+                yield Row(f"{name}@{k}", dx * dx + dz * dz, (r_box + radius) ** 2, None, s=ctx.s[k])

@@ -37,5 +37,5 @@ class FootContact(ConstraintTerm):
         for target in self.params.targets:
             for k in range(ctx.n_nodes):
                 p = ctx.point(k, target.point).p
-                yield Row(f"{target.point}.x@{k}", p[0], target.x - tol, target.x + tol)
-                yield Row(f"{target.point}.z@{k}", p[2], target.z - tol, target.z + tol)
+                yield Row(f"{target.point}.x@{k}", p[0], target.x - tol, target.x + tol, s=ctx.s[k])
+                yield Row(f"{target.point}.z@{k}", p[2], target.z - tol, target.z + tol, s=ctx.s[k])

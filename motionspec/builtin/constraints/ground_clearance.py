@@ -31,4 +31,4 @@ class GroundClearance(ConstraintTerm):
     def rows(self, ctx):
         for name in self.names(ctx.skeleton):
             for k in range(ctx.n_nodes):
-                yield Row(f"{name}@{k}", ctx.point(k, name).p[2], self.params.min_height, None)
+                yield Row(f"{name}@{k}", ctx.point(k, name).p[2], self.params.min_height, None, s=ctx.s[k])

@@ -52,4 +52,4 @@ class JointLimits(ConstraintTerm):
     def rows(self, ctx):
         for name, (lo, hi) in self.limits(ctx.skeleton).items():
             for k in range(ctx.n_nodes):
-                yield Row(f"{name}@{k}", ctx.q(k, name), lo, hi)
+                yield Row(f"{name}@{k}", ctx.q(k, name), lo, hi, s=ctx.s[k])

@@ -51,4 +51,4 @@ class Posture(ConstraintTerm):
     def rows(self, ctx):
         s = fraction(self.params.at)
         for name, (target, tol) in self.targets(ctx.skeleton).items():
-            yield Row(f"{name}@{self.params.at}", ctx.q_at(s, name), target - tol, target + tol)
+            yield Row(f"{name}@{self.params.at}", ctx.q_at(s, name), target - tol, target + tol, s=s)

@@ -27,4 +27,4 @@ class Rest(ConstraintTerm):
         for at in self.params.at:
             s = fraction(at)
             for name in names:
-                yield Row(f"{name}@{at}", ctx.qd_at(s, name), 0.0, 0.0)
+                yield Row(f"{name}@{at}", ctx.qd_at(s, name), 0.0, 0.0, s=s)

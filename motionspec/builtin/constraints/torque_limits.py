@@ -37,4 +37,4 @@ class TorqueLimits(ConstraintTerm):
                 continue
             lo, hi = (self.params.fraction * v for v in limits)
             for k in range(ctx.n_nodes):
-                yield Row(f"{name}@{k}", ctx.tau(k, name), lo, hi)
+                yield Row(f"{name}@{k}", ctx.tau(k, name), lo, hi, s=ctx.s[k])

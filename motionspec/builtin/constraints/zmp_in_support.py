@@ -36,5 +36,5 @@ class ZmpInSupport(ConstraintTerm):
             x_front = ctx.point(k, self.params.front).p[0]
             moment_y = moment[1]
             fz = force[2]
-            yield Row(f"rear@{k}", (-moment_y - (x_rear + m) * fz) / weight, 0.0, None)
-            yield Row(f"front@{k}", ((x_front - m) * fz + moment_y) / weight, 0.0, None)
+            yield Row(f"rear@{k}", (-moment_y - (x_rear + m) * fz) / weight, 0.0, None, s=ctx.s[k])
+            yield Row(f"front@{k}", ((x_front - m) * fz + moment_y) / weight, 0.0, None, s=ctx.s[k])

@@ -1,0 +1,42 @@
+"""Constraint ``load_position``: the held load's centre at a given place at a given time."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from motionspec.builtin.common import PhaseTime, fraction
+from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.units import Length
+
+
+class LoadPosition(ConstraintTerm):
+    """Box centre within ``tolerance`` of (x, z) at one time of the phase.
+
+    Pins where the load is picked up (a box on the floor) or set down (on a
+    table): the posture bounds alone let the hands start anywhere within
+    their tolerance, which would lift the box off the floor before the lift.
+    """
+
+    class Params(PluginParams):
+        at: PhaseTime = Field(description="'start', 'end', or a fraction of the phase duration.")
+        x: Length = Field(description="Antero-posterior position of the load centre (m).")
+        z: Length = Field(description="Height of the load centre (m).")
+        tolerance: Length = Field(0.01, gt=0, description="Allowed distance per axis (m).")
+
+    def rows(self, ctx):
+        s = fraction(self.params.at)
+        k = _node_at(ctx, s)
+        p = ctx.load_state(k).p
+        tol = self.params.tolerance
+        yield Row(f"x@{self.params.at}", p[0], self.params.x - tol, self.params.x + tol, s=s)
+        yield Row(f"z@{self.params.at}", p[2], self.params.z - tol, self.params.z + tol, s=s)
+
+
+def _node_at(ctx, s: float) -> int:
+    """The node at normalized time s (load kinematics are evaluated at nodes)."""
+    import numpy as np
+
+    k = int(np.argmin(np.abs(ctx.s - s)))
+    if abs(ctx.s[k] - s) > 1e-9:
+        raise ValueError(f"load_position at s = {s} needs a node there; use 'start', 'end' or a node time")
+    return k

@@ -1,0 +1,158 @@
+"""The derivative oracle: values against Pyomo's own evaluation, derivatives against finite differences."""
+
+from __future__ import annotations
+
+import gc
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from conftest import SPECS
+
+
+def _compiled(overrides=(), nodes=7):
+    from motionspec.compile.problem import build_problem
+    from motionspec.compile.pyomo_model import compile_phase
+    from motionspec.spec.loader import load_spec
+
+    task = load_spec(SPECS / "lift_2d.yaml", [f"phases.lift.nodes={nodes}", *overrides])
+    problem = build_problem(task, "lift")
+    return problem, compile_phase(problem)
+
+
+@pytest.fixture(scope="module", params=["fixed", "free"])
+def lift(request):
+    from motionspec.nlp.build import build_oracle
+
+    overrides = [] if request.param == "fixed" else ["phases.lift.duration={free: {lower: 0.8, upper: 2.0}}"]
+    problem, compiled = _compiled(overrides)
+    return problem, compiled, build_oracle(compiled)
+
+
+def _points(problem, count=3):
+    rng = np.random.default_rng(0)
+    for _ in range(count):
+        x = problem.x0 + rng.normal(scale=0.05, size=problem.n_x)
+        if problem.free_duration:
+            x[-1] = 1.3
+        yield x
+
+
+def _set(compiled, x):
+    for var, value in zip(compiled.variables, x):
+        var.set_value(float(value))
+
+
+def test_values_match_pyomo(lift):
+    """Pyomo's own evaluation walks the named-Expression DAG without memoization (slow), so a sample of
+    rows from every constraint term is compared, plus the objective."""
+    import pyomo.environ as pyo
+
+    problem, compiled, oracle = lift
+    rng = np.random.default_rng(2)
+    terms = sorted({r.term for r in compiled.rows})
+    sample = [int(rng.choice([i for i, r in enumerate(compiled.rows) if r.term == t])) for t in terms]
+    for x in _points(problem, 1):
+        _set(compiled, x)
+        reference = np.array([pyo.value(compiled.constraints[i].body) for i in sample])
+        np.testing.assert_allclose(oracle.constraints(x)[sample], reference, rtol=1e-10, atol=1e-10)
+
+
+def test_objective_matches_numeric_evaluation(lift):
+    """The oracle's objective equals the numpy evaluation of the same cost plugins (framework quadrature)."""
+    from motionspec.compile.rows import evaluate_costs
+
+    problem, _, oracle = lift
+    for x in _points(problem, 2):
+        total = sum(c["weighted"] for c in evaluate_costs(problem, x).values())
+        assert oracle.objective(x) == pytest.approx(total, rel=1e-10)
+
+
+def test_numeric_rows_match_the_model(lift):
+    """The numpy evaluation of the plugins gives the same rows as the compiled model."""
+    from motionspec.compile.rows import evaluate_rows
+
+    problem, compiled, oracle = lift
+    for x in _points(problem, 2):
+        rows = evaluate_rows(problem, x)
+        assert [(r.term, r.label) for r in compiled.rows] == list(zip(rows.terms, rows.labels))
+        np.testing.assert_allclose(rows.values, oracle.constraints(x), rtol=1e-9, atol=1e-9)
+
+
+def _dense_jacobian(oracle, x):
+    r, c = oracle.jacobian_structure()
+    return sp.coo_matrix((oracle.jacobian(x), (r, c)), shape=(oracle.n_g, oracle.n_x)).toarray()
+
+
+def test_first_derivatives_match_finite_differences(lift):
+    problem, _, oracle = lift
+    h = 1e-6
+    for x in _points(problem, 2):
+        J = _dense_jacobian(oracle, x)
+        grad = oracle.gradient(x)
+        for j in range(oracle.n_x):
+            e = np.zeros(oracle.n_x)
+            e[j] = h
+            fd_g = (oracle.constraints(x + e) - oracle.constraints(x - e)) / (2 * h)
+            fd_f = (oracle.objective(x + e) - oracle.objective(x - e)) / (2 * h)
+            np.testing.assert_allclose(J[:, j], fd_g, rtol=1e-5, atol=1e-5 * (1 + np.abs(fd_g).max()))
+            assert grad[j] == pytest.approx(fd_f, rel=1e-5, abs=1e-8)
+
+
+def test_hessian_of_lagrangian_matches_finite_differences(lift):
+    problem, _, oracle = lift
+    rng = np.random.default_rng(1)
+    lam = rng.normal(size=oracle.n_g)
+    sigma = 0.7
+    h = 1e-6
+    for x in _points(problem, 1):
+        r, c = oracle.hessian_structure()
+        assert (r >= c).all(), "IPOPT expects the lower triangle"
+        lower = sp.coo_matrix((oracle.hessian(x, lam, sigma), (r, c)), shape=(oracle.n_x,) * 2).toarray()
+        H = lower + lower.T - np.diag(np.diag(lower))
+
+        def grad_lagrangian(y):
+            return sigma * oracle.gradient(y) + _dense_jacobian(oracle, y).T @ lam
+
+        for j in range(oracle.n_x):
+            e = np.zeros(oracle.n_x)
+            e[j] = h
+            fd = (grad_lagrangian(x + e) - grad_lagrangian(x - e)) / (2 * h)
+            np.testing.assert_allclose(H[:, j], fd, rtol=1e-4, atol=1e-4 * (1 + np.abs(fd).max()))
+
+
+def test_interior_nodes_share_one_structure_class():
+    """Derivative code is generated per structure, not per node: the class count does not grow."""
+    from motionspec.nlp.build import build_oracle
+
+    counts = {}
+    for nodes in (5, 9, 17):
+        _, compiled = _compiled(nodes=nodes)
+        oracle = build_oracle(compiled)
+        counts[nodes] = (len(oracle.classes), sum(c.n_members for c in oracle.classes))
+    assert {n: c[0] for n, c in counts.items()} == {5: 2, 9: 2, 17: 2}
+    assert {n: c[1] for n, c in counts.items()} == {5: 5, 9: 9, 17: 17}
+
+
+def test_translation_keeps_visited_nodes_alive():
+    """Expressions built on the fly must not be freed while the memo holds their id (the probe's bug)."""
+    import casadi as ca
+    import pyomo.environ as pyo
+
+    from motionspec.nlp.translate import PyomoToCasadi
+
+    m = pyo.ConcreteModel()
+    m.x = pyo.Var(range(2))
+    sx = [ca.SX.sym(f"x{i}") for i in range(2)]
+    translate = PyomoToCasadi({id(m.x[i]): sx[i] for i in range(2)})
+    results = []
+    for k in range(200):
+        expr = (m.x[0] + k) * m.x[1]  # a temporary: dropped after translation
+        results.append(translate(expr))
+        del expr
+        if k % 25 == 0:
+            gc.collect()
+    f = ca.Function("f", sx, results)
+    values = np.array(f(2.0, 3.0)).ravel() if len(results) == 1 else np.array([float(v) for v in f(2.0, 3.0)])
+    np.testing.assert_allclose(values, [(2.0 + k) * 3.0 for k in range(200)])
