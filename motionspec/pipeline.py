@@ -50,10 +50,25 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
     """Build, differentiate and solve one phase; evaluate constraints and costs at the result."""
     say = progress or (lambda *_: None)
     start = time.perf_counter()
-    problem = build_problem(task, phase_name)
-    bounds = evaluate_rows(problem, problem.x0)
     solver = task.solver.name
-    oracle, timings, cache_state, n_classes = _oracle(task, problem, bounds, solver, cache, say)
+    key = cache.key(task, phase_name) if cache is not None and solver == "ipopt" else None
+    cached = cache.load(key) if key is not None else None
+    t = time.perf_counter()
+    problem = build_problem(task, phase_name, initial_guess=cached.x0 if cached is not None else None)
+    guess_s = time.perf_counter() - t
+    bounds = evaluate_rows(problem, problem.x0)
+    if cached is not None:
+        say(phase_name, "cache", {"hit": True})
+        oracle, cache_state = cached.oracle, "hit"
+        timings = {"build_s": 0.0, "derivative_setup_s": cached.load_s}
+    else:
+        oracle, timings = _oracle(problem, bounds, solver, say)
+        cache_state = "off"
+        if key is not None:
+            cache.store(key, oracle, problem.x0)
+            cache_state = "miss"
+    timings["initial_guess_s"] = guess_s
+    n_classes = len(oracle.classes)
     nlp = NLP(oracle, problem.x0, problem.x_lower, problem.x_upper, bounds.lower, bounds.upper)
     say(phase_name, "solve", {"solver": solver, "n_x": problem.n_x, "n_g": len(bounds.labels)})
 
@@ -70,20 +85,12 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
     return outcome
 
 
-def _oracle(task, problem: PhaseProblem, bounds: RowTable, solver: str, cache, say):
+def _oracle(problem: PhaseProblem, bounds: RowTable, solver: str, say):
+    """Compile the Pyomo model and generate the oracle (values only for the finite-difference route)."""
     from motionspec.compile.pyomo_model import compile_phase
     from motionspec.nlp.build import build_oracle
 
-    timings = {"build_s": 0.0, "derivative_setup_s": 0.0}
-    exact = solver == "ipopt"
-    key = cache.key(task, problem.name) if cache is not None and exact else None
-    if key is not None:
-        t = time.perf_counter()
-        oracle = cache.load(key)
-        if oracle is not None:
-            timings["derivative_setup_s"] = time.perf_counter() - t
-            say(problem.name, "cache", {"hit": True})
-            return oracle, timings, "hit", len(oracle.classes)
+    timings = {}
     say(problem.name, "build", {})
     t = time.perf_counter()
     compiled = compile_phase(problem)
@@ -92,11 +99,9 @@ def _oracle(task, problem: PhaseProblem, bounds: RowTable, solver: str, cache, s
         raise InternalError("the Pyomo rows and the numeric rows of a phase disagree")
     say(problem.name, "derivatives", {})
     t = time.perf_counter()
-    oracle = build_oracle(compiled, derivatives=exact)
+    oracle = build_oracle(compiled, derivatives=solver == "ipopt")
     timings["derivative_setup_s"] = time.perf_counter() - t
-    if key is not None:
-        cache.store(key, oracle)
-    return oracle, timings, ("miss" if key is not None else "off"), len(oracle.classes)
+    return oracle, timings
 
 
 def solve_task(task, *, progress: PhaseProgress | None = None, cache=None, phases: list[str] | None = None

@@ -88,8 +88,8 @@ class PhaseProblem:
         return NumericPhaseContext(self.skeleton, self.load, self.s_nodes, self.transcription, P, T, self.contact)
 
 
-def build_problem(task, phase_name: str) -> PhaseProblem:
-    """Resolve one phase of a validated ``TaskSpec``."""
+def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None) -> PhaseProblem:
+    """Resolve one phase of a validated ``TaskSpec``; compute its initial guess unless one is given."""
     from motionspec.skeleton.build import build_load, build_skeleton
 
     phase = task.phases[phase_name]
@@ -106,7 +106,7 @@ def build_problem(task, phase_name: str) -> PhaseProblem:
         duration, bounds, _terms(phase.costs, "cost"), _terms(phase.constraints, "constraint"),
         [(body, *(_ramp(v))) for body, v in phase.ground_contact.items()],
     )
-    _set_variables(problem)
+    _set_variables(problem, initial_guess)
     return problem
 
 
@@ -127,10 +127,12 @@ def _terms(entries, kind: str) -> list[Term]:
     return out
 
 
-def _set_variables(problem: PhaseProblem) -> None:
+def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | None) -> None:
     """Bounds (none on control points, the duration's on T) and the initial guess."""
-    P0 = initial_parameters(problem)
-    problem.x0 = problem.join(P0)
+    if initial_guess is not None and len(initial_guess) == problem.n_x:
+        problem.x0 = np.asarray(initial_guess, dtype=float)
+    else:
+        problem.x0 = problem.join(initial_parameters(problem))
     lower = np.full(problem.n_x, -np.inf)
     upper = np.full(problem.n_x, np.inf)
     if problem.free_duration:

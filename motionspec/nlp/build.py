@@ -138,7 +138,7 @@ def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives:
     f, g = fn(z)
     n_rows = g.shape[0]
     n = len(members)
-    value = ca.Function("value", [z], [ca.densify(f), ca.densify(g)]).map(n)
+    value = ca.Function("value", [z], [ca.densify(f), ca.densify(g)])
     first = second = None
     jac = hess = ca.SX(n_rows, n_z)
     if derivatives:
@@ -147,8 +147,8 @@ def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives:
         grad = ca.gradient(f, z)
         jac = ca.jacobian(g, z)
         hess, _ = ca.hessian(sigma * f + (ca.dot(lam, g) if n_rows else 0), z)
-        first = ca.Function("first", [z], [ca.densify(grad), jac]).map(n)
-        second = ca.Function("second", [z, sigma, lam], [hess]).map(n)
+        first = ca.Function("first", [z], [ca.densify(grad), jac])
+        second = ca.Function("second", [z, sigma, lam], [hess])
     maps = [_linear_map(grp, leaf_maps) for grp in members]
     n_cols = max(1, max(len(cols) for cols, _, _ in maps))
     A = np.zeros((n, n_z, n_cols))

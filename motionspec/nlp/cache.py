@@ -16,6 +16,8 @@ import json
 import os
 import pickle
 import sys
+import time
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
@@ -46,6 +48,13 @@ def _plugin_source_hash(plugin) -> str:
     return hashlib.sha256(source.encode()).hexdigest()
 
 
+@dataclass
+class CacheEntry:
+    oracle: Oracle
+    x0: np.ndarray  # the initial guess computed for the same spec
+    load_s: float
+
+
 class OracleCache:
     def __init__(self, directory: Path):
         self.directory = Path(directory)
@@ -66,21 +75,24 @@ class OracleCache:
     def _path(self, key: str) -> Path:
         return self.directory / f"{key}.pkl"
 
-    def load(self, key: str) -> Oracle | None:
+    def load(self, key: str) -> "CacheEntry | None":
         path = self._path(key)
         if not path.exists():
             return None
+        start = time.perf_counter()
         try:
             with path.open("rb") as fh:
                 data = pickle.load(fh)
             classes = [_class_from(d) for d in data["classes"]]
-            return Oracle(data["n_x"], data["n_g"], classes)
+            oracle = Oracle(data["n_x"], data["n_g"], classes)
         except Exception:  # a corrupt or incompatible entry is a miss, never an error
             return None
+        return CacheEntry(oracle, np.asarray(data["x0"]), time.perf_counter() - start)
 
-    def store(self, key: str, oracle: Oracle) -> None:
+    def store(self, key: str, oracle: Oracle, x0: np.ndarray) -> None:
         self.directory.mkdir(parents=True, exist_ok=True)
-        data = {"n_x": oracle.n_x, "n_g": oracle.n_g, "classes": [_class_to(c) for c in oracle.classes]}
+        data = {"n_x": oracle.n_x, "n_g": oracle.n_g, "x0": np.asarray(x0),
+                "classes": [_class_to(c) for c in oracle.classes]}
         tmp = self._path(key).with_suffix(".tmp")
         with tmp.open("wb") as fh:
             pickle.dump(data, fh, protocol=pickle.HIGHEST_PROTOCOL)
@@ -88,9 +100,10 @@ class OracleCache:
 
 
 def _class_to(c: GroupClass) -> dict:
+    # The per-member functions are stored; GroupClass maps them over its members on load.
     return {
         "n_z": c.n_z, "n_rows": c.n_rows,
-        "value": c.value.serialize(), "first": c.first.serialize(), "second": c.second.serialize(),
+        **{k: getattr(c, k).serialize() for k in ("value", "first", "second")},
         "jac_nz": c.jac_nz, "hess_nz": c.hess_nz, "A": c.A, "C": c.C, "cols": c.cols, "rows": c.rows,
     }
 

@@ -50,9 +50,9 @@ class GroupClass:
 
     n_z: int
     n_rows: int
-    value: ca.Function  # z -> (f, g), mapped over members, dense outputs
-    first: ca.Function | None  # z -> (grad f dense, J sparse); None for a value-only oracle
-    second: ca.Function | None  # (z, sigma, lam) -> H sparse
+    value: ca.Function  # one member: z -> (f, g), dense outputs
+    first: ca.Function | None  # one member: z -> (grad f dense, J sparse); None for a value-only oracle
+    second: ca.Function | None  # one member: (z, sigma, lam) -> H sparse
     jac_nz: tuple[np.ndarray, np.ndarray]  # (rows, z-columns) of J's nonzeros in one member
     hess_nz: tuple[np.ndarray, np.ndarray]  # (rows, columns) of H's nonzeros in one member
     A: np.ndarray  # (members, n_z, n_cols)
@@ -61,9 +61,10 @@ class GroupClass:
     rows: np.ndarray  # (members, n_rows) global constraint rows of each member
 
     def __post_init__(self):
-        self._value = Buffered(self.value)
-        self._first = Buffered(self.first) if self.first is not None else None
-        self._second = Buffered(self.second) if self.second is not None else None
+        n = self.n_members
+        self._value = Buffered(self.value.map(n))
+        self._first = Buffered(self.first.map(n)) if self.first is not None else None
+        self._second = Buffered(self.second.map(n)) if self.second is not None else None
         self._first_at: tuple[bytes, tuple] | None = None
 
     @property
