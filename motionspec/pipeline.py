@@ -15,7 +15,7 @@ import numpy as np
 
 from motionspec.compile.problem import PhaseProblem, build_problem
 from motionspec.compile.rows import RowTable, evaluate_costs, evaluate_rows
-from motionspec.errors import InternalError, MotionspecError
+from motionspec.errors import InternalError
 from motionspec.nlp.solvers import NLP, SOLVERS, SolverResult
 from motionspec.nlp.status import Status
 
@@ -42,19 +42,18 @@ class PhaseOutcome:
         return self.result.status
 
 
-class GraphNotSupported(MotionspecError, ValueError):
-    """The spec chains phases with graph edges; that solve strategy is not available here."""
-
-
-def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None, cache=None) -> PhaseOutcome:
+def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None, cache=None,
+                extra_constraints: list = ()) -> PhaseOutcome:
     """Build, differentiate and solve one phase; evaluate constraints and costs at the result."""
     say = progress or (lambda *_: None)
     start = time.perf_counter()
     solver = task.solver.name
-    key = cache.key(task, phase_name) if cache is not None and solver == "ipopt" else None
+    key = cache.key(task, phase_name, extra_constraints) if cache is not None and solver == "ipopt" else None
     cached = cache.load(key) if key is not None else None
     t = time.perf_counter()
-    problem = build_problem(task, phase_name, initial_guess=cached.x0 if cached is not None else None)
+    problem = build_problem(task, phase_name, initial_guess=cached.x0 if cached is not None else None,
+                            scales=cached.scales if cached is not None else None,
+                            extra_constraints=list(extra_constraints))
     guess_s = time.perf_counter() - t
     bounds = evaluate_rows(problem, problem.x0)
     if cached is not None:
@@ -65,7 +64,7 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
         oracle, timings = _oracle(problem, bounds, solver, say)
         cache_state = "off"
         if key is not None:
-            cache.store(key, oracle, problem.x0)
+            cache.store(key, oracle, problem.x0, {t.key: t.scale for t in problem.costs})
             cache_state = "miss"
     timings["initial_guess_s"] = guess_s
     n_classes = len(oracle.classes)
@@ -106,14 +105,21 @@ def _oracle(problem: PhaseProblem, bounds: RowTable, solver: str, say):
 
 def solve_task(task, *, progress: PhaseProgress | None = None, cache=None, phases: list[str] | None = None
                ) -> list[PhaseOutcome]:
-    """Solve every phase (or the named ones) of a task whose phases are independent."""
-    if task.graph.edges:
-        raise GraphNotSupported(
-            "this spec links phases with graph edges; solving a phase graph is not implemented in this version "
-            "(solve single phases with --phase, or remove 'graph.edges')"
-        )
-    names = phases or list(task.phases)
-    return [solve_phase(task, name, progress=progress, cache=cache) for name in names]
+    """Solve a task: its phase graph in dependency order (or the named phases alone, without edges)."""
+    if phases:
+        return [solve_phase(task, name, progress=progress, cache=cache) for name in phases]
+    from motionspec.graph.model import PhaseGraph
+
+    graph = PhaseGraph.from_task(task)
+    if task.solve.strategy == "simultaneous":
+        from motionspec.graph.simultaneous import solve_simultaneous
+
+        outcomes = solve_simultaneous(task, graph, progress=progress)
+    else:
+        from motionspec.graph.sequential import solve_sequential
+
+        outcomes = solve_sequential(task, graph, solve_phase, progress=progress, cache=cache)
+    return [outcomes[name] for name in graph.order]
 
 
 def converged(outcomes: list[PhaseOutcome]) -> bool:

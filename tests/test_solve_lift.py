@@ -72,6 +72,11 @@ def test_torques_match_mujoco_with_the_ground_reaction_at_the_feet(solved):
         zmp = np.array([table["zmp.x"][i], table["zmp.y"][i], 0.0])
         free = moment - np.cross(zmp, force)
         expected = data.qfrc_inverse.copy()
+        # the box is held level: its weight and inertial force act at its centre on the forearm-hand
+        box_force = -box.mass * (np.array([table[f"box.a{a}"][i] for a in "xyz"]) - [0.0, 0.0, -lift_skeleton.gravity])
+        box_centre = np.array([table[f"box.{a}"][i] for a in "xyz"])
+        mujoco.mj_jac(model, data, jacp, jacr, box_centre, model.body(box.body).id)
+        expected -= jacp.T @ box_force
         for foot in ("hindfoot_r", "hindfoot_l"):
             mujoco.mj_jac(model, data, jacp, jacr, zmp, model.body(foot).id)
             expected -= jacp.T @ (0.5 * force) + jacr.T @ (0.5 * np.array([0.0, 0.0, free[2]]))

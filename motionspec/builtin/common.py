@@ -41,3 +41,21 @@ def dof_quantity(value: "str | float", joint) -> float:
     from motionspec.units import to_si
 
     return to_si(value, "radian" if joint.kind is JointKind.REVOLUTE else "meter")
+
+
+# A window of a phase in normalized time, e.g. [0, 0.2] for the double-support part of a step.
+Window = tuple[Annotated[float, Field(ge=0.0, le=1.0)], Annotated[float, Field(ge=0.0, le=1.0)]]
+
+
+def nodes_in(ctx, window: "Window | None") -> list[int]:
+    """Indices of the nodes inside a normalized-time window (all nodes when None)."""
+    if window is None:
+        return list(range(ctx.n_nodes))
+    lo, hi = window
+    return [k for k in range(ctx.n_nodes) if lo - 1e-9 <= ctx.s[k] <= hi + 1e-9]
+
+
+def check_window(window: "Window | None", field: str = "during") -> list[Issue]:
+    if window is not None and window[0] > window[1]:
+        return [Issue((field,), f"window start {window[0]} is after its end {window[1]}", "swap the two values")]
+    return []

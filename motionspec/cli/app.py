@@ -148,7 +148,13 @@ def solve(
     out = prepare_output(output if output is not None else default_output(task.name), overwrite)
     progress = ConsoleProgress(quiet=quiet)
     outcomes = solve_task(task, progress=progress, cache=None if no_cache else default_cache(), phases=phase)
-    write_results(out, task, outcomes, time.perf_counter() - start, str(spec_path))
+    stitched = None
+    if len(task.phases) > 1 and not phase:
+        from motionspec.graph.model import PhaseGraph
+        from motionspec.graph.stitch import stitch
+
+        stitched = stitch(PhaseGraph.from_task(task), {o.name: o for o in outcomes})
+    write_results(out, task, outcomes, time.perf_counter() - start, str(spec_path), stitched)
     console().print(f"results written to {out}/ (summary.json, phases/*/trajectory.csv)")
     if not converged(outcomes):
         raise typer.Exit(EXIT_NOT_CONVERGED)

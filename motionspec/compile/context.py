@@ -32,9 +32,9 @@ class PhaseContext(ABC):
     """What a plugin may read about one phase at its evaluation nodes (k = 0 .. n_nodes-1)."""
 
     def __init__(self, skeleton: Skeleton, load, s_nodes: np.ndarray, transcription, duration: Any, ops: Ops,
-                 contact: Sequence[tuple[str, float, float]] = ()):
+                 contact: Sequence[tuple[str, Sequence[tuple[float, float]]]] = ()):
         self.skeleton = skeleton
-        self.contact = list(contact)  # (body, share at start, share at end) of the ground reaction
+        self.contact = list(contact)  # (body, (s, share) breakpoints) of the ground reaction
         self.load = load
         self.s = np.asarray(s_nodes, dtype=float)
         self.transcription = transcription
@@ -111,6 +111,12 @@ class PhaseContext(ABC):
         com, _ = center_of_mass(self._dynamics(k).kinematics)
         return self._pick_vec(com, k)
 
+    def load_point(self, k: int, local: Vec3) -> Vec3:
+        """World position of a point fixed in the load frame (e.g. a box corner (d/2, 0, -h/2))."""
+        if self.load is None:
+            raise ValueError("this phase has no load (add a 'load:' section to the spec)")
+        return self._pick_vec(self.load.point(self._dynamics(k).kinematics, local), k)
+
     def load_state(self, k: int) -> PointState:
         """Kinematics of the load's centre of mass."""
         if self.load is None:
@@ -124,7 +130,11 @@ class PhaseContext(ABC):
             return result
         from motionspec.dynamics.inverse import distribute_ground_reaction
 
-        shares = [(body, a if a == b else a + (b - a) * s) for body, a, b in self.contact]
+        shares = []
+        for body, points in self.contact:
+            xs, ys = zip(*points)
+            share = np.interp(s, xs, ys)
+            shares.append((body, float(share) if np.ndim(share) == 0 else share))
         return distribute_ground_reaction(self.skeleton, result, shares)
 
     # ------------------------------------------------------------ backend
@@ -163,7 +173,7 @@ class NumericPhaseContext(PhaseContext):
     """
 
     def __init__(self, skeleton, load, s_nodes, transcription, params: np.ndarray, duration: float,
-                 contact: Sequence[tuple[str, float, float]] = (), vectorized: bool = True):
+                 contact: Sequence = (), vectorized: bool = True):
         from motionspec.dynamics.algebra import numpy_ops, ops_for
 
         super().__init__(skeleton, load, s_nodes, transcription, float(duration), numpy_ops(), contact)

@@ -26,6 +26,11 @@ class Term:
     kind: str  # "cost" | "constraint"
     plugin: Any
     weight: float = 1.0
+    scale: float = 1.0  # normalization: the objective uses weight * J / scale
+
+    @property
+    def factor(self) -> float:
+        return self.weight / self.scale
 
 
 @dataclass
@@ -40,7 +45,7 @@ class PhaseProblem:
     duration_bounds: tuple[float, float] | None  # None: fixed
     costs: list[Term]
     constraints: list[Term]
-    contact: list[tuple[str, float, float]] = field(default_factory=list)  # (body, share at start, at end)
+    contact: list[tuple[str, list[tuple[float, float]]]] = field(default_factory=list)  # (body, (s, share) points)
     x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x_lower: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x_upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -88,9 +93,14 @@ class PhaseProblem:
         return NumericPhaseContext(self.skeleton, self.load, self.s_nodes, self.transcription, P, T, self.contact)
 
 
-def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None) -> PhaseProblem:
-    """Resolve one phase of a validated ``TaskSpec``; compute its initial guess unless one is given."""
+def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None,
+                  scales: dict[str, float] | None = None, extra_constraints: list[Term] = ()) -> PhaseProblem:
+    """Resolve one phase of a validated ``TaskSpec``; compute its initial guess and cost scales unless given.
+
+    ``extra_constraints`` are framework-made terms (boundary conditions from graph edges).
+    """
     from motionspec.skeleton.build import build_load, build_skeleton
+    from motionspec.spec.models import share_points
 
     phase = task.phases[phase_name]
     skeleton = build_skeleton(task.skeleton)
@@ -103,15 +113,26 @@ def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None
         duration, bounds = free.initial, (free.lower, free.upper)
     problem = PhaseProblem(
         phase_name, skeleton, load, transcription, node_grid(phase.nodes), trapezoid_weights(phase.nodes),
-        duration, bounds, _terms(phase.costs, "cost"), _terms(phase.constraints, "constraint"),
-        [(body, *(_ramp(v))) for body, v in phase.ground_contact.items()],
+        duration, bounds, _terms(phase.costs, "cost"), _terms(phase.constraints, "constraint") + list(extra_constraints),
+        [(body, share_points(v)) for body, v in phase.ground_contact.items()],
     )
     _set_variables(problem, initial_guess)
+    if scales is not None:
+        for term in problem.costs:
+            term.scale = scales.get(term.key, 1.0)
+    elif phase.objective.normalize == "initial_guess":
+        _normalize_at_guess(problem)
     return problem
 
 
-def _ramp(value) -> tuple[float, float]:
-    return (float(value.start), float(value.end)) if hasattr(value, "start") else (float(value), float(value))
+def _normalize_at_guess(problem: PhaseProblem) -> None:
+    """scale_i = |J_i(x0)|, so each term is 1 at the initial guess (terms that vanish there keep scale 1)."""
+    from motionspec.compile.rows import evaluate_costs
+
+    values = evaluate_costs(problem, problem.x0)
+    for term in problem.costs:
+        value = abs(values[term.key]["value"])
+        term.scale = value if value > 1e-12 else 1.0
 
 
 def _terms(entries, kind: str) -> list[Term]:
@@ -200,8 +221,8 @@ def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[
         out = []
         for term in problem.constraints:
             for row in term.plugin.rows(ctx):
-                if row.s is not None and abs(row.s - s) > 1e-9:
-                    continue  # a row about another time of the phase
+                if row.s is None or abs(row.s - s) > 1e-9:
+                    continue  # a row about another time of the phase, or relating several times
                 value = float(row.expr)
                 if row.lower is not None and value < row.lower:
                     out.append(row.lower - value)

@@ -52,7 +52,7 @@ class PyomoOps(Ops):
     """Backend functions for Pyomo, keeping intermediates as named ``kin[k, label]`` Expressions."""
 
     def __init__(self, model: pyo.ConcreteModel, node: int):
-        super().__init__(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo")
+        super().__init__(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo", exp=pyo.exp, log=pyo.log)
         self.model = model
         self.node = node
 
@@ -69,7 +69,7 @@ class PyomoPhaseContext(PhaseContext):
 
     def __init__(self, problem: PhaseProblem, model: pyo.ConcreteModel, leaves: list):
         super().__init__(problem.skeleton, problem.load, problem.s_nodes, problem.transcription, model.T_expr,
-                         Ops(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo"), problem.contact)
+                         Ops(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo", exp=pyo.exp, log=pyo.log), problem.contact)
         self.model = model
         self._leaves = leaves
         self._dyn: dict[int, DynamicsResult] = {}
@@ -171,7 +171,7 @@ def _costs(m: pyo.ConcreteModel, problem: PhaseProblem, ctx: PyomoPhaseContext):
                                    for k, w in enumerate(problem.quadrature) if w != 0.0)
         else:
             m.cost[term.key] = term.plugin.value(ctx)
-        out.append((term.key, float(term.weight), m.cost[term.key]))
+        out.append((term.key, float(term.factor), m.cost[term.key]))
     return out
 
 

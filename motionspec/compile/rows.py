@@ -68,5 +68,5 @@ def evaluate_costs(problem: PhaseProblem, x: np.ndarray) -> dict[str, dict[str, 
             value = float(ctx.duration * problem.quadrature @ values)
         else:
             value = float(term.plugin.value(ctx))
-        out[term.key] = {"value": value, "weight": term.weight, "weighted": term.weight * value}
+        out[term.key] = {"value": value, "weight": term.weight, "scale": term.scale, "weighted": term.factor * value}
     return out

@@ -201,10 +201,12 @@ class Ops:
     and arrays it is the identity.
     """
 
-    def __init__(self, sin, cos, sqrt=None, name: str = "custom"):
+    def __init__(self, sin, cos, sqrt=None, name: str = "custom", exp=None, log=None):
         self.sin = sin
         self.cos = cos
         self.sqrt = sqrt or (lambda x: x**0.5)
+        self.exp = exp or math.exp
+        self.log = log or math.log
         self.name = name
 
     def keep(self, label: str, value: Scalar) -> Scalar:  # noqa: ARG002 - hook
@@ -217,7 +219,7 @@ class Ops:
 def numpy_ops() -> Ops:
     import numpy as np
 
-    return Ops(np.sin, np.cos, np.sqrt, name="numpy")
+    return Ops(np.sin, np.cos, np.sqrt, name="numpy", exp=np.exp, log=np.log)
 
 
 def ops_for(sample: Scalar) -> Ops:
@@ -226,11 +228,11 @@ def ops_for(sample: Scalar) -> Ops:
     if module.startswith("casadi"):
         import casadi
 
-        return Ops(casadi.sin, casadi.cos, casadi.sqrt, name="casadi")
+        return Ops(casadi.sin, casadi.cos, casadi.sqrt, name="casadi", exp=casadi.exp, log=casadi.log)
     if module.startswith("pyomo"):
         import pyomo.environ as pyo
 
-        return Ops(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo")
+        return Ops(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo", exp=pyo.exp, log=pyo.log)
     if is_number(sample):
-        return Ops(math.sin, math.cos, math.sqrt, name="math")
+        return Ops(math.sin, math.cos, math.sqrt, name="math", exp=math.exp, log=math.log)
     return numpy_ops()

@@ -57,6 +57,12 @@ class RigidLoad:
     def com_in_body(self) -> Vec3:
         return tuple(float(x) for x in self.placement.apply(self.com))  # type: ignore[return-value]
 
+    def point(self, kin: KinematicState, local: Vec3) -> Vec3:
+        """World position of a point given in the load frame."""
+        from motionspec.dynamics.kinematics import point_position
+
+        return point_position(kin, self.body, tuple(float(x) for x in self.placement.apply(local)))
+
     def state(self, kin: KinematicState) -> PointState:
         """World kinematics of the load's centre of mass."""
         return point_kinematics(kin, self.body, self.com_in_body())
@@ -93,7 +99,41 @@ class PointForce:
         return [AppliedWrench(self.body, self.force, vadd(self.moment, cross(lever, self.force)))]
 
 
-Load = RigidLoad | PointForce
+@dataclass(frozen=True)
+class LevelLoad:
+    """A load carried at a point of ``body`` that keeps its orientation in the world (a box held level).
+
+    The hands (through wrists the model does not have) keep the box from
+    rotating: it translates with the grip point, so it has no angular velocity
+    and its rotational inertia does not load the arm.  Its weight and inertial
+    force act at its centre, ``offset`` (world axes) from the grip point:
+    F = -m (a_c - g), applied to ``body``.
+    """
+
+    name: str
+    body: str
+    grip: Vec3  # grip point in the body frame
+    mass: Scalar
+    offset: Vec3 = (0.0, 0.0, 0.0)  # load centre minus grip point, world axes
+    inertia: Mat3 = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    size: Vec3 | None = None
+
+    def state(self, kin: KinematicState) -> PointState:
+        grip = point_kinematics(kin, self.body, self.grip)
+        return PointState(vadd(grip.p, self.offset), grip.v, grip.a)
+
+    def point(self, kin: KinematicState, local: Vec3) -> Vec3:
+        """World position of a point given in the (world-aligned) load frame."""
+        return vadd(self.state(kin).p, local)
+
+    def wrenches(self, kin: KinematicState, gravity: float) -> list[AppliedWrench]:
+        body = kin.bodies[self.body]
+        c = self.state(kin)
+        force = vneg(vsub(vscale(self.mass, c.a), (0.0, 0.0, mul(-gravity, self.mass))))
+        return [AppliedWrench(self.body, force, cross(vsub(c.p, body.p), force))]
+
+
+Load = RigidLoad | LevelLoad | PointForce
 
 
 def box_load(

@@ -52,6 +52,7 @@ def _plugin_source_hash(plugin) -> str:
 class CacheEntry:
     oracle: Oracle
     x0: np.ndarray  # the initial guess computed for the same spec
+    scales: dict[str, float]  # cost normalization computed at that guess
     load_s: float
 
 
@@ -59,7 +60,7 @@ class OracleCache:
     def __init__(self, directory: Path):
         self.directory = Path(directory)
 
-    def key(self, task, phase_name: str) -> str:
+    def key(self, task, phase_name: str, extra_constraints=()) -> str:
         from motionspec.compile.problem import _terms
 
         phase = task.phases[phase_name]
@@ -67,8 +68,10 @@ class OracleCache:
             "skeleton": task.skeleton.model_dump(mode="json"),
             "load": task.load.model_dump(mode="json") if task.load else None,
             "phase": phase.model_dump(mode="json", exclude={"description", "reference"}),
+            "extra": [(t.key, t.name, t.plugin.params.model_dump(mode="json")) for t in extra_constraints],
         }
-        plugins = sorted({_plugin_source_hash(t.plugin) for t in _terms(phase.costs, "c") + _terms(phase.constraints, "k")})
+        terms = _terms(phase.costs, "c") + _terms(phase.constraints, "k") + list(extra_constraints)
+        plugins = sorted({_plugin_source_hash(t.plugin) for t in terms})
         material = json.dumps([FORMAT, sections, plugins, _motionspec_source_hash(), ca.__version__], sort_keys=True)
         return hashlib.sha256(material.encode()).hexdigest()
 
@@ -87,11 +90,11 @@ class OracleCache:
             oracle = Oracle(data["n_x"], data["n_g"], classes)
         except Exception:  # a corrupt or incompatible entry is a miss, never an error
             return None
-        return CacheEntry(oracle, np.asarray(data["x0"]), time.perf_counter() - start)
+        return CacheEntry(oracle, np.asarray(data["x0"]), data.get("scales", {}), time.perf_counter() - start)
 
-    def store(self, key: str, oracle: Oracle, x0: np.ndarray) -> None:
+    def store(self, key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, float]) -> None:
         self.directory.mkdir(parents=True, exist_ok=True)
-        data = {"n_x": oracle.n_x, "n_g": oracle.n_g, "x0": np.asarray(x0),
+        data = {"n_x": oracle.n_x, "n_g": oracle.n_g, "x0": np.asarray(x0), "scales": dict(scales),
                 "classes": [_class_to(c) for c in oracle.classes]}
         tmp = self._path(key).with_suffix(".tmp")
         with tmp.open("wb") as fh:

@@ -2,6 +2,7 @@
 
 OUT/summary.json                     status, timings, sizes, objective and cost terms per phase
 OUT/spec.resolved.yaml               the spec exactly as solved (overrides applied, SI units)
+OUT/trajectory.csv                   the stitched motion on one time line, with a phase column (several phases)
 OUT/phases/<phase>/trajectory.csv    time, q/qd/qdd/tau per DOF, GRF, ZMP, COM, load, contact points
 OUT/phases/<phase>/constraints.csv   every constraint row at the solution: value, bounds, violation
 OUT/phases/<phase>/solution.json     the design vector by name (reusable as an initial guess)
@@ -77,7 +78,8 @@ def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str,
     return summary
 
 
-def write_results(out: Path, task, outcomes: list[PhaseOutcome], total_time: float, spec_path: str | None) -> None:
+def write_results(out: Path, task, outcomes: list[PhaseOutcome], total_time: float, spec_path: str | None,
+                  stitched=None) -> None:
     from motionspec import __version__
 
     summary = {
@@ -87,8 +89,16 @@ def write_results(out: Path, task, outcomes: list[PhaseOutcome], total_time: flo
         "status": overall_status(outcomes).value,
         "total_wall_time_s": total_time,
         "python": platform.python_version(),
+        "strategy": task.solve.strategy,
         "phases": [phase_summary(o, dict(task.phases[o.name].reference)) for o in outcomes],
     }
+    if stitched is not None:
+        from motionspec.graph.stitch import write_stitched
+
+        summary["timeline"] = [{"slot": label, "start_s": t} for label, t in stitched.boundaries]
+        summary["duration_s"] = float(stitched.columns["time"][-1])
+        summary["seams"] = stitched.seams
+        write_stitched(out / "trajectory.csv", stitched)
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n", encoding="utf-8")
     write_resolved_spec(out / "spec.resolved.yaml", task)
     for outcome in outcomes:

@@ -22,7 +22,8 @@ def sample_grid(problem: PhaseProblem, duration: float, rate_hz: float = DEFAULT
 
 
 def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """Columns: time, q./qd./qdd./tau.<dof>, grf.*, zmp.*, com.*, <load>.*, <point>.* (contact and grip points)."""
+    """Columns: time, q./qd./qdd./tau.<dof>, grf.*, grm.*, share.<contact body>, zmp.*, com.*, <load>.*,
+    <point>.* (contact and grip points)."""
     P, T = problem.split(x)
     s = sample_grid(problem, T) if s is None else s
     ctx = NumericPhaseContext(problem.skeleton, problem.load, s, problem.transcription, P, T, problem.contact)
@@ -42,6 +43,9 @@ def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None 
         cols[f"grf.{axis}"] = force[j]
     for axis, j in (("x", 0), ("y", 1), ("z", 2)):
         cols[f"grm.{axis}"] = moment[j]
+    for body, points in problem.contact:
+        xs, ys = zip(*points)
+        cols[f"share.{body}"] = np.interp(s, xs, ys)  # fraction of the ground reaction on this body
     zx, zy = zero_moment_point(dyn.ground_force, dyn.ground_moment)
     cols["zmp.x"], cols["zmp.y"] = stack([zx, zy], (n,))
     com, _ = center_of_mass(dyn.kinematics)

@@ -82,12 +82,16 @@ def tree_problems(tree: "TreeSpec") -> list[tuple[tuple, str, str]]:
     return problems
 
 
-def build_load(spec: "LoadSpec", skeleton: Skeleton) -> "RigidLoad":
-    """The box as a rigid load welded to the body of its grip point."""
+def build_load(spec: "LoadSpec", skeleton: Skeleton):
+    """The box: held level at its grip point, or welded to the grip point's body (``grip.orientation``)."""
     import numpy as np
 
-    from motionspec.dynamics.loads import box_load
+    from motionspec.dynamics.loads import LevelLoad, box_load
 
     point = skeleton.points[spec.grip.point]
+    size = (spec.depth, spec.width, spec.height)
+    box = box_load(spec.mass, size, point.body, name=spec.name)
+    if spec.grip.orientation == "level":
+        return LevelLoad(spec.name, point.body, point.position, spec.mass, tuple(spec.grip.offset), box.inertia, size)
     placement = Placement.from_xyz_rpy(np.asarray(point.position) + np.asarray(spec.grip.offset), spec.grip.rpy)
-    return box_load(spec.mass, (spec.depth, spec.width, spec.height), point.body, placement, name=spec.name)
+    return box_load(spec.mass, size, point.body, placement, name=spec.name)

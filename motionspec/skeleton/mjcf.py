@@ -82,6 +82,8 @@ def skeleton_to_mjcf(skeleton: Skeleton, loads: Sequence = (), *, model_name: st
     for load in loads:
         if isinstance(load, RigidLoad):
             _add_load(elements[load.body], load)
+        else:  # a level load or a point force is not a welded body; apply it with xfrc_applied instead
+            root.insert(0, ET.Comment(f" load {load.name!r} ({type(load).__name__}) is not part of this model "))
     _add_visuals(skeleton, elements)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode")

@@ -62,7 +62,20 @@ def validate_data(raw: Any, smap: SourceMap, overrides: Sequence[str] = (), *, c
         from motionspec.spec.checks import semantic_diagnostics
 
         diagnostics += semantic_diagnostics(raw, smap, model)
+    if task is not None:
+        task._source = smap
+        if check and not diagnostics:
+            diagnostics += _graph_diagnostics(task)
     if diagnostics or task is None:
         raise SpecError(dedupe(diagnostics), smap.file)
-    task._source = smap
     return task
+
+
+def _graph_diagnostics(task) -> list[Diagnostic]:
+    from motionspec.graph.model import PhaseGraph
+
+    try:
+        PhaseGraph.from_task(task)
+    except SpecError as exc:
+        return exc.diagnostics
+    return []

@@ -172,11 +172,18 @@ class SkeletonSpec(Strict):
 
 # ------------------------------------------------------------------------------- load
 class GripSpec(Strict):
-    """How the hands hold the load: the load centre relative to a grip point, in that point's body frame."""
+    """How the hands hold the load."""
 
     point: str = Field("grip", description="Name of a skeleton point of kind 'grip'.")
-    offset: Vec3Length = Field((0.0, 0.0, 0.0), description="Load centre minus grip point (m), body frame.")
-    rpy: tuple[Angle, Angle, Angle] = Field((0.0, 0.0, 0.0), description="Load frame orientation in the body frame.")
+    orientation: Literal["level", "rigid"] = Field(
+        "level",
+        description="'level': the load translates with the grip point and keeps its orientation (a box held "
+        "level; the model has no wrists); 'rigid': welded to the hand segment, rotating with it.",
+    )
+    offset: Vec3Length = Field((0.0, 0.0, 0.0), description="Load centre minus grip point (m): world axes when "
+                               "level, body axes when rigid.")
+    rpy: tuple[Angle, Angle, Angle] = Field((0.0, 0.0, 0.0), description="Rigid only: load frame orientation in the "
+                                            "body frame.")
 
 
 class LoadSpec(Strict):
@@ -270,10 +277,24 @@ class ConstraintSpec(TermSpec):
     pass
 
 
-def _share_sums(shares: dict) -> tuple[float, float]:
-    start = sum(v.start if isinstance(v, ShareRamp) else v for v in shares.values())
-    end = sum(v.end if isinstance(v, ShareRamp) else v for v in shares.values())
-    return start, end
+def share_points(value) -> list[tuple[float, float]]:
+    """A ground-contact share as (s, share) breakpoints."""
+    if isinstance(value, ShareRamp):
+        return [(0.0, value.start), (1.0, value.end)]
+    if isinstance(value, (int, float)):
+        return [(0.0, float(value)), (1.0, float(value))]
+    return sorted((float(s), float(v)) for s, v in value)
+
+
+def _share_at(points: list[tuple[float, float]], s: float) -> float:
+    import numpy as np
+
+    xs, ys = zip(*points)
+    return float(np.interp(s, xs, ys))
+
+
+Share = Annotated[float, Field(ge=0.0, le=1.0)]
+Fraction = Annotated[float, Field(ge=0.0, le=1.0)]
 
 
 class ShareRamp(Strict):
@@ -283,6 +304,17 @@ class ShareRamp(Strict):
     end: float = Field(ge=0.0, le=1.0)
 
 
+class ObjectiveSpec(Strict):
+    """How the phase's cost terms combine: sum of weight_i * J_i / scale_i."""
+
+    normalize: Literal["none", "initial_guess"] = Field(
+        "none",
+        description="'initial_guess': scale_i = J_i at the initial guess, so every term starts at magnitude 1 "
+        "and the weights alone set their balance (paper 000 chooses c_e, c_d so both terms of eq. 22 have the "
+        "same magnitude); 'none': scale_i = 1.",
+    )
+
+
 class PhaseSpec(Strict):
     """One subtask: an optimal control problem over its own time interval."""
 
@@ -290,22 +322,27 @@ class PhaseSpec(Strict):
     duration: Duration = Field(description="Fixed ('1.2 s') or free: {free: {lower, upper, initial}}.")
     transcription: TranscriptionSpec = Field(description="How joint trajectories are parameterized.")
     nodes: int = Field(40, ge=2, le=5000, description="Evaluation nodes (constraints and quadrature).")
-    ground_contact: dict[str, Annotated[float, Field(ge=0.0, le=1.0)] | ShareRamp] = Field(
+    ground_contact: dict[str, Share | ShareRamp | list[tuple[Fraction, Share]]] = Field(
         default_factory=dict,
-        description="Bodies in contact with the floor and the share of the ground reaction each carries "
-        "(a number, or {start, end} for a linear transfer); shares sum to 1. The reaction is applied at the "
+        description="Bodies in contact with the floor and the share of the ground reaction each carries: a "
+        "number, {start, end} for a linear transfer, or [[s, share], ...] breakpoints over normalized time "
+        "(linear between them, constant outside). Shares sum to 1 at every time. The reaction is applied at the "
         "zero-moment point (two-step inverse dynamics), so stance legs carry it. Empty: no contact, the "
         "floating-base residual is left unapplied.",
     )
     costs: list[CostSpec] = Field(default_factory=list)
+    objective: ObjectiveSpec = Field(default_factory=ObjectiveSpec)
     constraints: list[ConstraintSpec] = Field(default_factory=list)
+
     @field_validator("ground_contact")
     @classmethod
     def _shares_sum_to_one(cls, shares: dict) -> dict:
-        if shares:
-            start, end = _share_sums(shares)
-            if abs(start - 1.0) > 1e-9 or abs(end - 1.0) > 1e-9:
-                raise ValueError(f"contact shares must sum to 1 at the start and the end (got {start:g} and {end:g})")
+        points = {body: share_points(v) for body, v in shares.items()}
+        times = sorted({s for pts in points.values() for s, _ in pts} | {0.0, 1.0})
+        for s in times if shares else []:
+            total = sum(_share_at(pts, s) for pts in points.values())
+            if abs(total - 1.0) > 1e-9:
+                raise ValueError(f"contact shares must sum to 1 at every time; at s = {s:g} they sum to {total:g}")
         return shares
 
     reference: dict[str, float | int | str] = Field(
@@ -320,11 +357,19 @@ END_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*\.(start|end)$"
 
 
 class EdgeSpec(Strict):
-    """Boundary conditions from one phase end to another (solved in dependency order)."""
+    """The boundary state of one phase end imposed on another phase end (the target is solved after the source).
+
+    'continuity': q and q-dot equal; 'mirror': equal with left and right legs swapped (the next gait step);
+    'auto': mirror exactly when the source end belongs to a mirrored repeat of a gait step in the timeline.
+    """
 
     source: str = Field(alias="from", pattern=END_PATTERN, description="'<phase>.start' or '<phase>.end'.")
     target: str = Field(alias="to", pattern=END_PATTERN)
-    type: Literal["continuity", "mirror"] = "continuity"
+    type: Literal["auto", "continuity", "mirror"] = "auto"
+    shift: list[str] = Field(default_factory=list, description="DOFs whose positions may differ by a constant, e.g. "
+                             "[pelvis_tx] when the two phases are solved in different horizontal frames; their "
+                             "velocities still match and the stitcher aligns the positions.")
+    acceleration: bool = Field(False, description="Also match q-ddot (within 1e-3) in the sequential strategy.")
 
     @property
     def phases(self) -> tuple[str, str]:
@@ -336,6 +381,17 @@ class TimelineEntry(Strict):
 
     phase: str
     repeat: int = Field(1, ge=1, le=100)
+
+
+class SolveSpec(Strict):
+    """How a phase graph is solved."""
+
+    strategy: Literal["sequential", "simultaneous"] = Field(
+        "sequential",
+        description="'sequential': phases one by one in dependency order, each edge imposing the source's solved "
+        "boundary state (the paper's subtask method); 'simultaneous': all phases in one NLP, edges as constraints "
+        "with acceleration continuity at every seam.",
+    )
 
 
 class GraphSpec(Strict):
@@ -374,6 +430,7 @@ class TaskSpec(Strict):
     phases: dict[str, PhaseSpec] = Field(min_length=1, description="Subtasks by name, each its own optimal control problem.")
     graph: GraphSpec = Field(default_factory=GraphSpec, description="Boundary-condition edges between phases and the stitching order.")
     solver: SolverSpec = Field(default_factory=SolverSpec, description="Solver and its options.")
+    solve: SolveSpec = Field(default_factory=SolveSpec, description="Strategy for a phase graph.")
 
     _source: Any = PrivateAttr(None)
 

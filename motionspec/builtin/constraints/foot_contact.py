@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import check_points
+from motionspec.builtin.common import Window, check_points, check_window, nodes_in
 from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
 from motionspec.units import Length
 
@@ -28,14 +28,16 @@ class FootContact(ConstraintTerm):
     class Params(PluginParams):
         targets: list[Target] = Field(min_length=1)
         tolerance: Length = Field(0.002, gt=0, description="Half-width of the allowed band (m).")
+        during: Window | None = Field(None, description="Normalized-time window of contact; default: the whole phase.")
 
     def check(self, skeleton):
-        return check_points([t.point for t in self.params.targets], skeleton, "targets", kind="contact")
+        return check_points([t.point for t in self.params.targets], skeleton, "targets", kind="contact") + \
+            check_window(self.params.during)
 
     def rows(self, ctx):
         tol = self.params.tolerance
         for target in self.params.targets:
-            for k in range(ctx.n_nodes):
+            for k in nodes_in(ctx, self.params.during):
                 p = ctx.point(k, target.point).p
                 yield Row(f"{target.point}.x@{k}", p[0], target.x - tol, target.x + tol, s=ctx.s[k])
                 yield Row(f"{target.point}.z@{k}", p[2], target.z - tol, target.z + tol, s=ctx.s[k])

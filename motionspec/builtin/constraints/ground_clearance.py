@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import check_points
+from motionspec.builtin.common import Window, check_points, check_window, nodes_in
 from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
 from motionspec.units import Length
 
@@ -19,6 +19,7 @@ class GroundClearance(ConstraintTerm):
     class Params(PluginParams):
         points: list[str] | None = Field(None, description="Points to keep above the floor; default: all contact points.")
         min_height: Length = Field(0.0, description="Required height above z = 0 (m).")
+        during: Window | None = Field(None, description="Normalized-time window; default: the whole phase.")
 
     def names(self, skeleton) -> list[str]:
         if self.params.points is not None:
@@ -26,9 +27,9 @@ class GroundClearance(ConstraintTerm):
         return [p.name for p in skeleton.points_of_kind("contact")]
 
     def check(self, skeleton):
-        return check_points(self.params.points or [], skeleton, "points")
+        return check_points(self.params.points or [], skeleton, "points") + check_window(self.params.during)
 
     def rows(self, ctx):
         for name in self.names(ctx.skeleton):
-            for k in range(ctx.n_nodes):
+            for k in nodes_in(ctx, self.params.during):
                 yield Row(f"{name}@{k}", ctx.point(k, name).p[2], self.params.min_height, None, s=ctx.s[k])

@@ -1,0 +1,1 @@
+"""The phase graph: edges between phase ends, solve order, timeline, stitching."""

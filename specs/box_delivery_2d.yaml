@@ -1,0 +1,280 @@
+# The complete 2D symmetric box delivery of paper 000 (Sections 3.2 and 4, Figure 3, Tables 1 and 2):
+# lift a 10.16 kg box from the floor, carry it five steps (an initial transition step with the left leg,
+# three carrying steps, a final transition step) and set it on a 0.5 m table.
+#
+# Given data not in the paper's text are assumptions, marked "assumed" below:
+#   step length 0.48 m  (five steps over "about 2.4 m": the feet end 4 x 0.48 = 1.92 m ahead, the box travels
+#                        about 2.1 m from the floor to the table)
+#   step time 0.50 s    (0.96 m/s, a typical loaded walking speed)
+#   double support 10 % of a carrying step (25 % in the transitions), mid-swing at 60 % of the step
+#   (knee flexion, eq. 17: 60 +- 10 deg)
+#   carrying posture: the upper body at the lift's end posture (spine 8, shoulder 4, elbow 67 deg)
+#   feet: heel 0.23 and ball 0.50 foot lengths behind/in front of the ankle (foot = 0.152 x stature);
+#         with this subject heel -0.0613 m, ball +0.1334 m, toe tip +0.2054 m from the ankle
+version: 1
+name: box_delivery_2d
+description: Lift, transition step, three carrying steps, transition step, unload (paper 000, Figure 3).
+
+skeleton:
+  preset: sagittal-14dof
+  subject: {stature: 175.46 cm, mass: 71.77 kg, sex: male}   # paper 000, Section 3.1
+
+load:
+  name: box
+  mass: 10.16 kg          # paper 000, Fig. 2c
+  depth: 0.24 m           # assumed (box of paper 002)
+  width: 0.34 m
+  height: 0.26 m
+  grip: {point: grip, orientation: level}
+
+phases:
+  # ------------------------------------------------------------------------------------------ lift
+  lift:
+    description: Squat-stoop at the box on the floor to upright holding it at waist height (Section 4.1).
+    duration: 1.2 s       # assumed
+    transcription: {bspline: {control_points: 4}}        # Table 2: 4 control points per DOF
+    nodes: 21
+    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    reference: {design_variables: 56, control_points: 4, constraints: 217, cpu_time_s: 0.99, source: "paper 000, Table 2"}
+    costs:
+      - {name: torque_squared}                            # eq. 9
+    constraints:
+      - {name: joint_limits}                              # eq. 10
+      - {name: torque_limits}                             # eq. 11
+      - name: foot_contact                                # eq. 12
+        params:
+          targets:
+            - {point: heel_r, x: -0.0613 m}
+            - {point: ball_r, x: 0.1334 m}
+            - {point: heel_l, x: -0.0613 m}
+            - {point: ball_l, x: 0.1334 m}
+      - {name: ground_clearance}                          # eq. 13
+      - {name: zmp_in_support, params: {rear: heel_r, front: toe_r, margin: 1 cm}}   # eq. 14
+      - {name: box_body_clearance}                        # eq. 15
+      - name: load_position
+        label: box_on_floor
+        params: {at: start, x: 0.40 m, z: 0.13 m}
+      - name: load_position
+        label: box_at_waist
+        params: {at: end, x: 0.35 m, z: 0.95 m, tolerance: 2 cm}
+      - name: posture                                     # eq. 16; inverse kinematics of this skeleton
+        params:
+          at: start
+          values: {pelvis_tilt: 43 deg, spine: 35 deg, shoulder: 78 deg, elbow: 12 deg, hip_r: 100 deg,
+                   knee_r: 86 deg, ankle_r: 26 deg, mtp_r: 0 deg, hip_l: 100 deg, knee_l: 86 deg,
+                   ankle_l: 26 deg, mtp_l: 0 deg}
+      - name: posture
+        label: posture_end
+        params:
+          at: end
+          values: {pelvis_tilt: 0 deg, spine: 8 deg, shoulder: 4 deg, elbow: 67 deg, hip_r: 2 deg,
+                   knee_r: 4 deg, ankle_r: 3 deg, mtp_r: 0 deg, hip_l: 2 deg, knee_l: 4 deg,
+                   ankle_l: 3 deg, mtp_l: 0 deg}
+
+  # ---------------------------------------------------------------------------------- transition 1
+  transition_1:
+    description: From standing to the carrying gait - the left foot steps 0.48 m forward (Section 4.3).
+    # assumed: 0.8 s - starting from the feet together, the body needs about that long to reach walking
+    # speed with the ZMP under the stance foot (inverted-pendulum estimate; 0.6 s is infeasible)
+    duration: 0.8 s
+    # Table 2 uses 6 control points; with q and q-dot fixed at both ends (eq. 23) that leaves 2 free
+    # control points per DOF, too few for the stance foot, push-off, swing and landing constraints at all
+    # 21 nodes (measured: locally infeasible with 6 and 8, optimal with 10). See docs/delivery.md.
+    transcription: {bspline: {control_points: 10}}
+    nodes: 21
+    # both feet share the weight at the start; it moves to the right foot while the left pushes off
+    ground_contact:
+      hindfoot_r: [[0, 0.5], [0.25, 1.0]]
+      hindfoot_l: [[0, 0.5], [0.25, 0.0]]
+    reference: {design_variables: 86, control_points: 6, constraints: 526, cpu_time_s: 0.62, source: "paper 000, Table 2"}
+    objective: {normalize: initial_guess}                 # c_e, c_d of eq. 22: both terms start at 1
+    costs:
+      - {name: torque_squared, weight: 1.0}               # eq. 22, first term
+      - {name: discomfort, weight: 1.0}                   # eq. 22, second term
+    constraints:
+      - {name: joint_limits}
+      - {name: torque_limits}
+      # the right foot stands flat, then rolls onto its ball before the carrying step starts (s = 0.6);
+      # the left foot pushes off on its ball, swings, and lands flat one step ahead
+      - name: foot_contact
+        label: stance_right
+        params:
+          targets: [{point: heel_r, x: -0.0613 m}, {point: ball_r, x: 0.1334 m}]
+          during: [0, 0.6]
+      - name: foot_contact
+        label: right_heel_off
+        params: {targets: [{point: ball_r, x: 0.1334 m}], during: [0.6, 1]}
+      - name: foot_contact
+        label: left_push_off
+        params: {targets: [{point: ball_l, x: 0.1334 m}], during: [0, 0.25]}
+      - name: foot_contact
+        label: left_landing
+        params:
+          targets: [{point: heel_l, x: 0.4187 m}, {point: ball_l, x: 0.6134 m}]
+          during: [1, 1]
+      - {name: ground_clearance}
+      - name: zmp_in_support
+        label: zmp_flat
+        params: {rear: heel_r, front: toe_r, margin: 1 cm, during: [0, 0.6]}
+      - name: zmp_in_support
+        label: zmp_forefoot
+        params: {rear: ball_r, front: toe_r, margin: 5 mm, during: [0.6, 0.8]}
+      - name: zmp_in_support                              # the left foot comes down: double-support region
+        label: zmp_landing
+        params: {rear: heel_r, front: toe_l, during: [0.85, 1]}
+      - {name: box_body_clearance}
+      - {name: knee_flexion, params: {joint: knee_l, at: 0.62}}     # eq. 17, mid-swing of the left leg
+
+  # ---------------------------------------------------------------------------------------- carry
+  carry:
+    description: One carrying step (the right leg swings); repeated mirrored for the following steps (Section 4.2).
+    duration: 0.5 s       # assumed
+    transcription: {bspline: {control_points: 6}}        # Table 2
+    nodes: 21
+    # weight moves from the trailing right foot to the leading left foot during double support
+    ground_contact:
+      hindfoot_r: [[0, 1.0], [0.1, 0.0]]
+      hindfoot_l: [[0, 0.0], [0.1, 1.0]]
+    reference: {design_variables: 86, control_points: 6, constraints: 783, cpu_time_s: 2.39, source: "paper 000, Table 2"}
+    costs:
+      - {name: torque_squared}                            # eq. 9 over the step
+    constraints:
+      - {name: joint_limits}                              # eq. 10
+      # Contact schedule, consistent with the mirrored repeat: at the left heel strike (s = 0) the right foot
+      # is already on its ball; it pushes off, swings and lands flat one step ahead (s = 1), while the left
+      # foot is flat until heel-off (s = 0.6) and then rolls over its ball.
+      - name: foot_contact
+        label: stance_left
+        params:
+          targets: [{point: heel_l, x: -0.0613 m}, {point: ball_l, x: 0.1334 m}]
+          during: [0, 0.6]
+      - name: foot_contact
+        label: left_heel_off
+        params: {targets: [{point: ball_l, x: 0.1334 m}], during: [0.6, 1]}
+      - name: foot_contact
+        label: right_push_off
+        params: {targets: [{point: ball_r, x: -0.3466 m}], during: [0, 0.1]}
+      - name: foot_contact
+        label: right_landing
+        params:
+          targets: [{point: heel_r, x: 0.4187 m}, {point: ball_r, x: 0.6134 m}]
+          during: [1, 1]
+      - {name: ground_clearance}                          # eq. 13
+      - name: zmp_in_support                              # eq. 14, double support: right ball to left toe
+        label: zmp_double
+        params: {rear: ball_r, front: toe_l, margin: 1 cm, during: [0, 0.1]}
+      - name: zmp_in_support                              # single support on the flat left foot
+        label: zmp_single
+        params: {rear: heel_l, front: toe_l, margin: 1 cm, during: [0.1, 0.6]}
+      - name: zmp_in_support                              # ... and on its forefoot after heel-off
+        label: zmp_forefoot
+        params: {rear: ball_l, front: toe_l, margin: 5 mm, during: [0.6, 1]}
+      - {name: box_body_clearance}                        # eq. 15
+      - {name: knee_flexion, params: {joint: knee_r, at: 0.6}}      # eq. 17
+      - name: tracking                                    # eq. 18: upper body at the carrying posture
+        params: {values: {spine: 8 deg, shoulder: 4 deg, elbow: 67 deg}}
+      - name: tracking                                    # the measured walking speed (assumed 0.96 m/s) +- 25 %
+        label: walking_speed
+        params: {values: {pelvis_tx: 0.96 m/s}, tolerance: 0.24 m/s, quantity: qd}
+      - {name: periodic}                                  # eqs. 19-21: the next step is this one mirrored
+
+  # --------------------------------------------------------------------------------- transition 2
+  transition_2:
+    description: From the carrying gait to standing - the left foot steps beside the right (Section 4.3).
+    duration: 0.6 s       # assumed
+    transcription: {bspline: {control_points: 10}}       # as transition_1 (Table 2: 6)
+    nodes: 21
+    ground_contact:
+      hindfoot_r: [[0, 0.0], [0.25, 1.0]]
+      hindfoot_l: [[0, 1.0], [0.25, 0.0]]
+    reference: {design_variables: 86, control_points: 6, constraints: 526, cpu_time_s: 0.79, source: "paper 000, Table 2"}
+    objective: {normalize: initial_guess}
+    costs:
+      - {name: torque_squared, weight: 1.0}
+      - {name: discomfort, weight: 1.0}
+    constraints:
+      - {name: joint_limits}
+      - {name: torque_limits}
+      - name: foot_contact                                # right foot, just landed, flat at x = 0
+        label: stance_right
+        params:
+          targets: [{point: heel_r, x: -0.0613 m}, {point: ball_r, x: 0.1334 m}]
+      - name: foot_contact                                # left foot pushes off one step behind...
+        label: left_push_off
+        params: {targets: [{point: ball_l, x: -0.3466 m}], during: [0, 0.25]}
+      - name: foot_contact                                # ...and lands beside the right
+        label: left_landing
+        params:
+          targets: [{point: heel_l, x: -0.0613 m}, {point: ball_l, x: 0.1334 m}]
+          during: [1, 1]
+      - {name: ground_clearance}
+      - name: zmp_in_support
+        label: zmp_double
+        params: {rear: ball_l, front: toe_r, margin: 1 cm, during: [0, 0.25]}
+      - name: zmp_in_support
+        label: zmp_single
+        params: {rear: heel_r, front: toe_r, margin: 1 cm, during: [0.25, 1]}
+      - {name: box_body_clearance}
+      - {name: knee_flexion, params: {joint: knee_l, at: 0.62}}
+
+  # ----------------------------------------------------------------------------------------- unload
+  unload:
+    description: From standing with the box at waist height to setting it on the 0.5 m table (Section 4.1).
+    duration: 1.2 s       # assumed
+    transcription: {bspline: {control_points: 4}}
+    nodes: 21
+    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    reference: {design_variables: 56, control_points: 4, constraints: 217, cpu_time_s: 1.92, source: "paper 000, Table 2"}
+    costs:
+      - {name: torque_squared}
+    constraints:
+      - {name: joint_limits}
+      - {name: torque_limits}
+      - name: foot_contact
+        params:
+          targets:
+            - {point: heel_r, x: -0.0613 m}
+            - {point: ball_r, x: 0.1334 m}
+            - {point: heel_l, x: -0.0613 m}
+            - {point: ball_l, x: 0.1334 m}
+      - {name: ground_clearance}
+      - {name: zmp_in_support, params: {rear: heel_r, front: toe_r, margin: 1 cm}}
+      - {name: box_body_clearance}
+      - name: load_position
+        label: box_at_waist
+        params: {at: start, x: 0.35 m, z: 0.95 m, tolerance: 2 cm}
+      - name: load_position                               # on the table: bottom at 0.5 m, 2 cm past its edge
+        label: box_on_table
+        params: {at: end, x: 0.50 m, z: 0.63 m, tolerance: 5 mm}
+      - {name: box_table_clearance, params: {edge_x: 0.36 m, top_z: 0.5 m}}
+      - name: posture                                     # eq. 16: standing, as at the end of the lift
+        params:
+          at: start
+          values: {pelvis_tilt: 0 deg, spine: 8 deg, shoulder: 4 deg, elbow: 67 deg, hip_r: 2 deg,
+                   knee_r: 4 deg, ankle_r: 3 deg, mtp_r: 0 deg, hip_l: 2 deg, knee_l: 4 deg,
+                   ankle_l: 3 deg, mtp_l: 0 deg}
+      - name: posture                                     # inverse kinematics for the box on the table
+        label: posture_end
+        params:
+          at: end
+          values: {pelvis_tilt: 27 deg, spine: 21 deg, shoulder: 43 deg, elbow: 42 deg, hip_r: 50 deg,
+                   knee_r: 39 deg, ankle_r: 15 deg, mtp_r: 0 deg, hip_l: 50 deg, knee_l: 39 deg,
+                   ankle_l: 15 deg, mtp_l: 0 deg}
+
+graph:
+  edges:
+    - {from: lift.end, to: transition_1.start}                        # eq. 23, same floor frame
+    - {from: carry.start, to: transition_1.end, shift: [pelvis_tx]}  # the carry is solved in its own frame
+    - {from: carry.end, to: transition_2.start, shift: [pelvis_tx]}
+    - {from: unload.start, to: transition_2.end, shift: [pelvis_tx]}
+  timeline:
+    - lift
+    - transition_1
+    - {phase: carry, repeat: 3}
+    - transition_2
+    - unload
+
+solve: {strategy: sequential}
+solver:
+  name: ipopt
+  options: {max_iter: 1000}

@@ -1,0 +1,132 @@
+"""The complete 2D box delivery (paper 000): solved sequentially, stitched, and checked physically."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import SPECS
+
+SPEC = SPECS / "box_delivery_2d.yaml"
+FOOT_POINTS = ["heel", "ball", "toe"]
+
+
+def _read_stitched(path):
+    lines = path.read_text().splitlines()
+    names = lines[0].split(",")
+    phases = [line.split(",", 1)[0] for line in lines[1:]]
+    data = np.array([[float(v) for v in line.split(",")[1:]] for line in lines[1:]])
+    return {n: data[:, i] for i, n in enumerate(names[1:])}, np.array(phases)
+
+
+@pytest.fixture(scope="module")
+def delivery(tmp_path_factory, run_cli):
+    out = tmp_path_factory.mktemp("delivery") / "out"
+    cache = tmp_path_factory.mktemp("cache")
+    result = run_cli("solve", str(SPEC), "-o", str(out), "-q", env={"MOTIONSPEC_CACHE_DIR": str(cache)})
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    table, phases = _read_stitched(out / "trajectory.csv")
+    return out, summary, table, phases
+
+
+def test_all_five_phases_are_optimal(delivery):
+    _, summary, _, _ = delivery
+    assert summary["status"] == "optimal"
+    assert {p["name"]: p["status"] for p in summary["phases"]} == {
+        "lift": "optimal", "carry": "optimal", "unload": "optimal", "transition_1": "optimal",
+        "transition_2": "optimal"}
+    order = [p["name"] for p in summary["phases"]]  # solve order: every edge's source before its target
+    assert order.index("lift") < order.index("transition_1") and order.index("carry") < order.index("transition_1")
+    assert order.index("carry") < order.index("transition_2") and order.index("unload") < order.index("transition_2")
+    assert [s["slot"] for s in summary["timeline"]] == ["lift", "transition_1", "carry#1", "carry#2", "carry#3",
+                                                          "transition_2", "unload"]
+    for phase in summary["phases"]:
+        assert phase["reference"]["source"] == "paper 000, Table 2"
+        assert phase["max_constraint_violation"] < 1e-6
+
+
+def test_seams_are_continuous_in_q_and_qd(delivery):
+    _, summary, table, phases = delivery
+    assert len(summary["seams"]) == 6
+    for seam in summary["seams"]:
+        assert seam["max_jump"]["q"] < 1e-6, seam
+        assert seam["max_jump"]["qd"] < 1e-6, seam
+    dt = np.diff(table["time"])
+    assert (dt > 0).all()
+    # five steps: the left foot 0.48 m, then 0.96 m per foot each step after -> both feet 4 x 0.48 m ahead
+    for side in "rl":
+        assert table[f"heel_{side}.x"][-1] - table[f"heel_{side}.x"][0] == pytest.approx(4 * 0.48, abs=0.01)
+
+
+def test_feet_never_below_the_floor(delivery):
+    _, _, table, _ = delivery
+    for side in "rl":
+        for point in FOOT_POINTS:
+            assert table[f"{point}_{side}.z"].min() > -0.003  # the 2 mm contact band plus spline sag
+
+
+def test_stance_feet_stay_still(delivery):
+    """Wherever a foot carries weight (share > 0) and is flat, its heel does not slide."""
+    _, _, table, phases = delivery
+    for side in "rl":
+        share = table[f"share.hindfoot_{side}"]
+        for slot in np.unique(phases):
+            mask = (phases == slot) & (share > 0.99) & (np.abs(table[f"heel_{side}.z"]) < 0.002)
+            if mask.sum() > 3:
+                assert np.ptp(table[f"heel_{side}.x"][mask]) < 0.006, (slot, side)
+
+
+def test_zmp_inside_the_support_at_every_node(delivery):
+    out, summary, _, _ = delivery
+    for phase in summary["phases"]:
+        lines = (out / "phases" / phase["name"] / "constraints.csv").read_text().splitlines()[1:]
+        zmp = [line for line in lines if line.startswith("zmp")]
+        assert zmp and max(float(line.rsplit(",", 1)[1]) for line in zmp) < 1e-6
+
+
+def test_box_does_not_enter_the_table(delivery):
+    _, _, table, phases = delivery
+    unload = phases == "unload"
+    front = table["box.x"][unload] + 0.12
+    bottom = table["box.z"][unload] - 0.13
+    inside = (front > 0.36 + 1e-3) & (bottom < 0.5 - 1e-3)
+    assert not inside.any()
+    assert bottom[-1] == pytest.approx(0.5, abs=0.006)  # resting on the top at the end
+
+
+def test_stitched_torques_match_mujoco(delivery):
+    """tau.* of the stitched motion = MuJoCo inverse dynamics minus J^T of the box and foot forces."""
+    mujoco = pytest.importorskip("mujoco")
+    from motionspec.skeleton.build import build_load, build_skeleton
+    from motionspec.spec.loader import load_spec
+
+    _, _, table, _ = delivery
+    task = load_spec(SPEC)
+    sk = build_skeleton(task.skeleton)
+    box = build_load(task.load, sk)
+    model = mujoco.MjModel.from_xml_string(sk.to_mjcf())
+    data = mujoco.MjData(model)
+    dofs = sk.dof_names
+    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    g = np.array([0.0, 0.0, -sk.gravity])
+    for i in range(0, len(table["time"]), 17):
+        for j, d in enumerate(dofs):
+            data.qpos[j], data.qvel[j], data.qacc[j] = table[f"q.{d}"][i], table[f"qd.{d}"][i], table[f"qdd.{d}"][i]
+        mujoco.mj_inverse(model, data)
+        expected = data.qfrc_inverse.copy()
+        box_force = -box.mass * (np.array([table[f"box.a{a}"][i] for a in "xyz"]) - g)
+        mujoco.mj_jac(model, data, jacp, jacr, np.array([table[f"box.{a}"][i] for a in "xyz"]), model.body("forearm_hand").id)
+        expected -= jacp.T @ box_force
+        force = np.array([table[f"grf.{a}"][i] for a in "xyz"])
+        moment = np.array([table[f"grm.{a}"][i] for a in "xyz"])
+        zmp = np.array([table["zmp.x"][i], table["zmp.y"][i], 0.0])
+        free = (moment - np.cross(zmp, force))[2]
+        for side in "rl":
+            share = table[f"share.hindfoot_{side}"][i]
+            mujoco.mj_jac(model, data, jacp, jacr, zmp, model.body(f"hindfoot_{side}").id)
+            expected -= jacp.T @ (share * force) + jacr.T @ (share * np.array([0.0, 0.0, free]))
+        ours = np.array([table[f"tau.{d}"][i] for d in dofs])
+        np.testing.assert_allclose(ours, expected, atol=1e-6 * max(1.0, np.abs(expected).max()))
