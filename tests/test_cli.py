@@ -92,7 +92,12 @@ def test_skeleton_show_and_mjcf(run_cli, tmp_path):
     assert result.returncode == 0
     mujoco = pytest.importorskip("mujoco")
     model = mujoco.MjModel.from_xml_path(str(out))
-    assert model.nv == 14 and model.nbody == 1 + 12 + 1  # world + 12 moving bodies + the box
+    assert model.nv == 14 and model.nbody == 1 + 12  # world + 12 moving bodies; the level box is no body
+    assert "load 'box' (LevelLoad) is not part of this model" in out.read_text()
+    rigid = tmp_path / "rigid.xml"
+    assert run_cli("skeleton", "mjcf", str(SPECS / "lift_2d.yaml"), "-o", str(rigid),
+                   "--set", "load.grip.orientation=rigid").returncode == 0
+    assert mujoco.MjModel.from_xml_path(str(rigid)).nbody == 1 + 12 + 1  # welded to the forearm-hand
 
 
 def test_internal_errors_are_reported_as_bugs(run_cli, tmp_path):

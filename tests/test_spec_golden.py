@@ -10,12 +10,13 @@ import pytest
 from motionspec.errors import SpecError
 from motionspec.spec.loader import load_spec
 
-BAD = Path(__file__).parent / "golden" / "bad_specs"
-CASES = sorted(BAD.glob("*.yaml"))
+GOLDEN = Path(__file__).parent / "golden"
+CASES = sorted(GOLDEN.glob("bad_specs/*.yaml")) + sorted(GOLDEN.glob("bad_graphs/*.yaml"))
 
 
 def test_there_are_golden_cases():
-    assert len(CASES) >= 10
+    assert len(list(GOLDEN.glob("bad_specs/*.yaml"))) >= 10
+    assert len(list(GOLDEN.glob("bad_graphs/*.yaml"))) >= 5
 
 
 @pytest.mark.parametrize("spec", CASES, ids=lambda p: p.stem)

@@ -149,7 +149,7 @@ def solve(
     progress = ConsoleProgress(quiet=quiet)
     outcomes = solve_task(task, progress=progress, cache=None if no_cache else default_cache(), phases=phase)
     stitched = None
-    if len(task.phases) > 1 and not phase:
+    if task.graph.timeline and not phase:
         from motionspec.graph.model import PhaseGraph
         from motionspec.graph.stitch import stitch
 
@@ -195,6 +195,22 @@ def compile_(
     n_expr = sum(len(c) for c in m.component_objects(pyo.Expression, active=True))
     console().print(f"phase {name}: {len(compiled.variables)} variables, {len(compiled.constraints)} constraints, "
                     f"{n_expr} named expressions, {len(compiled.cost_terms)} cost terms")
+
+
+@app.command()
+@handle_errors
+def plot(
+    output: Annotated[Path, typer.Argument(help="A results directory written by 'motionspec solve'.")],
+    fmt: Annotated[Optional[list[str]], typer.Option("--format", help="png and/or svg (repeatable).")] = None,
+) -> None:
+    """Figures of a solved task: joint angles, torques, stick-figure snapshots, ground reaction and ZMP."""
+    from motionspec.errors import MotionspecError
+    from motionspec.results.plots import plot_results
+
+    if not (output / "summary.json").exists():
+        raise MotionspecError(f"{output} holds no results (no summary.json); run 'motionspec solve' first")
+    paths = plot_results(output, tuple(fmt or ("png", "svg")))
+    console().print(f"wrote {len(paths)} figures to {output / 'plots'}/")
 
 
 @plugins_app.command("list")

@@ -40,12 +40,26 @@ class RowInfo:
 @dataclass
 class CompiledPhase:
     problem: PhaseProblem
-    model: pyo.ConcreteModel
+    model: Any  # the ConcreteModel, or the Block of a multi-phase model
     variables: list  # VarData in design-vector order
     rows: list[RowInfo]
     constraints: list  # ConstraintData in row order
     cost_terms: list[tuple[str, float, Any]]  # (key, weight, cost Expression)
     leaves: list = field(default_factory=list)  # linear leaf ExpressionData: q, qs, qss at nodes and samples
+
+    @property
+    def objective_expr(self):
+        return self.model.objective_expr
+
+    def leaf_sites(self, prefix: tuple = ()) -> dict:
+        """Leaf Expressions by site: node k (or ('s', s) for samples at other times), in a fixed layout."""
+        m, problem = self.model, self.problem
+        sites: dict = {}
+        for k in range(len(problem.s_nodes)):
+            sites[(*prefix, k)] = [c[k, i] for c in (m.q, m.qs, m.qss) for i in range(problem.n_dof)]
+        for (_order, s, _i), data in m.sample.items():
+            sites.setdefault((*prefix, "s", float(s)), []).append(data)
+        return sites
 
 
 class PyomoOps(Ops):
@@ -107,9 +121,9 @@ class PyomoPhaseContext(PhaseContext):
         return self._dyn[k]
 
 
-def compile_phase(problem: PhaseProblem) -> CompiledPhase:
-    """The Pyomo model of one phase (see module docstring)."""
-    m = pyo.ConcreteModel(name=problem.name)
+def compile_phase(problem: PhaseProblem, block=None) -> CompiledPhase:
+    """The Pyomo model of one phase (see module docstring), or its components in ``block``."""
+    m = pyo.ConcreteModel(name=problem.name) if block is None else block
     variables = _design_variables(m, problem)
     leaves = _coordinates(m, problem)
     m.kin = pyo.Expression(pyo.Any)
@@ -118,7 +132,9 @@ def compile_phase(problem: PhaseProblem) -> CompiledPhase:
     ctx = PyomoPhaseContext(problem, m, leaves)
     cost_terms = _costs(m, problem, ctx)
     rows, constraints = _constraints(m, problem, ctx)
-    m.objective = pyo.Objective(expr=sum(w * c for _, w, c in cost_terms) if cost_terms else 0.0, sense=pyo.minimize)
+    m.objective_expr = pyo.Expression(expr=sum(w * c for _, w, c in cost_terms) if cost_terms else 0.0)
+    if block is None:
+        m.objective = pyo.Objective(expr=m.objective_expr, sense=pyo.minimize)
     return CompiledPhase(problem, m, variables, rows, constraints, cost_terms, leaves)
 
 

@@ -75,7 +75,7 @@ def _mirrors(phase) -> bool:
 
 
 def _timeline(task, mirrored: set[str], problems) -> list[Slot]:
-    entries = task.graph.timeline or [type("E", (), {"phase": p, "repeat": 1})() for p in task.phases]
+    entries = task.graph.timeline  # no timeline: the phases are not stitched
     slots = []
     seen = set()
     for i, entry in enumerate(entries):
@@ -132,9 +132,8 @@ def _check_seams(task, timeline: list[Slot], edges: list[Edge], mirrored: set[st
         if a.phase == b.phase:
             continue
         if frozenset(((a.phase, "end"), (b.phase, "start"))) not in linked:
-            index = next(i for i, entry in enumerate(task.graph.timeline or []) if entry.phase == b.phase) \
-                if task.graph.timeline else None
-            path = ("graph", "timeline", index) if index is not None else ("graph",)
+            index = next(i for i, entry in enumerate(task.graph.timeline) if entry.phase == b.phase)
+            path = ("graph", "timeline", index)
             problems.append((path, f"the timeline puts {b.phase!r} after {a.phase!r} but no edge joins "
                              f"{a.phase}.end and {b.phase}.start", f"add an edge {{from: {a.phase}.end, to: "
                              f"{b.phase}.start}} (or the reverse, whichever phase should be solved first)"))

@@ -55,7 +55,7 @@ def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
         group.var_ids |= var_ids
         return group, digest
 
-    for coefficient, piece in _objective_pieces(compiled.model.objective.expr):
+    for coefficient, piece in _objective_pieces(compiled.objective_expr):
         group, digest = group_of(piece)
         group.pieces.append((coefficient, piece, digest))
     for row, data in enumerate(compiled.constraints):
@@ -69,19 +69,13 @@ def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
 
 
 def _site_order(site) -> tuple:
-    return (0, site, 0.0) if isinstance(site, int) else (1, 0, site[1])
+    """Sites are tuples (phase..., node) or (phase..., 's', time): nodes first, in order."""
+    return tuple((0, part) if isinstance(part, (int, float)) else (1, str(part)) for part in site)
 
 
-def _leaves(compiled: CompiledPhase, var_index: dict):
+def _leaves(compiled, var_index: dict):
     """Leaves by site: (site -> [leaf Expression]), id -> (site, position), site -> [(coefs, constant)]."""
-    m = compiled.model
-    N, n = len(compiled.problem.s_nodes), compiled.problem.n_dof
-    sites: dict = defaultdict(list)
-    for k in range(N):
-        for comp in (m.q, m.qs, m.qss):
-            sites[k] += [comp[k, i] for i in range(n)]
-    for (_order, s, _i), data in m.sample.items():
-        sites[("s", float(s))].append(data)
+    sites = compiled.leaf_sites()
     leaf_pos = {id(d): (site, pos) for site, datas in sites.items() for pos, d in enumerate(datas)}
     leaf_maps = {site: [_linear(d, var_index) for d in datas] for site, datas in sites.items()}
     return sites, leaf_pos, leaf_maps

@@ -398,7 +398,8 @@ class GraphSpec(Strict):
     """How phases connect (edges) and in which order they are stitched (timeline)."""
 
     edges: list[EdgeSpec] = Field(default_factory=list)
-    timeline: list[TimelineEntry] = Field(default_factory=list, description="Order in which phases are stitched.")
+    timeline: list[TimelineEntry] = Field(default_factory=list, description="Order in which phases are stitched "
+                                          "into one motion (OUT/trajectory.csv); empty: phases stay separate.")
 
     @field_validator("timeline", mode="before")
     @classmethod

@@ -9,7 +9,8 @@ from pathlib import Path
 from motionspec.errors import SpecError
 from motionspec.spec.loader import load_spec
 
-HERE = Path(__file__).parent / "bad_specs"
+HERE = Path(__file__).parent
+FOLDERS = ("bad_specs", "bad_graphs")
 
 
 def expected_for(spec: Path) -> list[dict]:
@@ -21,7 +22,7 @@ def expected_for(spec: Path) -> list[dict]:
 
 
 if __name__ == "__main__":
-    for spec in sorted(HERE.glob("*.yaml")):
+    for spec in sorted(p for folder in FOLDERS for p in (HERE / folder).glob("*.yaml")):
         out = spec.with_suffix(".expected.json")
         out.write_text(json.dumps(expected_for(spec), indent=2) + "\n", encoding="utf-8")
         print("wrote", out)

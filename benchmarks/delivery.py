@@ -1,0 +1,107 @@
+"""Benchmark: the complete 2D box delivery (paper 000, Table 2).
+
+Runs, each in a fresh process (imports timed apart):
+
+* sequential, cold (no derivative cache) and warm (cache filled by the cold run), 3 carrying steps;
+* sequential, cold, with 1, 3 and 7 carrying steps (the step repeats on itself: same solve time);
+* simultaneous (all phases in one NLP), cold;
+* with --slsqp: the sequential strategy with scipy-slsqp, for the per-subtask ratio.
+
+Prints per-phase solve times next to the paper's SNOPT CPU times and the end-to-end totals
+against the paper's 6.71 s.  Run:  python benchmarks/delivery.py [--slsqp]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "specs" / "box_delivery_2d.yaml"
+PAPER = {"lift": 0.99, "transition_1": 0.62, "carry": 2.39, "transition_2": 0.79, "unload": 1.92}
+
+
+def run(overrides: list[str], cache_dir: str | None) -> dict:
+    """In a child process: solve the delivery with overrides; timings per phase and in total."""
+    import time
+
+    t = time.perf_counter()
+    import casadi  # noqa: F401
+    import cyipopt  # noqa: F401
+    import pyomo.environ  # noqa: F401
+    import scipy.optimize  # noqa: F401
+
+    from motionspec.compile import pyomo_model  # noqa: F401
+    from motionspec.nlp import build  # noqa: F401
+    from motionspec.nlp.cache import OracleCache
+    from motionspec.pipeline import solve_task
+    from motionspec.spec.loader import load_spec
+
+    task = load_spec(SPEC, overrides)
+    imports = time.perf_counter() - t
+    t = time.perf_counter()
+    outcomes = solve_task(task, cache=OracleCache(Path(cache_dir)) if cache_dir else None)
+    total = time.perf_counter() - t
+    phases = {o.name: {"status": o.status.value, "iterations": o.result.iterations, "objective": o.result.objective,
+                       "n_x": o.problem.n_x, "n_g": len(o.rows.labels), **o.timings} for o in outcomes}
+    return {"imports_s": imports, "total_s": total, "phases": phases}
+
+
+def _child(overrides: list[str], cache_dir: str | None) -> dict:
+    code = (f"import json, sys; sys.path.insert(0, {str(ROOT / 'benchmarks')!r}); import delivery as b; "
+            f"print(json.dumps(b.run({overrides!r}, {cache_dir!r})))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _table(title: str, result: dict) -> None:
+    print(f"\n{title}: {result['total_s']:.2f} s end to end (+ {result['imports_s']:.2f} s imports); paper 6.71 s")
+    print(f"  {'phase':<13} {'status':<10} {'vars':>4} {'rows':>5} {'iter':>5} {'build':>6} {'deriv':>6} "
+          f"{'solve':>6} {'total':>6} {'paper':>6}")
+    for name, p in result["phases"].items():
+        print(f"  {name:<13} {p['status']:<10} {p['n_x']:>4} {p['n_g']:>5} {p['iterations']:>5} {p['build_s']:6.2f} "
+              f"{p['derivative_setup_s']:6.2f} {p['solve_s']:6.2f} {p['total_s']:6.2f} {PAPER.get(name, 0):6.2f}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--slsqp", action="store_true", help="also run the scipy-slsqp route (slow)")
+    parser.add_argument("--no-simultaneous", action="store_true")
+    args = parser.parse_args(argv)
+    report = {}
+    with tempfile.TemporaryDirectory() as cache:
+        report["cold"] = _child([], cache)
+        report["warm"] = _child([], cache)
+    _table("sequential, cold", report["cold"])
+    _table("sequential, warm cache", report["warm"])
+    print("\ncarrying steps vs time (sequential, cold):")
+    for steps in (1, 3, 7):
+        with tempfile.TemporaryDirectory() as cache:
+            r = _child([f"graph.timeline[2].repeat={steps}"], cache)
+        report[f"steps_{steps}"] = r
+        print(f"  {steps} steps: {r['total_s']:.2f} s, carry solve {r['phases']['carry']['solve_s']:.2f} s")
+    if not args.no_simultaneous:
+        report["simultaneous"] = _child(["solve.strategy=simultaneous"], None)
+        r = report["simultaneous"]
+        p = next(iter(r["phases"].values()))
+        print(f"\nsimultaneous: {r['total_s']:.2f} s end to end, {p['iterations']} iterations, "
+              f"objective total {sum(q['objective'] for q in r['phases'].values()):.4f} "
+              f"(sequential {sum(q['objective'] for q in report['cold']['phases'].values()):.4f})")
+    if args.slsqp:
+        report["slsqp"] = _child(["solver.name=scipy-slsqp"], None)
+        _table("sequential, scipy-slsqp", report["slsqp"])
+        print("\nper subtask, solve-phase total: slsqp / ipopt cold")
+        for name, p in report["slsqp"]["phases"].items():
+            print(f"  {name:<13} {p['total_s'] / report['cold']['phases'][name]['total_s']:6.1f}x")
+    print(json.dumps(report))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,152 @@
+"""The simultaneous strategy: every phase in one NLP, the edges as constraints.
+
+Each phase is compiled into its own Block of one Pyomo model; each edge adds
+rows equating the two ends' q (up to the shifted DOFs), q-dot and q-ddot —
+acceleration continuity, which the subtask method cannot impose and whose
+absence causes the torque jumps at transitions the paper reports.  A
+repeated gait step appears once (its ``periodic`` constraint makes it repeat).
+Initial guess: each phase's own, with the boundary states of the phases it is
+joined to (at their initial guesses) as hints.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pyomo.environ as pyo
+
+from motionspec.compile.problem import PhaseProblem, build_problem
+from motionspec.compile.pyomo_model import CompiledPhase, RowInfo, compile_phase
+from motionspec.compile.rows import evaluate_costs, evaluate_rows
+from motionspec.graph.model import PhaseGraph
+from motionspec.nlp.solvers import NLP, SOLVERS
+
+
+@dataclass
+class CompiledTask:
+    model: pyo.ConcreteModel
+    phases: list[CompiledPhase]
+    rows: list[RowInfo]
+    constraints: list
+    offsets: list[int]  # start of each phase's variables in x
+    variables: list = field(default_factory=list)
+
+    @property
+    def objective_expr(self):
+        return self.model.objective_expr
+
+    def leaf_sites(self) -> dict:
+        sites = {}
+        for i, phase in enumerate(self.phases):
+            sites.update(phase.leaf_sites(prefix=(i,)))
+        return sites
+
+
+def _hint_terms(task, graph: PhaseGraph, guesses: dict[str, PhaseProblem], skeleton):
+    """Boundary hints (not constraints) for phases fed by edges, from their sources' initial guesses."""
+    from motionspec.graph.sequential import boundary_term
+
+    class _Guess:  # the shape boundary_term reads: .problem and .result.x
+        def __init__(self, problem):
+            self.problem = problem
+            self.result = type("R", (), {"x": problem.x0})()
+
+    hints: dict[str, list] = {}
+    for edge in graph.edges:
+        hints.setdefault(edge.target, []).append(boundary_term(edge, _Guess(guesses[edge.source]), skeleton))
+    return hints
+
+
+def compile_task(task, graph: PhaseGraph) -> tuple[CompiledTask, dict[str, PhaseProblem]]:
+    from motionspec.skeleton.build import build_skeleton
+
+    skeleton = build_skeleton(task.skeleton)
+    problems = {name: build_problem(task, name) for name in graph.order if not graph.edges_into(name)}
+    hints = _hint_terms(task, graph, {**problems}, skeleton) if problems else {}
+    for name in graph.order:
+        if name not in problems:
+            seeded = build_problem(task, name, extra_constraints=hints.get(name, []))
+            problems[name] = build_problem(task, name, initial_guess=seeded.x0)
+    m = pyo.ConcreteModel(name=task.name)
+    compiled, offsets, variables, rows, datas = [], [], [], [], []
+    for name in graph.order:
+        block = pyo.Block()
+        m.add_component(name, block)
+        phase = compile_phase(problems[name], block=block)
+        offsets.append(len(variables))
+        variables += phase.variables
+        rows += phase.rows
+        datas += phase.constraints
+        compiled.append(phase)
+    link_rows, link_datas = _links(m, graph, {c.problem.name: c for c in compiled}, skeleton)
+    rows += link_rows
+    datas += link_datas
+    m.objective_expr = pyo.Expression(expr=sum(c.objective_expr for c in compiled))
+    m.objective = pyo.Objective(expr=m.objective_expr, sense=pyo.minimize)
+    return CompiledTask(m, compiled, rows, datas, offsets, variables), problems
+
+
+def _links(m, graph: PhaseGraph, compiled: dict[str, CompiledPhase], skeleton):
+    """Edge rows: target end = (mirrored) source end in q (except shifted DOFs), q-dot and q-ddot."""
+    names = skeleton.dof_names
+    rows, bodies = [], []
+    for edge in graph.edges:
+        a, b = compiled[edge.source], compiled[edge.target]
+        ka = 0 if edge.source_end == "start" else len(a.problem.s_nodes) - 1
+        kb = 0 if edge.target_end == "start" else len(b.problem.s_nodes) - 1
+        perm = skeleton.mirror_permutation() if edge.mirror else np.arange(len(names))
+        for kind, comp in (("q", "q"), ("qd", "qd"), ("qdd", "qdd")):
+            for i, name in enumerate(names):
+                if kind == "q" and name in edge.shift:
+                    continue
+                body = getattr(b.model, comp)[kb, i] - getattr(a.model, comp)[ka, int(perm[i])]
+                rows.append(RowInfo(f"edge_{edge.index}", f"{kind}.{name}", 0.0, 0.0))
+                bodies.append(body)
+    m.links = pyo.Constraint(range(len(bodies)), rule=lambda _m, i: (0.0, bodies[i], 0.0))
+    return rows, [m.links[i] for i in range(len(bodies))]
+
+
+def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
+    """One NLP for the whole graph; per-phase outcomes sharing the solver's result."""
+    from motionspec.nlp.build import build_oracle
+    from motionspec.pipeline import PhaseOutcome
+
+    say = progress or (lambda *_: None)
+    start = time.perf_counter()
+    say(task.name, "build", {})
+    t = time.perf_counter()
+    compiled, problems = compile_task(task, graph)
+    build_s = time.perf_counter() - t
+    say(task.name, "derivatives", {})
+    t = time.perf_counter()
+    oracle = build_oracle(compiled, derivatives=task.solver.name == "ipopt")
+    deriv_s = time.perf_counter() - t
+    x0 = np.concatenate([problems[n].x0 for n in graph.order])
+    lower = np.concatenate([problems[n].x_lower for n in graph.order])
+    upper = np.concatenate([problems[n].x_upper for n in graph.order])
+    g_lower = np.array([-np.inf if r.lower is None else r.lower for r in compiled.rows])
+    g_upper = np.array([np.inf if r.upper is None else r.upper for r in compiled.rows])
+    say(task.name, "solve", {"solver": task.solver.name, "n_x": len(x0), "n_g": len(g_lower)})
+    result = SOLVERS[task.solver.name](NLP(oracle, x0, lower, upper, g_lower, g_upper), dict(task.solver.options),
+                                       lambda it, f, v: say(task.name, "iteration",
+                                                            {"iteration": it, "objective": f, "infeasibility": v}))
+    total = time.perf_counter() - start
+    outcomes = {}
+    ends = compiled.offsets[1:] + [len(x0)]
+    for name, lo, hi in zip(graph.order, compiled.offsets, ends):
+        problem = problems[name]
+        x = result.x[lo:hi]
+        phase_result = type(result)(x, result.status, result.message, result.iterations,
+                                    float(evaluate_costs_total(problem, x)), result.solve_time_s, result.solver,
+                                    result.history)
+        timings = {"build_s": build_s, "derivative_setup_s": deriv_s, "solve_s": result.solve_time_s, "total_s": total}
+        outcomes[name] = PhaseOutcome(problem, phase_result, evaluate_rows(problem, x), evaluate_costs(problem, x),
+                                      timings, "off", len(oracle.classes), {"shared_nlp": True})
+    say(task.name, "done", {"outcome": next(iter(outcomes.values()))})
+    return outcomes
+
+
+def evaluate_costs_total(problem: PhaseProblem, x: np.ndarray) -> float:
+    return sum(c["weighted"] for c in evaluate_costs(problem, x).values())
