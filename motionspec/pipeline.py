@@ -43,16 +43,29 @@ class PhaseOutcome:
 
 
 def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None, cache=None,
-                extra_constraints: list = ()) -> PhaseOutcome:
-    """Build, differentiate and solve one phase; evaluate constraints and costs at the result."""
+                extra_constraints: list = (), anchors=None) -> PhaseOutcome:
+    """Build, differentiate and solve one phase; evaluate constraints and costs at the result.
+
+    With anchor normalization the single-objective anchors are solved first
+    (or taken from ``anchors``, e.g. shared by the cases of a sweep).
+    """
     say = progress or (lambda *_: None)
     start = time.perf_counter()
     solver = task.solver.name
+    scales = None
+    if task.objective_of(phase_name).normalization() == "anchor":
+        if anchors is None:
+            from motionspec.nlp.anchors import solve_anchors
+
+            say(phase_name, "anchors", {})
+            anchors = solve_anchors(task, phase_name, solve_phase, progress=progress, cache=cache,
+                                    extra_constraints=extra_constraints)
+        scales = anchors.scales()
     key = cache.key(task, phase_name, extra_constraints) if cache is not None and solver == "ipopt" else None
     cached = cache.load(key) if key is not None else None
     t = time.perf_counter()
     problem = build_problem(task, phase_name, initial_guess=cached.x0 if cached is not None else None,
-                            scales=cached.scales if cached is not None else None,
+                            scales=cached.scales if cached is not None else scales,
                             extra_constraints=list(extra_constraints))
     guess_s = time.perf_counter() - t
     bounds = evaluate_rows(problem, problem.x0)
@@ -78,8 +91,14 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
     timings["solve_s"] = result.solve_time_s
     rows = evaluate_rows(problem, result.x)
     costs = evaluate_costs(problem, result.x)
+    extra = {}
+    if anchors is not None:
+        normalized = anchors.normalized({t: costs[t]["value"] for t in anchors.terms})
+        for term, value in normalized.items():
+            costs[term]["normalized"] = value
+        extra["anchors"] = anchors.as_dict()
     timings["total_s"] = time.perf_counter() - start
-    outcome = PhaseOutcome(problem, result, rows, costs, timings, cache_state, n_classes)
+    outcome = PhaseOutcome(problem, result, rows, costs, timings, cache_state, n_classes, extra)
     say(phase_name, "done", {"outcome": outcome})
     return outcome
 

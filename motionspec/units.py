@@ -101,3 +101,23 @@ AngularVelocity = _quantity("radian / second", "rad/s")
 Velocity = _quantity("meter / second", "m/s")
 Acceleration = _quantity("meter / second ** 2", "m/s^2")
 AngularAcceleration = _quantity("radian / second ** 2", "rad/s^2")
+
+
+def _resolve_spec_path(value: Any, info) -> Any:
+    """A relative path in a spec is relative to the spec file's folder (``context['spec_dir']``)."""
+    from pathlib import Path
+
+    path = Path(value)
+    base = (info.context or {}).get("spec_dir") if info is not None else None
+    if not path.is_absolute() and base is not None:
+        path = Path(base) / path
+    return path
+
+
+from pydantic import AfterValidator  # noqa: E402
+
+SpecPath = Annotated[
+    Any,
+    AfterValidator(_resolve_spec_path),
+    WithJsonSchema({"type": "string", "description": "A file path; relative paths are relative to the spec file."}),
+]

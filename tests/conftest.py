@@ -18,12 +18,16 @@ def lift_skeleton():
     return Skeleton.from_preset("sagittal-14dof", stature=1.7546, mass=71.77, sex="male")
 
 
-@pytest.fixture(scope="session", params=[("male", 1.7546, 71.77), ("female", 1.62, 58.0), ("male", 1.95, 102.0)])
+@pytest.fixture(scope="session", params=[
+    ("sagittal-14dof", "male", 1.7546, 71.77), ("sagittal-14dof", "female", 1.62, 58.0),
+    ("sagittal-14dof", "male", 1.95, 102.0), ("sagittal-5link", "male", 1.715, 57.3),
+    ("sagittal-5link", "female", 1.616, 51.4)], ids=lambda p: f"{p[0]}-{p[1]}-{p[2]}")
 def any_sagittal(request):
+    """Every preset, several subjects."""
     from motionspec import Skeleton
 
-    sex, stature, mass = request.param
-    return Skeleton.from_preset("sagittal-14dof", stature=stature, mass=mass, sex=sex)
+    preset, sex, stature, mass = request.param
+    return Skeleton.from_preset(preset, stature=stature, mass=mass, sex=sex)
 
 
 def random_states(skeleton, n: int, seed: int = 0, speed: float = 3.0, accel: float = 20.0):

@@ -10,11 +10,13 @@ from motionspec.errors import PluginError
 from motionspec.registry import REGISTRIES, constraints, costs, skeletons
 
 BUILTIN = {
-    "cost": {"torque_squared", "discomfort"},
+    "cost": {"torque_squared", "discomfort", "effort", "load_jerk"},
     "constraint": {"joint_limits", "torque_limits", "foot_contact", "ground_clearance", "zmp_in_support",
                    "box_body_clearance", "posture", "rest", "load_position",
-                   "knee_flexion", "tracking", "periodic", "boundary_from", "box_table_clearance"},
-    "skeleton": {"sagittal-14dof"},
+                   "knee_flexion", "tracking", "periodic", "boundary_from", "box_table_clearance",
+                   "angle_limits", "strength_limits", "com_in_support", "box_segment_clearance", "load_clearance",
+                   "velocity_corridor"},
+    "skeleton": {"sagittal-14dof", "sagittal-5link"},
 }
 
 

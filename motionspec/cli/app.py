@@ -213,6 +213,106 @@ def plot(
     console().print(f"wrote {len(paths)} figures to {output / 'plots'}/")
 
 
+@app.command()
+@handle_errors
+def sweep(
+    spec: SpecArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="Sweep directory (resumed if it exists).")],
+    set_: Annotated[Optional[list[str]], typer.Option("--set", help="KEY=start:step:stop sweeps a value; "
+                                                      "KEY=VALUE fixes one (repeatable).")] = None,
+    couple: Annotated[Optional[list[str]], typer.Option("--couple", help="NAME=EXPR: a key next to a swept one, "
+                                                        "computed from the swept names, e.g. load_jerk=1-effort.")] = None,
+    workers: Annotated[int, typer.Option(help="Worker processes (default: the CPU count).")] = 0,
+    measured: Annotated[Optional[list[Path]], typer.Option("--measured", help="Measured angles (CSV, degrees) to "
+                                                           "rank the cases by RMSE (repeatable).")] = None,
+) -> None:
+    """Solve one spec for many cases in parallel; write OUT/sweep.csv (resumable; failed cases recorded)."""
+    import os
+
+    from motionspec.spec.loader import load_spec
+    from motionspec.sweep import build_cases, run_sweep
+
+    cases = build_cases(set_ or [], couple or [])
+    for case in cases[:1]:
+        load_spec(spec, case.overrides)  # a wrong key or value is a spec error before anything runs
+    out = console()
+    n_workers = workers or os.cpu_count() or 1
+
+    def report(row: dict, done: int, total: int) -> None:
+        values = " ".join(f"{k.rsplit('.', 1)[-1]}={v:g}" for k, v in row.items()
+                          if k not in ("case",) and isinstance(v, float) and "." in k)
+        extra = f" rmse {row['rmse_deg']:.2f} deg" if "rmse_deg" in row else ""
+        out.print(f"[{done}/{total}] {row['case']} {values}: {row['status']}{extra}", markup=False)
+
+    rows = run_sweep(str(spec), cases, output, n_workers, measured=[str(m) for m in measured or []], report=report)
+    failed = [r for r in rows if r["status"] == "failed"]
+    out.print(f"{len(rows)} cases, {len(failed)} failed; table: {output / 'sweep.csv'}")
+    ranked = [r for r in rows if "rmse_deg" in r]
+    if ranked:
+        best = min(ranked, key=lambda r: r["rmse_deg"])
+        out.print(f"lowest error against the measured motion: {best['case']} ({best['rmse_deg']:.2f} deg)")
+
+
+@app.command("compare")
+@handle_errors
+def compare_cmd(
+    output: Annotated[Path, typer.Argument(help="A results directory written by 'motionspec solve'.")],
+    measured: Annotated[list[Path], typer.Argument(help="Measured joint angles: CSV with 'time' (s) and angle "
+                                                   "columns named like the DOFs or derived angles.")],
+    radians: Annotated[bool, typer.Option("--radians", help="The measured angles are in radians, not degrees.")] = False,
+) -> None:
+    """RMSE (degrees) and Pearson r of predicted against measured joint angles, per joint and overall."""
+    import json
+
+    from rich.table import Table
+
+    from motionspec.analysis.compare import compare, load_prediction, summarize
+    from motionspec.results.trajectory import read_csv
+
+    predicted = load_prediction(output)
+    results = [compare(predicted, read_csv(m), str(m), degrees=not radians) for m in measured]
+    table = Table("trial", *[f"{j} RMSE / r" for j in results[0].rmse_deg], "overall RMSE / r", box=None)
+    for r in results:
+        table.add_row(Path(r.source).name, *[f"{r.rmse_deg[j]:.2f} / {r.pearson_r[j]:.2f}" for j in r.rmse_deg],
+                      f"{r.overall_rmse_deg:.2f} / {r.overall_r:.2f}")
+    console().print(table)
+    stats = summarize(results)
+    if len(results) > 1:
+        s = stats["overall_rmse_deg"]
+        console().print(f"overall RMSE over {s['n']} trials: mean {s['mean']:.2f}, median {s['median']:.2f}, "
+                        f"min {s['min']:.2f}, max {s['max']:.2f} deg")
+    report = {"trials": [{"source": r.source, "rmse_deg": r.rmse_deg, "pearson_r": r.pearson_r,
+                          "overall_rmse_deg": r.overall_rmse_deg, "overall_r": r.overall_r} for r in results],
+              "summary": stats}
+    (output / "comparison.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    console().print(f"wrote {output / 'comparison.json'}")
+
+
+corridors_app = typer.Typer(help="Data-based velocity corridors (paper 002, eqs. 8-9).", no_args_is_help=True)
+app.add_typer(corridors_app, name="corridors")
+
+
+@corridors_app.command("fit")
+@handle_errors
+def corridors_fit(
+    trials: Annotated[list[Path], typer.Argument(help="Trial CSVs: 'time' (s) and included-angle columns.")],
+    predictors: Annotated[Path, typer.Option("--predictors", help="CSV with trial,W,H,A per trial file name.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Corridor file to write.")] = Path("corridors.csv"),
+    degrees: Annotated[bool, typer.Option("--degrees", help="The trial angles are in degrees.")] = False,
+) -> None:
+    """Fit the functional regression of eq. 8 and write the corridor file 'velocity_corridor' reads."""
+    from motionspec.analysis.corridors import fit, read_predictors, read_trials
+    from motionspec.errors import MotionspecError
+
+    try:
+        model = fit(read_trials(trials, degrees), read_predictors(predictors))
+    except ValueError as exc:
+        raise MotionspecError(str(exc)) from None
+    model.write(output)
+    console().print(f"wrote {output}: {len(model.coefficients)} angles, {model.n_trials} trials, "
+                    f"{len(model.tau)} normalized times")
+
+
 @plugins_app.command("list")
 @handle_errors
 def plugins_list(

@@ -30,6 +30,9 @@ class ConsoleProgress:
     def _on_derivatives(self, phase, data):
         self.out.print(f"[bold]{phase}[/bold]: generating exact derivatives")
 
+    def _on_anchors(self, phase, data):
+        self.out.print(f"[bold]{phase}[/bold]: solving each objective alone for the anchor normalization")
+
     def _on_cache(self, phase, data):
         self.out.print(f"[bold]{phase}[/bold]: derivatives loaded from the cache")
 

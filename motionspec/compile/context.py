@@ -72,6 +72,13 @@ class PhaseContext(ABC):
     def qdd(self, k: int, dof: str):
         return self._coordinate(2, k, self._dofs[dof])
 
+    def angle(self, k: int, name: str, order: int = 0):
+        """A derived angle of the skeleton (e.g. an included joint angle) or its time derivative at node k."""
+        angle = self.skeleton.derived_angles[name]
+        read = (self.q, self.qd, self.qdd)[order]
+        value = angle.value(lambda dof: read(k, dof))
+        return value if order == 0 else value - angle.offset
+
     def q_at(self, s: float, dof: str):
         """q at normalized time s (need not be a node)."""
         return self._at(0, s, self._dofs[dof])

@@ -67,6 +67,11 @@ class PhaseProblem:
     def n_x(self) -> int:
         return self.n_dof * self.n_params + (1 if self.free_duration else 0)
 
+    @property
+    def n_free(self) -> int:
+        """Design variables the optimizer moves (prescribed parameters have equal bounds)."""
+        return int(np.sum(self.x_lower < self.x_upper))
+
     def variable_names(self) -> list[str]:
         names = [f"P[{dof},{j}]" for dof in self.skeleton.dof_names for j in range(self.n_params)]
         if self.free_duration:
@@ -117,11 +122,21 @@ def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None
         [(body, share_points(v)) for body, v in phase.ground_contact.items()],
     )
     _set_variables(problem, initial_guess)
+    objective = task.objective_of(phase_name)
+    if objective.weighted_sum is not None:
+        for term in problem.costs:
+            term.weight = float(objective.weighted_sum.terms.get(term.key, 0.0))
+    normalize = objective.normalization()
     if scales is not None:
         for term in problem.costs:
             term.scale = scales.get(term.key, 1.0)
-    elif phase.objective.normalize == "initial_guess":
+    elif isinstance(normalize, dict):
+        for term in problem.costs:
+            term.scale = float(normalize.get(term.key, 1.0))
+    elif normalize == "initial_guess":
         _normalize_at_guess(problem)
+    elif normalize == "anchor":
+        raise ValueError("anchor normalization needs the anchors solved first (pipeline.solve_phase does it)")
     return problem
 
 
@@ -158,6 +173,9 @@ def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | None) -> N
     upper = np.full(problem.n_x, np.inf)
     if problem.free_duration:
         lower[-1], upper[-1] = problem.duration_bounds  # type: ignore[misc]
+    for j in problem.transcription.fixed_parameters():  # prescribed values (e.g. Hermite end postures)
+        index = np.arange(problem.n_dof) * problem.n_params + j
+        lower[index] = upper[index] = problem.x0[index]
     problem.x_lower, problem.x_upper = lower, upper
 
 

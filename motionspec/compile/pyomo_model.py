@@ -132,7 +132,8 @@ def compile_phase(problem: PhaseProblem, block=None) -> CompiledPhase:
     ctx = PyomoPhaseContext(problem, m, leaves)
     cost_terms = _costs(m, problem, ctx)
     rows, constraints = _constraints(m, problem, ctx)
-    m.objective_expr = pyo.Expression(expr=sum(w * c for _, w, c in cost_terms) if cost_terms else 0.0)
+    active = [(w, c) for _, w, c in cost_terms if w != 0.0]
+    m.objective_expr = pyo.Expression(expr=sum(w * c for w, c in active) if active else 0.0)
     if block is None:
         m.objective = pyo.Objective(expr=m.objective_expr, sense=pyo.minimize)
     return CompiledPhase(problem, m, variables, rows, constraints, cost_terms, leaves)
@@ -141,7 +142,13 @@ def compile_phase(problem: PhaseProblem, block=None) -> CompiledPhase:
 def _design_variables(m: pyo.ConcreteModel, problem: PhaseProblem) -> list:
     n, p = problem.n_dof, problem.n_params
     P0 = problem.x0[: n * p].reshape(n, p)
-    m.P = pyo.Var(range(n), range(p), initialize=lambda _m, i, j: float(P0[i, j]))
+    lo, hi = problem.x_lower, problem.x_upper
+
+    def bounds(_m, i, j):
+        k = i * p + j
+        return (None if not np.isfinite(lo[k]) else float(lo[k]), None if not np.isfinite(hi[k]) else float(hi[k]))
+
+    m.P = pyo.Var(range(n), range(p), initialize=lambda _m, i, j: float(P0[i, j]), bounds=bounds)
     variables = [m.P[i, j] for i in range(n) for j in range(p)]
     if problem.free_duration:
         lo, hi = problem.duration_bounds  # type: ignore[misc]

@@ -68,6 +68,7 @@ class OracleCache:
             "skeleton": task.skeleton.model_dump(mode="json"),
             "load": task.load.model_dump(mode="json") if task.load else None,
             "phase": phase.model_dump(mode="json", exclude={"description", "reference"}),
+            "objective": task.objective_of(phase_name).model_dump(mode="json"),
             "extra": [(t.key, t.name, t.plugin.params.model_dump(mode="json")) for t in extra_constraints],
         }
         terms = _terms(phase.costs, "c") + _terms(phase.constraints, "k") + list(extra_constraints)

@@ -63,7 +63,8 @@ def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str,
         },
         "derivative_cache": outcome.cache,
         "structure_classes": outcome.n_classes,
-        "n_variables": outcome.problem.n_x,
+        "n_variables": outcome.problem.n_free,
+        "n_prescribed": outcome.problem.n_x - outcome.problem.n_free,
         "n_constraints": len(outcome.rows.labels),
         "control_points_per_dof": outcome.problem.n_params,
         "nodes": len(outcome.problem.s_nodes),
@@ -75,6 +76,8 @@ def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str,
     }
     if reference:
         summary["reference"] = reference
+    if "anchors" in outcome.extra:
+        summary["anchors"] = outcome.extra["anchors"]
     return summary
 
 

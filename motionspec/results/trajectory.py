@@ -22,8 +22,8 @@ def sample_grid(problem: PhaseProblem, duration: float, rate_hz: float = DEFAULT
 
 
 def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """Columns: time, q./qd./qdd./tau.<dof>, grf.*, grm.*, share.<contact body>, zmp.*, com.*, <load>.*,
-    <point>.* (contact and grip points)."""
+    """Columns: time, q./qd./qdd.<dof>, angle.<derived angle>, tau.<dof>, grf.*, grm.*, share.<contact body>,
+    zmp.*, com.*, <load>.*, <point>.* (contact and grip points)."""
     P, T = problem.split(x)
     s = sample_grid(problem, T) if s is None else s
     ctx = NumericPhaseContext(problem.skeleton, problem.load, s, problem.transcription, P, T, problem.contact)
@@ -33,6 +33,8 @@ def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None 
     for kind, data in (("q", ctx.coords[0]), ("qd", ctx.coords[1]), ("qdd", ctx.coords[2])):
         for i, dof in enumerate(sk.dof_names):
             cols[f"{kind}.{dof}"] = data[i]
+    for name, angle in sk.derived_angles.items():
+        cols[f"angle.{name}"] = np.broadcast_to(angle.value(lambda dof: ctx.coords[0][sk.dof_index[dof]]), (n,)).copy()
     dyn = ctx._all
     tau = stack(dyn.tau, (n,))
     for i, dof in enumerate(sk.dof_names):

@@ -69,6 +69,26 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class DerivedAngle:
+    """An angle linear in the coordinates: offset + sum_dof coefficient * q_dof (rad).
+
+    Planar segment angles (against the horizontal) and included joint angles
+    are of this form; so are their velocities and accelerations (offset dropped).
+    """
+
+    offset: float
+    coefficients: Mapping[str, float]
+    description: str = ""
+
+    def value(self, q_of) -> Any:
+        """offset + sum c q, with ``q_of(dof)`` returning the coordinate (or its derivative with offset 0)."""
+        total: Any = self.offset
+        for dof, c in self.coefficients.items():
+            total = total + c * q_of(dof)
+        return total
+
+
+@dataclass(frozen=True)
 class Point:
     """A named point fixed on a body (contact point, grip, collision circle centre)."""
 
@@ -97,6 +117,7 @@ class Skeleton:
         mirror_pairs: Sequence[tuple[str, str]] = (),
         description: str = "",
         sources: Sequence[str] = (),
+        derived_angles: Mapping[str, "DerivedAngle"] | None = None,
     ):
         self.name = name
         self.description = description
@@ -122,6 +143,18 @@ class Skeleton:
             for dof in (left, right):
                 if dof not in self.dof_index:
                     raise SkeletonError(f"mirror pair names unknown DOF {dof!r}")
+        self.derived_angles: dict[str, DerivedAngle] = {}
+        for angle_name, angle in (derived_angles or {}).items():
+            self.add_derived_angle(angle_name, angle)
+
+    def add_derived_angle(self, name: str, angle: "DerivedAngle") -> None:
+        """Register an angle that is a linear function of the coordinates (e.g. a segment or included angle)."""
+        if name in self.dof_index:
+            raise SkeletonError(f"derived angle {name!r} has the name of a DOF")
+        for dof in angle.coefficients:
+            if dof not in self.dof_index:
+                raise SkeletonError(f"derived angle {name!r} refers to unknown DOF {dof!r}")
+        self.derived_angles[name] = angle
 
     # ------------------------------------------------------------------ lookup
     @classmethod

@@ -21,6 +21,9 @@ if TYPE_CHECKING:
 def semantic_diagnostics(raw: dict, smap: SourceMap, task_model: type[BaseModel]) -> list[Diagnostic]:
     """Every cross-reference problem in the parts of ``raw`` that are valid on their own."""
     out: list[Diagnostic] = []
+    from pathlib import Path
+
+    _CONTEXT["spec_dir"] = str(Path(smap.file).resolve().parent) if Path(smap.file).exists() else None
 
     def add(path: PathKey, message: str, hint: str = "") -> None:
         line, col = smap.locate(path)
@@ -35,9 +38,12 @@ def semantic_diagnostics(raw: dict, smap: SourceMap, task_model: type[BaseModel]
     return out
 
 
+_CONTEXT: dict = {}
+
+
 def _valid(model: type[BaseModel], data: Any) -> Any:
     try:
-        return model.model_validate(data)
+        return model.model_validate(data, context=_CONTEXT)
     except ValidationError:
         return None
 

@@ -55,7 +55,7 @@ def validate_data(raw: Any, smap: SourceMap, overrides: Sequence[str] = (), *, c
     diagnostics = list(override_problems)
     task = None
     try:
-        task = model.model_validate(raw, context={"plugin_failures": failures})
+        task = model.model_validate(raw, context={"plugin_failures": failures, "spec_dir": _spec_dir(smap)})
     except ValidationError as exc:
         diagnostics += diagnostics_from_validation(exc, raw, smap, model)
     if check:
@@ -69,6 +69,11 @@ def validate_data(raw: Any, smap: SourceMap, overrides: Sequence[str] = (), *, c
     if diagnostics or task is None:
         raise SpecError(dedupe(diagnostics), smap.file)
     return task
+
+
+def _spec_dir(smap: SourceMap) -> str | None:
+    path = Path(smap.file)
+    return str(path.resolve().parent) if path.exists() else None
 
 
 def _graph_diagnostics(task) -> list[Diagnostic]:

@@ -238,15 +238,31 @@ class BSplineSpec(Strict):
     degree: Literal[3] = 3
 
 
+class Hermite7Spec(Strict):
+    """Seventh-order Hermite polynomial through the joint values at 0, the points and 1, zero end velocities."""
+
+    points: tuple[float, float, float, float] = Field((0.2, 0.4, 0.6, 0.8), description="Interior times (fractions).")
+    fixed_ends: bool = Field(True, description="Start and end values are the 'posture' targets at start and end, "
+                             "not design variables (paper 002: 20 design variables for five joints).")
+
+    @field_validator("points")
+    @classmethod
+    def _increasing(cls, v):
+        if not (0.0 < v[0] < v[1] < v[2] < v[3] < 1.0):
+            raise ValueError("points must increase strictly inside (0, 1)")
+        return v
+
+
 class TranscriptionSpec(Strict):
     """How joint trajectories are parameterized; exactly one key."""
 
     bspline: BSplineSpec | None = None
+    hermite7: Hermite7Spec | None = None
 
     @model_validator(mode="after")
     def _exactly_one(self) -> "TranscriptionSpec":
-        if sum(v is not None for v in (self.bspline,)) != 1:
-            raise ValueError("choose one transcription, e.g. 'bspline: {control_points: 4}'")
+        if sum(v is not None for v in (self.bspline, self.hermite7)) != 1:
+            raise ValueError("choose one transcription, e.g. 'bspline: {control_points: 4}' or 'hermite7: {}'")
         return self
 
 
@@ -304,6 +320,19 @@ class ShareRamp(Strict):
     end: float = Field(ge=0.0, le=1.0)
 
 
+class WeightedSum(Strict):
+    """Multi-objective weighted sum: sum_i w_i N(J_i) (paper 002, eqs. 5-6; Marler & Arora)."""
+
+    terms: dict[str, Annotated[float, Field(ge=0)]] = Field(
+        min_length=1, description="Cost term (its label or name) -> weight w_i; unlisted terms get weight 0.")
+    normalize: Literal["none", "initial_guess", "anchor"] | dict[str, Annotated[float, Field(gt=0)]] = Field(
+        "none",
+        description="'anchor': N(J_i) = (J_i - J_i^min) / (J_i^max - J_i^min) with J_i^min its single-objective "
+        "optimum and J_i^max its value at the other terms' optima (eq. 6; the anchors are solved first); "
+        "'initial_guess': J_i / J_i(x0); a mapping: J_i / scale_i with fixed scales; 'none'.",
+    )
+
+
 class ObjectiveSpec(Strict):
     """How the phase's cost terms combine: sum of weight_i * J_i / scale_i."""
 
@@ -313,6 +342,11 @@ class ObjectiveSpec(Strict):
         "and the weights alone set their balance (paper 000 chooses c_e, c_d so both terms of eq. 22 have the "
         "same magnitude); 'none': scale_i = 1.",
     )
+    weighted_sum: WeightedSum | None = Field(None, description="Weights and normalization of a multi-objective "
+                                             "combination; overrides the cost entries' weights.")
+
+    def normalization(self) -> "str | dict[str, float]":
+        return self.weighted_sum.normalize if self.weighted_sum is not None else self.normalize
 
 
 class PhaseSpec(Strict):
@@ -432,6 +466,15 @@ class TaskSpec(Strict):
     graph: GraphSpec = Field(default_factory=GraphSpec, description="Boundary-condition edges between phases and the stitching order.")
     solver: SolverSpec = Field(default_factory=SolverSpec, description="Solver and its options.")
     solve: SolveSpec = Field(default_factory=SolveSpec, description="Strategy for a phase graph.")
+    objective: ObjectiveSpec | None = Field(None, description="Objective for every phase that does not set its own "
+                                            "(convenient for single-phase multi-objective sweeps).")
+
+    def objective_of(self, phase: str) -> ObjectiveSpec:
+        """The phase's own objective if it sets one, else the task-level one."""
+        spec = self.phases[phase]
+        if "objective" in spec.model_fields_set or self.objective is None:
+            return spec.objective
+        return self.objective
 
     _source: Any = PrivateAttr(None)
 

@@ -27,6 +27,10 @@ class Transcription(ABC):
     def parameters_through(self, s: np.ndarray, values: np.ndarray) -> np.ndarray:
         """Parameters whose curve best passes through (s, values) (an initial guess)."""
 
+    def fixed_parameters(self) -> list[int]:
+        """Indices (per DOF) of parameters prescribed by the spec rather than optimized."""
+        return []
+
     @property
     def describe(self) -> str:
         return type(self).__name__
@@ -50,4 +54,8 @@ def transcription_for(spec) -> Transcription:
         from motionspec.transcription.bspline import ClampedBSpline
 
         return ClampedBSpline(spec.bspline.control_points, spec.bspline.degree)
+    if spec.hermite7 is not None:
+        from motionspec.transcription.hermite import Hermite7
+
+        return Hermite7(tuple(spec.hermite7.points), spec.hermite7.fixed_ends)
     raise ValueError("no transcription selected")

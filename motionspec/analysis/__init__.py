@@ -1,0 +1,1 @@
+"""Analyses on measured and predicted motions: corridors (functional regression), validation metrics."""

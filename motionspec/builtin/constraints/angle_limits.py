@@ -1,0 +1,44 @@
+"""Constraint ``angle_limits``: bounds on derived angles, e.g. included joint angles (paper 002, eq. 7)."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from motionspec.builtin.common import Window, check_window, nodes_in
+from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row, unknown_names
+from motionspec.units import to_si
+
+
+class AngleLimits(ConstraintTerm):
+    """lower <= alpha(t) <= upper at every node for derived angles of the skeleton (eq. 7).
+
+    A derived angle is linear in the coordinates (``skeleton.derived_angles``:
+    segment angles against the horizontal, included joint angles), so paper
+    002's Table 2 limits are written as they are published.
+    """
+
+    class Params(PluginParams):
+        limits: dict[str, tuple[str | float, str | float]] = Field(
+            min_length=1, description="Derived angle -> [lower, upper] ('38 deg' or rad).")
+        during: Window | None = Field(None, description="Normalized-time window; default: the whole phase.")
+
+    def bounds(self) -> dict[str, tuple[float, float]]:
+        return {n: (to_si(lo, "radian"), to_si(hi, "radian")) for n, (lo, hi) in self.params.limits.items()}
+
+    def check(self, skeleton):
+        issues = unknown_names(list(self.params.limits), list(skeleton.derived_angles), "limits", "derived angle")
+        issues += check_window(self.params.during)
+        for name, pair in self.params.limits.items():
+            try:
+                lo, hi = (to_si(v, "radian") for v in pair)
+            except ValueError as exc:
+                issues.append(Issue(("limits", name), str(exc)))
+                continue
+            if lo > hi:
+                issues.append(Issue(("limits", name), f"lower {pair[0]!r} is above upper {pair[1]!r}", "swap them"))
+        return issues
+
+    def rows(self, ctx):
+        for name, (lo, hi) in self.bounds().items():
+            for k in nodes_in(ctx, self.params.during):
+                yield Row(f"{name}@{k}", ctx.angle(k, name), lo, hi, s=ctx.s[k])
