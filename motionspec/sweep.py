@@ -38,7 +38,10 @@ class Case:
 def parse_range(text: str) -> list[float]:
     """'0:0.1:1' -> [0, 0.1, ..., 1] (inclusive); 'a,b,c' -> the list; a number -> [it]."""
     if ":" in text:
-        start, step, stop = (float(v) for v in text.split(":"))
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise ValueError(f"{text!r} is not start:step:stop")
+        start, step, stop = (float(v) for v in parts)
         if step <= 0:
             raise ValueError(f"the step of {text!r} must be positive")
         n = int(np.floor((stop - start) / step + 1e-9)) + 1
@@ -68,6 +71,12 @@ def evaluate(expr: str, names: dict[str, float]) -> float:
     return float(walk(ast.parse(expr, mode="eval")))
 
 
+def merge_options(base: list[str], overrides: list[str]) -> list[str]:
+    """``KEY=VALUE`` options of ``base`` with those of ``overrides`` replacing the same KEY."""
+    keys = {text.partition("=")[0].strip() for text in overrides}
+    return [text for text in base if text.partition("=")[0].strip() not in keys] + list(overrides)
+
+
 def build_cases(sets: list[str], couples: list[str]) -> list[Case]:
     """The cartesian product of the swept values, with the coupled keys computed for each."""
     swept: dict[str, list[float]] = {}
@@ -78,7 +87,7 @@ def build_cases(sets: list[str], couples: list[str]) -> list[Case]:
         if not _ or not key:
             problems.append(Diagnostic(f"--set {text}", None, None, (), "expected KEY=VALUE or KEY=start:step:stop"))
             continue
-        if ":" in value and not value.strip().startswith(("{", "[", "'", '"')):
+        if (":" in value or "," in value) and not value.strip().startswith(("{", "[", "'", '"')):
             try:
                 swept[key.strip()] = parse_range(value)
             except ValueError as exc:

@@ -85,3 +85,7 @@ phases:
 
 solver:
   name: ipopt
+
+sweep:                      # 'motionspec sweep specs/lift_2d_moo.yaml -o OUT': the 11 weight pairs of Figure 4
+  set: {objective.weighted_sum.terms.effort: "0:0.1:1"}
+  couple: {load_jerk: 1-effort}

@@ -86,6 +86,25 @@ def test_anchor_normalization_maps_each_optimum_to_0_and_1():
     assert outcome.costs["load_jerk"]["normalized"] <= 1.05
 
 
+def test_solver_routes_agree_on_the_weighted_problem(moo_solved):
+    """scipy-slsqp (the paper's route) with fixed Hermite ends: feasible, and IPOPT's optimum is no worse."""
+    from motionspec.pipeline import solve_phase
+    from motionspec.spec.loader import load_spec
+
+    _, phase = moo_solved
+    scales = {t: phase["anchors"]["max"][t] - phase["anchors"]["min"][t] for t in ("effort", "load_jerk")}
+    fixed = [f"objective.weighted_sum.normalize={json.dumps(scales)}"]
+    ipopt = solve_phase(load_spec(MOO, fixed), "lift")
+    slsqp = solve_phase(load_spec(MOO, fixed + ["solver.name=scipy-slsqp"]), "lift")
+    assert slsqp.status.value == "optimal", slsqp.result.message
+    assert slsqp.rows.violations().max() < 1e-6
+    assert ipopt.result.objective == pytest.approx(phase["objective"], rel=1e-6)  # J/scale: same optimum
+    assert ipopt.result.objective <= slsqp.result.objective * (1 + 1e-6)
+    # both routes evaluate the same function: the reported objective is the weighted sum of the cost terms
+    for outcome in (ipopt, slsqp):
+        assert outcome.result.objective == pytest.approx(sum(c["weighted"] for c in outcome.costs.values()), rel=1e-9)
+
+
 def test_load_jerk_matches_a_dense_finite_difference(moo_solved):
     from motionspec.results.trajectory import read_csv
 
@@ -99,9 +118,7 @@ def test_load_jerk_matches_a_dense_finite_difference(moo_solved):
 
 def test_sweep_of_eleven_weights(run_cli, tmp_path):
     out = tmp_path / "sweep"
-    args = ["sweep", str(MOO), "-o", str(out), "--set", "objective.weighted_sum.terms.effort=0:0.1:1",
-            "--couple", "load_jerk=1-effort", "--workers", "2"]
-    result = run_cli(*args)
+    result = run_cli("sweep", str(MOO), "-o", str(out), "--workers", "2")  # the cases of the spec's sweep section
     assert result.returncode == 0, result.stdout + result.stderr
     lines = (out / "sweep.csv").read_text().splitlines()
     header = lines[0].split(",")
@@ -113,8 +130,31 @@ def test_sweep_of_eleven_weights(run_cli, tmp_path):
                for r, w in zip(rows, weights))
     effort = [float(r["effort"]) for r in rows]
     assert effort[-1] < effort[0]  # more weight on effort, less effort
-    again = run_cli(*args)  # resumed: nothing left to solve
+    again = run_cli("sweep", str(MOO), "-o", str(out), "--set", "objective.weighted_sum.terms.effort=0:0.1:1",
+                    "--couple", "load_jerk=1-effort", "--workers", "2")  # the same cases: resumed, none solved
     assert again.returncode == 0 and again.stdout.count("optimal") == 11
+
+
+def test_command_line_sweep_options_replace_the_spec_section():
+    from motionspec.sweep import build_cases, merge_options
+
+    sets = merge_options(["a.b.effort=0:0.5:1", "a.b.other=3"], ["a.b.effort=0.2,0.4"])
+    cases = build_cases(sets, merge_options(["load_jerk=1-effort"], []))
+    assert [c.values for c in cases] == [{"a.b.effort": 0.2, "a.b.load_jerk": 0.8},
+                                         {"a.b.effort": 0.4, "a.b.load_jerk": 0.6}]
+    assert all("a.b.other=3" in c.overrides for c in cases)
+
+
+def test_a_bad_sweep_range_in_the_spec_is_located(tmp_path):
+    from motionspec.errors import SpecError
+    from motionspec.spec.loader import load_spec
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(MOO.read_text().replace('"0:0.1:1"', '"0:-0.1:1"'))
+    with pytest.raises(SpecError) as info:
+        load_spec(bad)
+    text = str(info.value)
+    assert "bad.yaml" in text and "sweep.set" in text and "start:step:stop" in text
 
 
 def test_sweep_records_a_failed_case_and_goes_on(tmp_path):

@@ -226,17 +226,25 @@ def sweep(
     measured: Annotated[Optional[list[Path]], typer.Option("--measured", help="Measured angles (CSV, degrees) to "
                                                            "rank the cases by RMSE (repeatable).")] = None,
 ) -> None:
-    """Solve one spec for many cases in parallel; write OUT/sweep.csv (resumable; failed cases recorded)."""
+    """Solve one spec for many cases in parallel; write OUT/sweep.csv (resumable; failed cases recorded).
+
+    The cases come from the spec's ``sweep:`` section and from --set/--couple (which replace entries of
+    the same key).
+    """
     import os
 
     from motionspec.spec.loader import load_spec
-    from motionspec.sweep import build_cases, run_sweep
+    from motionspec.sweep import build_cases, merge_options, run_sweep
 
-    cases = build_cases(set_ or [], couple or [])
+    section = load_spec(spec).sweep
+    sets = merge_options(section.set_options() if section else [], set_ or [])
+    couples = merge_options(section.couple_options() if section else [], couple or [])
+    measured = measured or (section.measured if section else [])
+    cases = build_cases(sets, couples)
     for case in cases[:1]:
         load_spec(spec, case.overrides)  # a wrong key or value is a spec error before anything runs
     out = console()
-    n_workers = workers or os.cpu_count() or 1
+    n_workers = workers or (section.workers if section else 0) or os.cpu_count() or 1
 
     def report(row: dict, done: int, total: int) -> None:
         values = " ".join(f"{k.rsplit('.', 1)[-1]}={v:g}" for k, v in row.items()

@@ -134,7 +134,8 @@ def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives:
     n = len(members)
     value = ca.Function("value", [z], [ca.densify(f), ca.densify(g)])
     first = second = None
-    jac = hess = ca.SX(n_rows, n_z)
+    jac = ca.SX(ca.jacobian_sparsity(g, z)) if n_rows else ca.SX(0, n_z)  # structure, for any route
+    hess = ca.SX(n_z, n_z)
     if derivatives:
         lam = ca.SX.sym("lam", n_rows)
         sigma = ca.SX.sym("sigma")

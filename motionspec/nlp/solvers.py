@@ -145,42 +145,61 @@ def _set_option(problem, key: str, value) -> None:
 
 
 def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progress | None = None) -> SolverResult:
-    """scipy SLSQP with 2-point finite-difference gradients and Jacobians (the baseline route)."""
+    """scipy SLSQP with 2-point finite-difference gradients and Jacobians (the baseline route).
+
+    Variables with equal bounds (fixed Hermite end values, for example) are taken out of the
+    decision vector, and rows that structurally depend on none of the remaining variables are
+    left out: SLSQP's least-squares subproblem turns singular ("Singular matrix C in LSQ
+    subproblem") on such constant rows. They are still evaluated and reported with the result.
+    """
     from scipy.optimize import Bounds, minimize
 
     o = nlp.oracle
     opts = {"maxiter": 500, "ftol": 1e-9, **(options or {})}
-    eq = np.isfinite(nlp.g_lower) & (nlp.g_lower == nlp.g_upper)
-    lo = np.isfinite(nlp.g_lower) & ~eq
-    hi = np.isfinite(nlp.g_upper) & ~eq
+    free = nlp.x_lower < nlp.x_upper
+    x_full = np.clip(np.asarray(nlp.x0, dtype=float), nlp.x_lower, nlp.x_upper)
+
+    def expand(z):
+        x = x_full.copy()
+        x[free] = z
+        return x
+
+    rows, cols = o.jacobian_structure()
+    varying = np.zeros(len(nlp.g_lower), dtype=bool)
+    varying[rows[free[cols]]] = True
+    eq = varying & np.isfinite(nlp.g_lower) & (nlp.g_lower == nlp.g_upper)
+    lo = varying & np.isfinite(nlp.g_lower) & ~eq
+    hi = varying & np.isfinite(nlp.g_upper) & ~eq
     cache: dict[bytes, np.ndarray] = {}
 
-    def g(x):
-        key = x.tobytes()
+    def g(z):
+        key = z.tobytes()
         if key not in cache:
             cache.clear()
-            cache[key] = o.constraints(x)
+            cache[key] = o.constraints(expand(z))
         return cache[key]
 
     constraints = []
     if eq.any():
-        constraints.append({"type": "eq", "fun": lambda x: g(x)[eq] - nlp.g_lower[eq]})
+        constraints.append({"type": "eq", "fun": lambda z: g(z)[eq] - nlp.g_lower[eq]})
     if lo.any() or hi.any():
-        constraints.append({"type": "ineq", "fun": lambda x: np.concatenate([g(x)[lo] - nlp.g_lower[lo],
-                                                                             nlp.g_upper[hi] - g(x)[hi]])})
+        constraints.append({"type": "ineq", "fun": lambda z: np.concatenate([g(z)[lo] - nlp.g_lower[lo],
+                                                                             nlp.g_upper[hi] - g(z)[hi]])})
     history: list[tuple[int, float, float]] = []
 
-    def callback(xk):
-        gk = g(xk)
-        violation = float(np.max(np.concatenate([[0.0], nlp.g_lower - gk, gk - nlp.g_upper])[
-            np.isfinite(np.concatenate([[0.0], nlp.g_lower - gk, gk - nlp.g_upper]))]))
-        history.append((len(history) + 1, float(o.objective(xk)), violation))
+    def objective(z):
+        return o.objective(expand(z))
+
+    def callback(zk):
+        gk = g(zk)
+        gaps = np.concatenate([[0.0], nlp.g_lower - gk, gk - nlp.g_upper])
+        history.append((len(history) + 1, float(objective(zk)), float(np.max(gaps[np.isfinite(gaps)]))))
         if progress is not None:
             progress(*history[-1])
 
-    bounds = Bounds(nlp.x_lower, nlp.x_upper)
+    bounds = Bounds(nlp.x_lower[free], nlp.x_upper[free])
     start = time.perf_counter()
-    res = minimize(o.objective, np.asarray(nlp.x0, dtype=float), method="SLSQP", bounds=bounds,
+    res = minimize(objective, x_full[free], method="SLSQP", bounds=bounds,
                    constraints=constraints, options=opts, callback=callback)
     elapsed = time.perf_counter() - start
     if res.success:
@@ -191,8 +210,8 @@ def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progr
         status = Status.INFEASIBLE
     else:
         status = Status.ERROR
-    return SolverResult(np.asarray(res.x), status, str(res.message), int(res.nit), float(res.fun), elapsed,
-                        "scipy-slsqp", history)
+    return SolverResult(expand(np.asarray(res.x)), status, str(res.message), int(res.nit), float(res.fun),
+                        elapsed, "scipy-slsqp", history)
 
 
 SOLVERS = {"ipopt": solve_ipopt, "scipy-slsqp": solve_slsqp}

@@ -24,7 +24,7 @@ from pydantic import (
 )
 
 from motionspec.skeleton.subject import Subject
-from motionspec.units import Angle, Length, Mass, Time
+from motionspec.units import Angle, Length, Mass, SpecPath, Time
 
 NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
 
@@ -428,6 +428,47 @@ class SolveSpec(Strict):
     )
 
 
+class SweepSpec(Strict):
+    """Cases of ``motionspec sweep`` written in the spec; options on the command line add to or replace them."""
+
+    set_: dict[str, str | float | list[float]] = Field(
+        default_factory=dict, alias="set",
+        description="Spec key (dotted path, as for --set) -> 'start:step:stop' (inclusive), a list of values, or "
+        "one fixed value. The cases are the cartesian product of the swept keys.")
+    couple: dict[str, str] = Field(
+        default_factory=dict,
+        description="Key next to a swept one -> arithmetic expression of the swept names (e.g. load_jerk: "
+        "1-effort, for weights that sum to one).")
+    workers: int = Field(0, ge=0, description="Worker processes; 0: the CPU count.")
+    measured: list[SpecPath] = Field(
+        default_factory=list, description="Measured joint-angle CSVs (relative to the spec); every case is "
+        "compared with them and the one with the lowest RMSE is reported.")
+
+    @field_validator("set_")
+    @classmethod
+    def _ranges(cls, v: dict[str, Any]) -> dict[str, Any]:
+        from motionspec.sweep import parse_range
+
+        for key, value in v.items():
+            if isinstance(value, str) and ":" in value:
+                try:
+                    parse_range(value)
+                except ValueError as exc:
+                    raise ValueError(f"{key}: {exc}; write start:step:stop, e.g. 0:0.1:1") from None
+        return v
+
+    def set_options(self) -> list[str]:
+        """The ``set`` entries as ``KEY=VALUE`` strings (what ``--set`` takes)."""
+        out = []
+        for key, value in self.set_.items():
+            text = ",".join(repr(float(v)) for v in value) if isinstance(value, list) else str(value)
+            out.append(f"{key}={text}")
+        return out
+
+    def couple_options(self) -> list[str]:
+        return [f"{key}={expr}" for key, expr in self.couple.items()]
+
+
 class GraphSpec(Strict):
     """How phases connect (edges) and in which order they are stitched (timeline)."""
 
@@ -468,6 +509,7 @@ class TaskSpec(Strict):
     solve: SolveSpec = Field(default_factory=SolveSpec, description="Strategy for a phase graph.")
     objective: ObjectiveSpec | None = Field(None, description="Objective for every phase that does not set its own "
                                             "(convenient for single-phase multi-objective sweeps).")
+    sweep: SweepSpec | None = Field(None, description="Cases for 'motionspec sweep' (ignored by 'solve').")
 
     def objective_of(self, phase: str) -> ObjectiveSpec:
         """The phase's own objective if it sets one, else the task-level one."""

@@ -39,7 +39,7 @@ class Hermite7(Transcription):
         with np.errstate(divide="ignore", invalid="ignore"):
             monomials = np.where(exps >= 0, s[:, None] ** np.maximum(exps, 0), 0.0) * factor
         out = monomials @ self._coefficients
-        out[np.abs(out) < 1e-14] = 0.0
+        out[np.abs(out) < 1e-10 * max(1.0, np.abs(out).max(initial=0.0))] = 0.0  # round-off of the solve
         return out
 
     def parameters_through(self, s: np.ndarray, values: np.ndarray) -> np.ndarray:
