@@ -155,7 +155,7 @@ def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progr
     from scipy.optimize import Bounds, minimize
 
     o = nlp.oracle
-    opts = {"maxiter": 500, "ftol": 1e-9, **(options or {})}
+    opts, ignored = _slsqp_options(options or {})
     free = nlp.x_lower < nlp.x_upper
     x_full = np.clip(np.asarray(nlp.x0, dtype=float), nlp.x_lower, nlp.x_upper)
 
@@ -210,8 +210,28 @@ def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progr
         status = Status.INFEASIBLE
     else:
         status = Status.ERROR
-    return SolverResult(expand(np.asarray(res.x)), status, str(res.message), int(res.nit), float(res.fun),
+    message = str(res.message) + (f" (IPOPT-only options ignored: {', '.join(ignored)})" if ignored else "")
+    return SolverResult(expand(np.asarray(res.x)), status, message, int(res.nit), float(res.fun),
                         elapsed, "scipy-slsqp", history)
+
+
+_SLSQP_NATIVE = {"maxiter", "ftol", "eps", "disp", "iprint", "finite_diff_rel_step"}
+
+
+def _slsqp_options(options: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+    """SLSQP options from a spec written for IPOPT: ``max_iter`` becomes ``maxiter``, SLSQP's own names
+    pass, other IPOPT names (``tol``, ``mu_strategy``, ...) have no equivalent and are ignored (and
+    reported), so ``--set solver.name=scipy-slsqp`` works on any spec."""
+    opts: dict[str, Any] = {"maxiter": 500, "ftol": 1e-9}
+    ignored = []
+    for key, value in options.items():
+        if key == "max_iter":
+            opts["maxiter"] = int(value)
+        elif key in _SLSQP_NATIVE:
+            opts[key] = value
+        else:
+            ignored.append(key)
+    return opts, ignored
 
 
 SOLVERS = {"ipopt": solve_ipopt, "scipy-slsqp": solve_slsqp}

@@ -490,7 +490,9 @@ class SolverSpec(Strict):
 
     name: Literal["ipopt", "scipy-slsqp"] = Field("ipopt", description="'ipopt' (exact derivatives) or 'scipy-slsqp'.")
     options: dict[str, str | int | float | bool] = Field(
-        default_factory=dict, description="Passed to the solver (IPOPT option names, e.g. max_iter, tol)."
+        default_factory=dict, description="Passed to the solver (IPOPT option names, e.g. max_iter, tol). "
+        "scipy-slsqp takes max_iter and its own names (maxiter, ftol, eps); other IPOPT names are ignored "
+        "and listed in the solver message."
     )
 
 
