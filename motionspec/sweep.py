@@ -12,6 +12,7 @@ cases and passed as fixed scales.  ``OUT/sweep.csv`` tabulates every case.
 from __future__ import annotations
 
 import ast
+import csv
 import itertools
 import json
 import operator
@@ -77,6 +78,23 @@ def merge_options(base: list[str], overrides: list[str]) -> list[str]:
     return [text for text in base if text.partition("=")[0].strip() not in keys] + list(overrides)
 
 
+def _is_swept(value: str) -> bool:
+    """'start:step:stop' or a comma list of numbers sweeps; YAML flow values, quoted text and other text are fixed."""
+    text = value.strip()
+    if text.startswith(("{", "[", "'", '"')):
+        return False
+    if ":" in text:
+        return True
+    parts = text.split(",")
+    if len(parts) < 2:
+        return False
+    try:
+        [float(p) for p in parts]
+    except ValueError:
+        return False
+    return True
+
+
 def build_cases(sets: list[str], couples: list[str]) -> list[Case]:
     """The cartesian product of the swept values, with the coupled keys computed for each."""
     swept: dict[str, list[float]] = {}
@@ -87,7 +105,7 @@ def build_cases(sets: list[str], couples: list[str]) -> list[Case]:
         if not _ or not key:
             problems.append(Diagnostic(f"--set {text}", None, None, (), "expected KEY=VALUE or KEY=start:step:stop"))
             continue
-        if (":" in value or "," in value) and not value.strip().startswith(("{", "[", "'", '"')):
+        if _is_swept(value):
             try:
                 swept[key.strip()] = parse_range(value)
             except ValueError as exc:
@@ -219,12 +237,9 @@ def run_sweep(spec_path: str, cases: list[Case], out: Path, workers: int, extra:
 
 
 def write_table(path: Path, rows: list[dict]) -> None:
+    """sweep.csv: one row per case, the union of every case's keys as columns (tracebacks stay in case.json)."""
     columns = list(dict.fromkeys(k for r in rows for k in r if k != "traceback"))
-    lines = [",".join(columns)]
-    for r in rows:
-        cells = []
-        for c in columns:
-            v = r.get(c, "")
-            cells.append(f"{v:.10g}" if isinstance(v, float) else str(v).replace(",", ";"))
-        lines.append(",".join(cells))
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with path.open("w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, columns, restval="", extrasaction="ignore", lineterminator="\n")
+        writer.writeheader()
+        writer.writerows({k: f"{v:.10g}" if isinstance(v, float) else v for k, v in r.items()} for r in rows)

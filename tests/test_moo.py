@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 
@@ -143,6 +144,8 @@ def test_command_line_sweep_options_replace_the_spec_section():
     assert [c.values for c in cases] == [{"a.b.effort": 0.2, "a.b.load_jerk": 0.8},
                                          {"a.b.effort": 0.4, "a.b.load_jerk": 0.6}]
     assert all("a.b.other=3" in c.overrides for c in cases)
+    text = build_cases(["description=lift, then place", "a.b.effort=0.1,0.2"], [])  # text with a comma is not swept
+    assert len(text) == 2 and all("description=lift, then place" in c.overrides for c in text)
 
 
 def test_a_bad_sweep_range_in_the_spec_is_located(tmp_path):
@@ -165,6 +168,9 @@ def test_sweep_records_a_failed_case_and_goes_on(tmp_path):
     status = {r["case"]: r["status"] for r in rows}
     assert status == {"ok": "optimal", "bad": "failed"}
     assert "nodes" in rows[1]["error"]
+    with (tmp_path / "s" / "sweep.csv").open(newline="") as f:  # messages keep their commas in the table
+        table = {r["case"]: r for r in csv.DictReader(f)}
+    assert table["bad"]["error"] == rows[1]["error"] and table["ok"]["error"] == ""
 
 
 def test_corridor_fit_recovers_known_coefficients(tmp_path):

@@ -41,6 +41,35 @@ TRUNK_SPLIT_MM = {
     "female": {"lower_trunk": 181.5, "middle_trunk": 205.3, "upper_trunk": 142.5},
 }
 
+HAND_MET3_FRACTION = 0.5  # wrist-to-MET3 length as a fraction of Winter's wrist-to-fingertip hand length (assumed)
+
+
+class SegmentLengths:
+    """Segment lengths (m) of a subject of stature H, from Winter's stature fractions.
+
+    Shared by the presets, so every model of the same subject has the same bones.
+    """
+
+    def __init__(self, H: float, sex: str):
+        f = STATURE_FRACTIONS
+        self.stature = H
+        self.ankle_height = f["ankle_height"] * H
+        self.shank = (f["knee_height"] - f["ankle_height"]) * H
+        self.thigh = (f["hip_height"] - f["knee_height"]) * H
+        self.trunk = (f["shoulder_height"] - f["hip_height"]) * H  # hip centre to shoulder (SUPR level)
+        split = TRUNK_SPLIT_MM[sex]
+        total = sum(split.values())
+        self.lower_trunk = self.trunk * split["lower_trunk"] / total
+        self.middle_trunk = self.trunk * split["middle_trunk"] / total
+        self.upper_trunk = self.trunk * split["upper_trunk"] / total
+        self.head = (1.0 - f["chin_height"]) * H  # vertex to mid-gonion, gonion taken at chin height
+        self.above_shoulder = (1.0 - f["shoulder_height"]) * H
+        self.upper_arm = f["upper_arm"] * H
+        self.forearm = f["forearm"] * H
+        self.hand = HAND_MET3_FRACTION * f["hand"] * H  # wrist to MET3 (the grip)
+        self.foot = f["foot_length"] * H
+
+
 _SEGMENT_KEYS = {
     "head": "Head",
     "trunk": "Trunk",

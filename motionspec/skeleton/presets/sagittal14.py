@@ -15,12 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from motionspec.registry.plugin import SkeletonPreset
-from motionspec.skeleton.anthropometry import (
-    STATURE_FRACTIONS,
-    TRUNK_SPLIT_MM,
-    de_leva_table,
-    peak_isometric_torque,
-)
+from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
 from motionspec.skeleton.model import WORLD, Body, Joint, JointKind, Point, Skeleton
 from motionspec.skeleton.segments import Part, as_body, compose
 from motionspec.skeleton.spatial import Placement
@@ -32,7 +27,6 @@ FLEX_BACKWARD = (0.0, 1.0, 0.0)  # positive = distal segment rotates posteriorly
 # Assumed geometry, as fractions of foot length (not in the cited tables).
 HEEL_BEHIND_ANKLE = 0.23  # horizontal heel-to-ankle distance
 MTP_FROM_HEEL = 0.73  # heel to the metatarsophalangeal joint
-HAND_MET3_FRACTION = 0.5  # wrist-to-MET3 length as a fraction of Winter's wrist-to-fingertip hand length
 
 # Assumed ranges of motion (deg), rounded from AAOS (1965) average adult values, in this model's signs.
 ROM_DEG = {
@@ -88,7 +82,7 @@ def _build(stature: float, mass: float, sex: str) -> Skeleton:
     H = stature
     table = de_leva_table(sex)
     fraction_scale = 1.0 / sum(_segment_counts_mass(table))  # the table sums to 1 +- 1e-4
-    g = _Geometry(H, sex)
+    g = SegmentLengths(H, sex)
     rows = {k: replace(v, mass=v.mass * fraction_scale) for k, v in table.items()}
 
     bodies, joints, points = [], [], []
@@ -143,36 +137,13 @@ def _build(stature: float, mass: float, sex: str) -> Skeleton:
     )
 
 
-class _Geometry:
-    """Segment lengths (m) for stature H."""
-
-    def __init__(self, H: float, sex: str):
-        f = STATURE_FRACTIONS
-        self.stature = H
-        self.ankle_height = f["ankle_height"] * H
-        self.shank = (f["knee_height"] - f["ankle_height"]) * H
-        self.thigh = (f["hip_height"] - f["knee_height"]) * H
-        self.trunk = (f["shoulder_height"] - f["hip_height"]) * H  # hip centre to shoulder (SUPR level)
-        split = TRUNK_SPLIT_MM[sex]
-        total = sum(split.values())
-        self.lower_trunk = self.trunk * split["lower_trunk"] / total
-        self.middle_trunk = self.trunk * split["middle_trunk"] / total
-        self.upper_trunk = self.trunk * split["upper_trunk"] / total
-        self.head = (1.0 - f["chin_height"]) * H  # vertex to mid-gonion, gonion taken at chin height
-        self.above_shoulder = (1.0 - f["shoulder_height"]) * H
-        self.upper_arm = f["upper_arm"] * H
-        self.forearm = f["forearm"] * H
-        self.hand = HAND_MET3_FRACTION * f["hand"] * H
-        self.foot = f["foot_length"] * H
-
-
 def _segment_counts_mass(table) -> list[float]:
     paired = ("upper_arm", "forearm", "hand", "thigh", "shank", "foot")
     single = ("head", "lower_trunk", "middle_trunk", "upper_trunk")
     return [table[k].mass for k in single] + [2 * table[k].mass for k in paired]
 
 
-def _trunk(rows, mass: float, g: _Geometry) -> Part:
+def _trunk(rows, mass: float, g: SegmentLengths) -> Part:
     """Middle trunk + upper trunk + head, in the trunk frame (origin at the hip centre, z up)."""
     z_omph = g.lower_trunk
     z_xyph = z_omph + g.middle_trunk
@@ -186,14 +157,14 @@ def _trunk(rows, mass: float, g: _Geometry) -> Part:
     return compose([mid, upper, head])
 
 
-def _forearm_hand(rows, mass: float, g: _Geometry) -> Part:
+def _forearm_hand(rows, mass: float, g: SegmentLengths) -> Part:
     forearm = Part.from_de_leva(rows["forearm"], mass, g.forearm, (0.0, 0.0, -rows["forearm"].com * g.forearm), count=2)
     hand = Part.from_de_leva(rows["hand"], mass, g.hand,
                              (0.0, 0.0, -(g.forearm + rows["hand"].com * g.hand)), count=2)
     return compose([forearm, hand])
 
 
-def _leg(side: str, rows, mass: float, g: _Geometry):
+def _leg(side: str, rows, mass: float, g: SegmentLengths):
     H = g.stature
     thigh, shank = f"thigh_{side}", f"shank_{side}"
     hind, fore = f"hindfoot_{side}", f"forefoot_{side}"
@@ -226,7 +197,7 @@ def _leg(side: str, rows, mass: float, g: _Geometry):
     return bodies, joints, points
 
 
-def _split_foot(row, mass: float, g: _Geometry) -> tuple[Part, Part]:
+def _split_foot(row, mass: float, g: SegmentLengths) -> tuple[Part, Part]:
     """Hind-foot and fore-foot whose union has de Leva's foot mass, COM and inertia.
 
     Each part's COM is at its mid-length, half an ankle height above the sole

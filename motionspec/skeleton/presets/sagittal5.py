@@ -11,9 +11,9 @@ import math
 from dataclasses import replace
 
 from motionspec.registry.plugin import SkeletonPreset
-from motionspec.skeleton.anthropometry import STATURE_FRACTIONS, de_leva_table, peak_isometric_torque
+from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
 from motionspec.skeleton.model import WORLD, DerivedAngle, Joint, JointKind, Point, Skeleton
-from motionspec.skeleton.presets.sagittal14 import CIRCLE_RADIUS, HAND_MET3_FRACTION
+from motionspec.skeleton.presets.sagittal14 import CIRCLE_RADIUS
 from motionspec.skeleton.segments import Part, as_body, compose
 from motionspec.skeleton.spatial import Placement
 from motionspec.skeleton.subject import Subject
@@ -48,47 +48,39 @@ class Sagittal5Link(SkeletonPreset):
 
 
 def _build(H: float, mass: float, sex: str) -> Skeleton:
-    f = STATURE_FRACTIONS
     t = de_leva_table(sex)
-    ankle_h = f["ankle_height"] * H
-    L = {"shank": (f["knee_height"] - f["ankle_height"]) * H, "thigh": (f["hip_height"] - f["knee_height"]) * H,
-         "trunk": (f["shoulder_height"] - f["hip_height"]) * H, "upper_arm": f["upper_arm"] * H,
-         "forearm": f["forearm"] * H, "hand": HAND_MET3_FRACTION * f["hand"] * H, "head": (1.0 - f["chin_height"]) * H}
-    above = (1.0 - f["shoulder_height"]) * H
+    L = SegmentLengths(H, sex)
     # de Leva rows whose first endpoint is distal along our chain measure the COM from the other end
-    shank = Part.from_de_leva(t["shank"], mass, L["shank"], (0, 0, (1 - t["shank"].com) * L["shank"]), count=2)
-    thigh = Part.from_de_leva(t["thigh"], mass, L["thigh"], (0, 0, (1 - t["thigh"].com) * L["thigh"]), count=2)
+    shank = Part.from_de_leva(t["shank"], mass, L.shank, (0, 0, (1 - t["shank"].com) * L.shank), count=2)
+    thigh = Part.from_de_leva(t["thigh"], mass, L.thigh, (0, 0, (1 - t["thigh"].com) * L.thigh), count=2)
     trunk = compose([
-        Part.from_de_leva(t["trunk"], mass, L["trunk"], (0, 0, (1 - t["trunk"].com) * L["trunk"])),
-        Part.from_de_leva(t["head"], mass, L["head"], (0, 0, L["trunk"] + above - t["head"].com * L["head"])),
+        Part.from_de_leva(t["trunk"], mass, L.trunk, (0, 0, (1 - t["trunk"].com) * L.trunk)),
+        Part.from_de_leva(t["head"], mass, L.head, (0, 0, L.trunk + L.above_shoulder - t["head"].com * L.head)),
     ])
-    upper = Part.from_de_leva(t["upper_arm"], mass, L["upper_arm"], (0, 0, -t["upper_arm"].com * L["upper_arm"]),
+    upper = Part.from_de_leva(t["upper_arm"], mass, L.upper_arm, (0, 0, -t["upper_arm"].com * L.upper_arm),
                               count=2)
     forearm = compose([
-        Part.from_de_leva(t["forearm"], mass, L["forearm"], (0, 0, -t["forearm"].com * L["forearm"]), count=2),
-        Part.from_de_leva(t["hand"], mass, L["hand"], (0, 0, -(L["forearm"] + t["hand"].com * L["hand"])), count=2),
+        Part.from_de_leva(t["forearm"], mass, L.forearm, (0, 0, -t["forearm"].com * L.forearm), count=2),
+        Part.from_de_leva(t["hand"], mass, L.hand, (0, 0, -(L.forearm + t["hand"].com * L.hand)), count=2),
     ])
     bodies = [as_body("shank", shank), as_body("thigh", thigh), as_body("trunk", trunk),
               as_body("upper_arm", upper), as_body("forearm_hand", forearm)]
-    chain = [("ankle", WORLD, "shank", (0, 0, ankle_h)), ("knee", "shank", "thigh", (0, 0, L["shank"])),
-             ("hip", "thigh", "trunk", (0, 0, L["thigh"])), ("shoulder", "trunk", "upper_arm", (0, 0, L["trunk"])),
-             ("elbow", "upper_arm", "forearm_hand", (0, 0, -L["upper_arm"]))]
-    strength = {"ankle": ("ankle", 2), "knee": ("knee", 2), "hip": ("hip", 2), "shoulder": ("shoulder", 2),
-                "elbow": ("elbow", 2)}
+    chain = [("ankle", WORLD, "shank", (0, 0, L.ankle_height)), ("knee", "shank", "thigh", (0, 0, L.shank)),
+             ("hip", "thigh", "trunk", (0, 0, L.thigh)), ("shoulder", "trunk", "upper_arm", (0, 0, L.trunk)),
+             ("elbow", "upper_arm", "forearm_hand", (0, 0, -L.upper_arm))]
     joints = []
-    for name, parent, child, at in chain:
-        cap_name, count = strength[name]
-        cap = peak_isometric_torque(cap_name, mass, H)
+    for name, parent, child, at in chain:  # both sides lumped: twice one side's strength
+        cap = peak_isometric_torque(name, mass, H)
         limits = tuple(v * DEG for v in RANGE_DEG[name])
         joints.append(Joint(name, JointKind.REVOLUTE, parent, child, Placement(translation=tuple(float(x) for x in at)),
-                            axis=CCW, limits=limits, effort_limits=_effort(name, cap, count)))
+                            axis=CCW, limits=limits, effort_limits=_effort(name, cap, 2)))
     points = [
-        Point("grip", "forearm_hand", (0.0, 0.0, -(L["forearm"] + t["hand"].com * L["hand"])), "grip"),
+        Point("grip", "forearm_hand", (0.0, 0.0, -(L.forearm + t["hand"].com * L.hand)), "grip"),
         Point("hip_centre", "trunk", (0.0, 0.0, 0.0), "marker"),
-        Point("shoulder_centre", "trunk", (0.0, 0.0, L["trunk"]), "marker"),
+        Point("shoulder_centre", "trunk", (0.0, 0.0, L.trunk), "marker"),
         Point("knee_centre", "thigh", (0.0, 0.0, 0.0), "marker"),
         Point("ankle_centre", "shank", (0.0, 0.0, 0.0), "marker"),
-        Point("vertex", "trunk", (0.0, 0.0, L["trunk"] + above), "marker"),
+        Point("vertex", "trunk", (0.0, 0.0, L.trunk + L.above_shoulder), "marker"),
         Point("c_hip", "trunk", (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["hip"] * H),
     ]
     return Skeleton("sagittal-5link", bodies, joints, points, description=f"sagittal-5link scaled to {H:.4g} m, "
