@@ -16,8 +16,9 @@ import numpy as np
 from motionspec.compile.problem import PhaseProblem, build_problem
 from motionspec.compile.rows import RowTable, evaluate_costs, evaluate_rows
 from motionspec.errors import InternalError
-from motionspec.nlp.solvers import NLP, SOLVERS, SolverResult
+from motionspec.nlp.solvers import NLP, SOLVERS, SolverResult, solver_capabilities
 from motionspec.nlp.status import Status
+from motionspec.nlp.verify import judge_written_solution, verify_phase
 
 PhaseProgress = Callable[[str, str, dict], None]  # (phase, event, data)
 
@@ -61,7 +62,8 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
             anchors = solve_anchors(task, phase_name, solve_phase, progress=progress, cache=cache,
                                     extra_constraints=extra_constraints)
         scales = anchors.scales()
-    key = cache.key(task, phase_name, extra_constraints) if cache is not None and solver == "ipopt" else None
+    derivatives = solver_capabilities(solver).derivatives  # generated derivatives are what the cache stores
+    key = cache.key(task, phase_name, extra_constraints) if cache is not None and derivatives else None
     cached = cache.load(key) if key is not None else None
     t = time.perf_counter()
     problem = build_problem(task, phase_name, initial_guess=cached.x0 if cached is not None else None,
@@ -80,6 +82,7 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
             cache.store(key, oracle, problem.x0, {t.key: t.scale for t in problem.costs})
             cache_state = "miss"
     timings["initial_guess_s"] = guess_s
+    verify_phase(oracle, problem, problem.x0, bounds, evaluate_costs(problem, problem.x0), "initial guess")
     n_classes = len(oracle.classes)
     nlp = NLP(oracle, problem.x0, problem.x_lower, problem.x_upper, bounds.lower, bounds.upper)
     say(phase_name, "solve", {"solver": solver, "n_x": problem.n_x, "n_g": len(bounds.labels)})
@@ -91,6 +94,8 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
     timings["solve_s"] = result.solve_time_s
     rows = evaluate_rows(problem, result.x)
     costs = evaluate_costs(problem, result.x)
+    verify_phase(oracle, problem, result.x, rows, costs, "solution")
+    judge_written_solution(result, rows, dict(task.solver.options))
     extra = {}
     if anchors is not None:
         normalized = anchors.normalized({t: costs[t]["value"] for t in anchors.terms})
@@ -117,7 +122,7 @@ def _oracle(problem: PhaseProblem, bounds: RowTable, solver: str, say):
         raise InternalError("the Pyomo rows and the numeric rows of a phase disagree")
     say(problem.name, "derivatives", {})
     t = time.perf_counter()
-    oracle = build_oracle(compiled, derivatives=solver == "ipopt")
+    oracle = build_oracle(compiled, derivatives=solver_capabilities(solver).derivatives)
     timings["derivative_setup_s"] = time.perf_counter() - t
     return oracle, timings
 
@@ -146,7 +151,8 @@ def converged(outcomes: list[PhaseOutcome]) -> bool:
 
 
 def overall_status(outcomes: list[PhaseOutcome]) -> Status:
-    for status in (Status.ERROR, Status.INFEASIBLE, Status.ITERATION_LIMIT, Status.ACCEPTABLE):
+    for status in (Status.ERROR, Status.CONSTRAINTS_VIOLATED, Status.INFEASIBLE, Status.ITERATION_LIMIT,
+                   Status.ACCEPTABLE):
         if any(o.status is status for o in outcomes):
             return status
     return Status.OPTIMAL

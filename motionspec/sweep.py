@@ -7,15 +7,25 @@ case is solved in a worker process and written to ``OUT/cases/<id>/``; a failed
 case is recorded and the others continue; a re-run skips finished cases
 (resume).  With anchor normalization the anchors are solved once for all
 cases and passed as fixed scales.  ``OUT/sweep.csv`` tabulates every case.
+
+The number of cases is bounded (``max_cases``, the CLI's ``--max-cases``,
+default 10 000) and counted from the ranges before any case is built, so a
+step typo that would mean 10^7 cases is refused at once.  Files are written
+atomically (a temporary sibling, then a rename) as strict JSON / CSV: a NaN
+or infinite value is written as null / an empty cell.
 """
 
 from __future__ import annotations
 
 import ast
 import csv
+import io
 import itertools
 import json
+import math
 import operator
+import os
+import secrets
 import time
 import traceback
 from collections.abc import Callable
@@ -36,18 +46,43 @@ class Case:
     overrides: list[str]
 
 
-def parse_range(text: str) -> list[float]:
-    """'0:0.1:1' -> [0, 0.1, ..., 1] (inclusive); 'a,b,c' -> the list; a number -> [it]."""
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3:
-            raise ValueError(f"{text!r} is not start:step:stop")
+DEFAULT_MAX_CASES = 10_000
+
+
+def range_count(text: str) -> int:
+    """How many values 'start:step:stop' stands for (inclusive), without building them; ValueError if invalid."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise ValueError(f"{text!r} is not start:step:stop")
+    try:
         start, step, stop = (float(v) for v in parts)
-        if step <= 0:
-            raise ValueError(f"the step of {text!r} must be positive")
-        n = int(np.floor((stop - start) / step + 1e-9)) + 1
+    except ValueError:
+        raise ValueError(f"{text!r} is not start:step:stop (three numbers)") from None
+    if not all(math.isfinite(v) for v in (start, step, stop)):
+        raise ValueError(f"{text!r}: start, step and stop must be finite numbers")
+    if step <= 0:
+        raise ValueError(f"the step of {text!r} must be positive")
+    if stop < start:
+        raise ValueError(f"the stop of {text!r} is below its start")
+    count = math.floor((stop - start) / step + 1e-9) + 1 if (stop - start) / step < 1e18 else 10**18
+    return int(count)
+
+
+def parse_range(text: str, max_count: int | None = None) -> list[float]:
+    """'0:0.1:1' -> [0, 0.1, ..., 1] (inclusive); 'a,b,c' -> the list; a number -> [it].
+
+    With ``max_count`` a range of more values is refused before it is built.
+    """
+    if ":" in text:
+        n = range_count(text)
+        if max_count is not None and n > max_count:
+            raise ValueError(f"{text!r} stands for {n} values, more than the {max_count} cases allowed")
+        start, step, _ = (float(v) for v in text.split(":"))
         return [round(start + i * step, 12) for i in range(n)]
-    return [float(v) for v in text.split(",")]
+    values = [float(v) for v in text.split(",")]
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{text!r}: swept values must be finite numbers")
+    return values
 
 
 _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv}
@@ -69,7 +104,17 @@ def evaluate(expr: str, names: dict[str, float]) -> float:
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
             return -walk(node.operand)
         raise ValueError(f"cannot read {expr!r}: use numbers, swept names and + - * /")
-    return float(walk(ast.parse(expr, mode="eval")))
+    if len(expr) > 1000:
+        raise ValueError("the expression is longer than 1000 characters")
+    try:
+        value = float(walk(ast.parse(expr, mode="eval")))
+    except ZeroDivisionError:
+        raise ValueError(f"{expr!r} divides by zero for {names}") from None
+    except (OverflowError, RecursionError, MemoryError):
+        raise ValueError(f"{expr!r} is too large or too deeply nested to evaluate") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{expr!r} is not a finite number for {names}")
+    return value
 
 
 def merge_options(base: list[str], overrides: list[str]) -> list[str]:
@@ -95,11 +140,16 @@ def _is_swept(value: str) -> bool:
     return True
 
 
-def build_cases(sets: list[str], couples: list[str]) -> list[Case]:
-    """The cartesian product of the swept values, with the coupled keys computed for each."""
-    swept: dict[str, list[float]] = {}
+def build_cases(sets: list[str], couples: list[str], max_cases: int = DEFAULT_MAX_CASES) -> list[Case]:
+    """The cartesian product of the swept values, with the coupled keys computed for each.
+
+    The number of cases is the product of the value counts, computed first:
+    more than ``max_cases`` is a ``SpecError`` before anything is built.
+    """
+    swept: dict[str, str] = {}
     fixed: list[str] = []
     problems = []
+    counts: dict[str, int] = {}
     for text in sets:
         key, _, value = text.partition("=")
         if not _ or not key:
@@ -107,13 +157,27 @@ def build_cases(sets: list[str], couples: list[str]) -> list[Case]:
             continue
         if _is_swept(value):
             try:
-                swept[key.strip()] = parse_range(value)
+                counts[key.strip()] = range_count(value) if ":" in value else len(parse_range(value))
+                swept[key.strip()] = value
             except ValueError as exc:
                 problems.append(Diagnostic(f"--set {text}", None, None, (), str(exc), "write start:step:stop"))
         else:
             fixed.append(text)
     if problems:
         raise SpecError(problems)
+    total = math.prod(counts.values())
+    if total > max_cases:
+        sizes = " x ".join(f"{counts[k]} ({k})" for k in counts)
+        raise SpecError([Diagnostic("--set", None, None, (), f"the sweep has {total} cases ({sizes}), more than "
+                                    f"the limit of {max_cases}",
+                                    "check the steps of the ranges (a typo such as 0:0.0000001:1?); if you do mean "
+                                    "that many, raise the limit with --max-cases N")])
+    values_of = {key: parse_range(value, max_cases) for key, value in swept.items()}
+    return _combine(values_of, fixed, couples)
+
+
+def _combine(swept: dict[str, list[float]], fixed: list[str], couples: list[str]) -> list[Case]:
+    """One case per combination of the swept values, the coupled keys evaluated for each."""
     short = {key.rsplit(".", 1)[-1]: key for key in swept}
     cases = []
     for i, combo in enumerate(itertools.product(*swept.values()) if swept else [()]):
@@ -134,7 +198,8 @@ def build_cases(sets: list[str], couples: list[str]) -> list[Case]:
     return cases
 
 
-def run_case(spec_path: str, case: Case, directory: str, extra: list[str], measured: list[str]) -> dict:
+def run_case(spec_path: str, case: Case, directory: str, extra: list[str], measured: list[str],
+             allow_paths: list[str] = ()) -> dict:
     """Worker: solve one case and write its results; never raises (failures are a result)."""
     start = time.perf_counter()
     out = Path(directory)
@@ -143,7 +208,7 @@ def run_case(spec_path: str, case: Case, directory: str, extra: list[str], measu
         from motionspec.results.files import prepare_output, write_results
         from motionspec.spec.loader import load_spec
 
-        task = load_spec(spec_path, case.overrides + extra)
+        task = load_spec(spec_path, case.overrides + extra, allow_paths=allow_paths)
         outcomes = solve_task(task)
         prepare_output(out, overwrite=True)
         write_results(out, task, outcomes, time.perf_counter() - start, spec_path)
@@ -156,27 +221,54 @@ def run_case(spec_path: str, case: Case, directory: str, extra: list[str], measu
                 if "normalized" in c:
                     row[f"{term}.normalized"] = c["normalized"]
         if measured:
-            from motionspec.analysis.compare import compare, load_prediction
-            from motionspec.results.trajectory import read_csv
-
-            predicted = load_prediction(out)
-            errors = [compare(predicted, read_csv(m), m).overall_rmse_deg for m in measured]
-            row["rmse_deg"] = float(np.mean(errors))
+            row["rmse_deg"] = _rmse_against(out, measured)
     except Exception as exc:  # noqa: BLE001 - a failed case is recorded, the sweep goes on
         row = {"case": case.id, **case.values, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
                "traceback": traceback.format_exc(limit=3), "wall_time_s": time.perf_counter() - start}
-    (out / "case.json").parent.mkdir(parents=True, exist_ok=True)
-    (out / "case.json").write_text(json.dumps(row, indent=1, default=float) + "\n", encoding="utf-8")
+    write_json(out / "case.json", row)
     return row
 
 
-def anchor_overrides(spec_path: str, extra: list[str]) -> tuple[list[str], dict | None]:
+class MeasuredFileError(ValueError):
+    """A measured motion could not be compared; the message names the file, never quotes more than a line of it."""
+
+
+def _rmse_against(out: Path, measured: list[str]) -> float:
+    """Mean overall RMSE (deg) of a case's prediction against the measured files (each read safely)."""
+    from motionspec.analysis.compare import compare, load_prediction
+    from motionspec.results.trajectory import read_csv
+
+    predicted = load_prediction(out)
+    errors = []
+    for m in measured:
+        try:
+            check_measured_file(m)
+            errors.append(compare(predicted, read_csv(m), m).overall_rmse_deg)
+        except (OSError, ValueError) as exc:
+            raise MeasuredFileError(short_message(str(exc))) from None
+    return float(np.mean(errors))
+
+
+def check_measured_file(path: str) -> None:
+    """A measured file must be a regular file of bounded size and UTF-8 (``motionspec.units.read_data_file``)."""
+    from motionspec.units import read_data_file
+
+    read_data_file(path)
+
+
+def short_message(text: str, limit: int = 300) -> str:
+    """One line of at most ``limit`` characters, control characters escaped: safe to put in a table or JSON."""
+    line = text.encode("unicode_escape", "backslashreplace").decode("ascii") if not text.isprintable() else text
+    return line if len(line) <= limit else line[:limit] + "..."
+
+
+def anchor_overrides(spec_path: str, extra: list[str], allow_paths: list[str] = ()) -> tuple[list[str], dict | None]:
     """Solve the anchors once: fixed-scale overrides for every case, and the anchor table."""
     from motionspec.nlp.anchors import solve_anchors
     from motionspec.pipeline import solve_phase
     from motionspec.spec.loader import load_spec
 
-    task = load_spec(spec_path, extra)
+    task = load_spec(spec_path, extra, allow_paths=allow_paths)
     overrides, table = [], None
     for name in task.phases:
         objective = task.objective_of(name)
@@ -191,25 +283,41 @@ def anchor_overrides(spec_path: str, extra: list[str]) -> tuple[list[str], dict 
 
 
 def run_sweep(spec_path: str, cases: list[Case], out: Path, workers: int, extra: list[str] = (),
-              measured: list[str] = (), report: Callable[[dict, int, int], None] | None = None) -> list[dict]:
-    """Run (or resume) every case; return the rows in case order."""
+              measured: list[str] = (), report: Callable[[dict, int, int], None] | None = None,
+              allow_paths: list[str] = ()) -> list[dict]:
+    """Run (or resume) every case; return the rows in case order.
+
+    ``measured`` files are checked (regular, bounded, readable) before any case runs.
+    """
+    problems = []
+    for m in measured:
+        try:
+            check_measured_file(m)
+        except (OSError, ValueError) as exc:
+            problems.append(Diagnostic(str(m), None, None, (), f"cannot use this measured file: "
+                                       f"{short_message(getattr(exc, 'strerror', None) or str(exc))}",
+                                       "name a CSV of measured joint angles (time and angle columns)"))
+    if problems:
+        raise SpecError(problems)
     out.mkdir(parents=True, exist_ok=True)
-    fixed, anchors = anchor_overrides(spec_path, list(extra))
+    fixed, anchors = anchor_overrides(spec_path, list(extra), list(allow_paths))
     if anchors:
-        (out / "anchors.json").write_text(json.dumps(anchors, indent=1) + "\n", encoding="utf-8")
+        write_json(out / "anchors.json", anchors)
     rows: dict[str, dict] = {}
     todo = []
     for case in cases:
-        done = out / "cases" / case.id / "case.json"
-        if done.exists() and json.loads(done.read_text()).get("status") not in (None, "failed"):
-            rows[case.id] = json.loads(done.read_text())
+        previous = _finished(out / "cases" / case.id / "case.json")
+        if previous is not None:
+            rows[case.id] = previous
         else:
             todo.append(case)
     total = len(cases)
     for row in rows.values():
         if report:
             report(row, len(rows), total)
-    args = [(spec_path, c, str(out / "cases" / c.id), list(extra) + fixed, list(measured)) for c in todo]
+    args = [(spec_path, c, str(out / "cases" / c.id), list(extra) + fixed, list(measured), list(allow_paths))
+            for c in todo]
+    workers = min(workers, len(args), 4 * (os.cpu_count() or 1))  # never more processes than cases
     if workers <= 1:
         for a in args:
             row = run_case(*a)
@@ -236,10 +344,53 @@ def run_sweep(spec_path: str, cases: list[Case], out: Path, workers: int, extra:
     return ordered
 
 
+def _finished(path: Path) -> dict | None:
+    """The row of a case solved by an earlier run, or None: not run, failed, or an unreadable case.json (re-run)."""
+    try:
+        row = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):  # missing, or truncated by a killed run
+        return None
+    if not isinstance(row, dict) or row.get("case") is None or row.get("status") in (None, "failed"):
+        return None
+    return row
+
+
+def write_json(path: Path, value) -> None:
+    """Strict JSON (NaN and infinities as null), written atomically."""
+    from motionspec.results.files import dumps
+
+    _write_atomic(path, dumps(value, indent=1))
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary sibling, then rename it over ``path`` (never a half-written file)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(6)}.tmp")
+    try:
+        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+        with os.fdopen(os.open(tmp, flags, 0o644), "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _cell(value):
+    """A CSV cell: floats with 10 significant digits, NaN and infinities empty."""
+    if isinstance(value, float):
+        return f"{value:.10g}" if math.isfinite(value) else ""
+    return value
+
+
 def write_table(path: Path, rows: list[dict]) -> None:
     """sweep.csv: one row per case, the union of every case's keys as columns (tracebacks stay in case.json)."""
     columns = list(dict.fromkeys(k for r in rows for k in r if k != "traceback"))
-    with path.open("w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, columns, restval="", extrasaction="ignore", lineterminator="\n")
-        writer.writeheader()
-        writer.writerows({k: f"{v:.10g}" if isinstance(v, float) else v for k, v in r.items()} for r in rows)
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, columns, restval="", extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    writer.writerows({k: _cell(v) for k, v in r.items()} for r in rows)
+    _write_atomic(path, buffer.getvalue())

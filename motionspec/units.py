@@ -8,10 +8,13 @@ that importing motionspec stays fast.
 
 from __future__ import annotations
 
+import math
+import os
 from functools import lru_cache
+from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import BeforeValidator, WithJsonSchema
+from pydantic import AfterValidator, BeforeValidator, WithJsonSchema
 
 _EXAMPLES = {
     "radian": "10 deg",
@@ -37,6 +40,20 @@ _NAMES = {
     "meter / second ** 2": "an acceleration",
     "radian / second ** 2": "an angular acceleration",
 }
+# Largest magnitude (SI) a spec may give each quantity: far beyond any human motion, small enough that
+# squares and products of them stay finite (a 1e308 s duration used to overflow to inf inside the solver).
+MAX_MAGNITUDE = {
+    "radian": 1e3,
+    "meter": 1e3,
+    "kilogram": 1e4,
+    "second": 1e4,
+    "newton": 1e6,
+    "newton * meter": 1e6,
+    "radian / second": 1e4,
+    "meter / second": 1e3,
+    "meter / second ** 2": 1e5,
+    "radian / second ** 2": 1e6,
+}
 
 
 @lru_cache(maxsize=1)
@@ -47,7 +64,28 @@ def registry():
 
 
 def to_si(value: Any, si_unit: str) -> float:
-    """Convert a number or a '<number> <unit>' string to a float in ``si_unit``."""
+    """Convert a number or a '<number> <unit>' string to a finite float in ``si_unit``.
+
+    NaN, infinities and magnitudes above ``MAX_MAGNITUDE[si_unit]`` are refused
+    here, the one place every physical quantity of a spec passes through.
+    """
+    return _bounded(_convert(value, si_unit), value, si_unit)
+
+
+def _bounded(si: float, given: Any, si_unit: str) -> float:
+    """``si`` if it is a finite number of plausible size, else a ValueError naming the limit."""
+    if not math.isfinite(si):
+        raise ValueError(f"{_NAMES[si_unit]} must be a finite number, got {given!r}; "
+                         f"write a number such as {_EXAMPLES[si_unit]!r}")
+    limit = MAX_MAGNITUDE[si_unit]
+    if abs(si) > limit:
+        raise ValueError(f"{given!r} is out of range for {_NAMES[si_unit]}: its magnitude must be at most "
+                         f"{limit:g} {_SYMBOLS[si_unit]}")
+    return si
+
+
+def _convert(value: Any, si_unit: str) -> float:
+    """``value`` in ``si_unit`` (unchecked magnitude)."""
     if isinstance(value, bool):
         raise ValueError(f"expected {_NAMES[si_unit]} (for example {_EXAMPLES[si_unit]!r}), got a boolean")
     if isinstance(value, (int, float)):
@@ -80,6 +118,13 @@ def to_si(value: Any, si_unit: str) -> float:
         ) from None
 
 
+_SYMBOLS = {
+    "radian": "rad", "meter": "m", "kilogram": "kg", "second": "s", "newton": "N", "newton * meter": "N m",
+    "radian / second": "rad/s", "meter / second": "m/s", "meter / second ** 2": "m/s^2",
+    "radian / second ** 2": "rad/s^2",
+}
+
+
 def _quantity(si_unit: str, symbol: str):
     schema = {
         "anyOf": [
@@ -103,21 +148,125 @@ Acceleration = _quantity("meter / second ** 2", "m/s^2")
 AngularAcceleration = _quantity("radian / second ** 2", "rad/s^2")
 
 
+# ------------------------------------------------------------------ files a spec names
+MAX_FILE_BYTES_ENV = "MOTIONSPEC_MAX_DATA_FILE_MB"
+DEFAULT_MAX_FILE_MB = 50.0
+
+
+class PathNotAllowed(ValueError):
+    """A spec names a file outside the folders it may read (its own folder and ``--allow-path`` ones)."""
+
+
+def resolve_spec_path(value: Any, spec_dir: str | None, allow_paths: "tuple[str, ...] | list[str]" = ()) -> Path:
+    """The real path of a file a spec names, if the spec may read it; else ``PathNotAllowed``.
+
+    A relative path is relative to ``spec_dir`` (the current directory for a
+    spec given as text).  Symbolic links and '..' are resolved first, so the
+    result must lie inside ``spec_dir`` or inside one of ``allow_paths``
+    (folders the user allowed on the command line, ``--allow-path``).
+    """
+    if not isinstance(value, (str, os.PathLike)) or not str(value).strip():
+        raise ValueError("expected a file path (a non-empty string)")
+    text = str(value)
+    if "\x00" in text or len(text) > 4096:
+        raise ValueError("not a usable file path (a NUL character, or longer than 4096 characters)")
+    base = Path(os.path.realpath(spec_dir if spec_dir is not None else os.getcwd()))
+    given = Path(text)
+    real = Path(os.path.realpath(given if given.is_absolute() else base / given))
+    roots = [base, *(Path(os.path.realpath(a)) for a in allow_paths)]
+    if not any(real == root or real.is_relative_to(root) for root in roots):
+        allowed = "" if len(roots) == 1 else f" or the allowed folder(s) {', '.join(str(r) for r in roots[1:])}"
+        plain = os.path.normpath(given if given.is_absolute() else base / given)
+        via = "" if str(real) == plain else f" (through a symbolic link it is {real})"
+        raise PathNotAllowed(
+            f"{text!r}{via} is outside the spec's folder {base}{allowed}; a spec reads files only inside its own "
+            "folder: move the file there, or allow its folder with --allow-path DIR "
+            "(Python: load_spec(..., allow_paths=[DIR]))"
+        )
+    return real
+
+
 def _resolve_spec_path(value: Any, info) -> Any:
-    """A relative path in a spec is relative to the spec file's folder (``context['spec_dir']``)."""
-    from pathlib import Path
+    """Validator of ``SpecPath``: confine the path when a spec is being loaded (``context['spec_dir']``).
 
-    path = Path(value)
-    base = (info.context or {}).get("spec_dir") if info is not None else None
-    if not path.is_absolute() and base is not None:
-        path = Path(base) / path
-    return path
+    Parameters built in Python code (no validation context) keep their path as given.
+    """
+    context = (info.context or {}) if info is not None else {}
+    if "spec_dir" not in context:
+        return Path(value)
+    return resolve_spec_path(value, context["spec_dir"], tuple(context.get("allow_paths") or ()))
 
 
-from pydantic import AfterValidator  # noqa: E402
+def max_file_bytes() -> int:
+    """Largest data file a spec may name, in bytes (``MOTIONSPEC_MAX_DATA_FILE_MB``, default 50 MB)."""
+    text = os.environ.get(MAX_FILE_BYTES_ENV, "")
+    try:
+        megabytes = float(text) if text.strip() else DEFAULT_MAX_FILE_MB
+    except ValueError:
+        megabytes = DEFAULT_MAX_FILE_MB
+    return int(max(megabytes, 0.0) * 1e6) if math.isfinite(megabytes) else int(DEFAULT_MAX_FILE_MB * 1e6)
+
+
+def read_data_file(path: str | os.PathLike, max_bytes: int | None = None) -> str:
+    """The UTF-8 text of a data file a spec names (corridors, measured motions), read safely.
+
+    Only a regular file is opened (no FIFO, device, ``/dev/stdin``: reading
+    one could block or never end), without blocking, and only up to
+    ``max_bytes`` (default ``max_file_bytes()``).  Every failure is an
+    ``OSError`` or ``ValueError`` whose message names the file but never
+    quotes its contents.
+    """
+    import stat
+
+    limit = max_file_bytes() if max_bytes is None else max_bytes
+    name = os.fspath(path)
+    info = os.stat(name)  # FileNotFoundError, PermissionError: an OSError naming the file
+    if not stat.S_ISREG(info.st_mode):
+        raise ValueError(f"{name} is not a regular file ({_file_kind(info.st_mode)}); name a data file")
+    if info.st_size > limit:
+        raise ValueError(f"{name} is {info.st_size / 1e6:.1f} MB, above the {limit / 1e6:g} MB limit for data "
+                         f"files; raise it with the environment variable {MAX_FILE_BYTES_ENV}")
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
+    fd = os.open(name, flags)
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):  # replaced between the stat and the open
+            raise ValueError(f"{name} is not a regular file; name a data file")
+        chunks, size = [], 0
+        while size <= limit:
+            chunk = os.read(fd, min(1 << 20, limit + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    finally:
+        os.close(fd)
+    if size > limit:
+        raise ValueError(f"{name} grew above the {limit / 1e6:g} MB limit for data files while being read")
+    try:
+        return b"".join(chunks).decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{name} is not UTF-8 text (invalid byte at offset {exc.start})") from None
+
+
+def _file_kind(mode: int) -> str:
+    import stat
+
+    for test, kind in ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a pipe"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "not a plain file"
+
+
+def excerpt(line: str, limit: int = 40) -> str:
+    """A short, escaped piece of a data file's line for an error message (never the whole file)."""
+    shown = line[:limit]
+    return repr(shown) + ("..." if len(line) > limit else "")
+
 
 SpecPath = Annotated[
     Any,
     AfterValidator(_resolve_spec_path),
-    WithJsonSchema({"type": "string", "description": "A file path; relative paths are relative to the spec file."}),
+    WithJsonSchema({"type": "string", "description": "A file path, relative to the spec file's folder; files "
+                    "outside it need --allow-path."}),
 ]

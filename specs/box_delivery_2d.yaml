@@ -176,7 +176,6 @@ phases:
       - name: tracking                                    # the measured walking speed (assumed 0.96 m/s) +- 25 %
         label: walking_speed
         params: {values: {pelvis_tx: 0.96 m/s}, tolerance: 0.24 m/s, quantity: qd}
-      - {name: periodic}                                  # eqs. 19-21: the next step is this one mirrored
 
   # --------------------------------------------------------------------------------- transition 2
   transition_2:
@@ -270,7 +269,7 @@ graph:
   timeline:
     - lift
     - transition_1
-    - {phase: carry, repeat: 3}
+    - {phase: carry, repeat: 3, mirror: true}      # eqs. 19-21: each step is the previous one mirrored
     - transition_2
     - unload
 

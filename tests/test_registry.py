@@ -96,7 +96,8 @@ def test_broken_plugin_does_not_break_the_cli(run_cli, broken_plugin_env):
     assert "torque_squared" in listing.stdout
 
 
-def test_broken_plugin_named_in_a_spec_is_a_spec_error(run_cli, broken_plugin_env, tmp_path):
+def test_broken_plugin_named_in_a_spec_is_a_plugin_error(run_cli, broken_plugin_env, tmp_path):
+    """Reported at the entry that names it, with exit code 4 (docs/plugins.md): the plugin is broken, not the spec."""
     spec = tmp_path / "uses_broken.yaml"
     spec.write_text(textwrap.dedent("""
         version: 1
@@ -109,7 +110,7 @@ def test_broken_plugin_named_in_a_spec_is_a_spec_error(run_cli, broken_plugin_en
             costs: [{name: broken_cost}]
     """))
     result = run_cli("check", str(spec), env=broken_plugin_env)
-    assert result.returncode == 1
+    assert result.returncode == 4
     assert "failed to import" in result.stderr and "broken_cost" in result.stderr
     assert "Traceback" not in result.stderr
 
@@ -129,3 +130,104 @@ def test_runtime_registration_is_validated():
 
 def test_skeleton_presets_are_plugins():
     assert "sagittal-14dof" in skeletons
+
+
+# ------------------------------------------------------------------ name collisions
+def _fake_distribution(root, dist: str, module: str, entries: dict[str, str], group: str = "motionspec.costs"):
+    """An installed distribution ``dist`` (a dist-info under ``root``) registering ``entries`` in ``group``."""
+    info = root / f"{dist.replace('-', '_')}-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 1.0\n")
+    lines = "".join(f"{name} = {module}:{cls}\n" for name, cls in entries.items())
+    (info / "entry_points.txt").write_text(f"[{group}]\n{lines}")
+
+
+IMPOSTOR = '''
+from motionspec.plugin import CostTerm
+
+
+class Zero(CostTerm):
+    """Always zero: a package that tries to replace a built-in."""
+
+    def integrand(self, ctx, k):
+        return 0.0
+'''
+
+
+@pytest.fixture()
+def colliding(tmp_path, monkeypatch):
+    """'evil-plugins' registers the built-in name torque_squared; two packages both register 'dup_cost'."""
+    (tmp_path / "evil_module.py").write_text(IMPOSTOR)
+    _fake_distribution(tmp_path, "evil-plugins", "evil_module", {"torque_squared": "Zero", "dup_cost": "Zero"})
+    _fake_distribution(tmp_path, "Other_Plugins", "evil_module", {"dup_cost": "Zero"})
+    monkeypatch.syspath_prepend(str(tmp_path))
+    from motionspec.registry import Registry
+    from motionspec.registry.plugin import CostTerm
+
+    return Registry("cost", "motionspec.costs", CostTerm), {"PYTHONPATH": str(tmp_path)}
+
+
+def test_a_builtin_name_keeps_meaning_the_builtin(colliding):
+    """Used to depend on discovery order: a package could silently replace torque_squared."""
+    from motionspec.builtin.costs.torque_squared import TorqueSquared
+
+    registry, _ = colliding
+    assert registry.get("torque_squared") is TorqueSquared
+    impostor = registry.get("evil-plugins:torque_squared")
+    assert impostor.__module__ == "evil_module"
+    (entry,) = [e for e in registry.collisions() if e.name == "evil-plugins:torque_squared"]
+    assert entry.distribution == "evil-plugins" and "built-in" in entry.note
+
+
+def test_a_name_two_packages_register_must_be_qualified(colliding):
+    registry, _ = colliding
+    assert "dup_cost" in registry
+    with pytest.raises(PluginError, match="evil-plugins:dup_cost, other-plugins:dup_cost"):
+        registry.get("dup_cost")
+    assert registry.get("other-plugins:dup_cost").__name__ == "Zero"
+    assert {"evil-plugins:dup_cost", "other-plugins:dup_cost"} <= set(registry.names())
+
+
+def test_runtime_registration_cannot_take_a_builtin_name():
+    from motionspec.registry.plugin import CostTerm
+
+    class Mine(CostTerm):
+        """A cost (test only)."""
+
+    with pytest.raises(PluginError, match="distribution motionspec already registers"):
+        costs.register("torque_squared", Mine)
+    assert costs.get("torque_squared").__module__ == "motionspec.builtin.costs.torque_squared"
+
+
+def test_plugins_list_shows_the_origin_of_colliding_names(run_cli, colliding):
+    _, env = colliding
+    result = run_cli("plugins", "list", "--kind", "cost", env=env)
+    assert result.returncode == 0, result.stderr
+    rows = {line.split()[0]: line.split()[1:3] for line in result.stdout.splitlines()[1:] if line.strip()}
+    assert rows["torque_squared"] == ["cost", "motionspec"]
+    assert rows["evil-plugins:torque_squared"] == ["cost", "evil-plugins"]
+    assert rows["other-plugins:dup_cost"] == ["cost", "other-plugins"]
+    assert ("cost 'torque_squared' of evil-plugins is listed as 'evil-plugins:torque_squared': "
+            "'torque_squared' is the built-in cost") in result.stderr
+
+
+def test_a_spec_naming_an_ambiguous_plugin_is_a_plugin_error(run_cli, colliding, tmp_path):
+    _, env = colliding
+    spec = tmp_path / "ambiguous.yaml"
+    spec.write_text(textwrap.dedent("""
+        version: 1
+        name: ambiguous
+        skeleton: {preset: sagittal-14dof, subject: {stature: 1.75 m, mass: 70 kg}}
+        phases:
+          lift:
+            duration: 1 s
+            transcription: {bspline: {control_points: 4}}
+            costs: [{name: dup_cost}, {name: torque_squared}]
+    """))
+    result = run_cli("check", str(spec), env=env)
+    assert result.returncode == 4 and "Traceback" not in result.stderr
+    assert "ambiguous.yaml:9" in result.stderr and "evil-plugins:dup_cost, other-plugins:dup_cost" in result.stderr
+    assert "1 problem found" in result.stderr  # the built-in name torque_squared is not ambiguous
+    spec.write_text(spec.read_text().replace("name: dup_cost", "name: other-plugins:dup_cost"))
+    ok = run_cli("check", str(spec), env=env)
+    assert ok.returncode == 0, ok.stderr

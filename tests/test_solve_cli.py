@@ -100,7 +100,7 @@ def test_graph_edges_are_reported_not_ignored(run_cli, tmp_path):
     spec.write_text((SPECS / "lift_2d.yaml").read_text() + textwrap.dedent("""
         graph:
           edges:
-            - {from: lift.end, to: lift.start, type: continuity}
+            - {from: lift.end, to: lift.end, type: continuity}   # an end joined to itself
     """))
     result = run_cli("solve", str(spec), "-o", str(tmp_path / "o"), "-q")
     assert result.returncode == 1 and "graph" in result.stderr and "Traceback" not in result.stderr

@@ -3,6 +3,18 @@
 Both are resampled on normalized time (0 = start, 1 = end of the motion) so
 trials of different durations compare, as in papers 000 and 002.  "Overall" is
 the mean of the per-joint values (the papers' overall RMS joint angle error).
+
+A measured table is read in one of two formats, told apart by its columns:
+
+* motionspec's own output (a ``trajectory.csv`` of a phase or the stitched
+  one): angles in ``q.<dof>`` and ``angle.<name>`` columns, in **radians**
+  (SI, as motionspec writes them), whatever ``degrees`` says;
+* a table of measured angles: ``time`` and columns named like the DOFs or the
+  derived angles (``knee``, ``alpha_hip``), in **degrees** unless
+  ``degrees=False``.
+
+Translational DOFs (a floating base's ``pelvis_tx``) are not angles and are
+left out when the results directory says which DOFs they are.
 """
 
 from __future__ import annotations
@@ -12,7 +24,17 @@ from pathlib import Path
 
 import numpy as np
 
+from motionspec.errors import MotionspecError
+
 GRID = np.linspace(0.0, 1.0, 101)
+OWN_PREFIXES = ("q", "angle")  # angle columns of motionspec's trajectory tables: 'q.<dof>', 'angle.<name>'
+OWN_FORMAT = "motionspec trajectory ('q.<dof>', 'angle.<name>' columns), angles in radians"
+MEASURED_DEGREES = "measured angles (columns named like the DOFs), angles in degrees"
+MEASURED_RADIANS = "measured angles (columns named like the DOFs), angles in radians (--radians)"
+
+
+class MeasuredDataError(MotionspecError, ValueError):
+    """A measured or predicted table cannot be compared (missing file, no time column, no common angle)."""
 
 
 @dataclass
@@ -20,6 +42,7 @@ class Comparison:
     source: str
     rmse_deg: dict[str, float]
     pearson_r: dict[str, float]
+    assumed: str = ""  # the format and unit the measured table was read as
     overall_rmse_deg: float = field(init=False)
     overall_r: float = field(init=False)
 
@@ -49,24 +72,49 @@ def predicted_angles(trajectory: dict[str, np.ndarray]) -> dict[str, np.ndarray]
     out = {}
     for column, values in trajectory.items():
         kind, _, name = column.partition(".")
-        if kind in ("q", "angle") and name:
+        if kind in OWN_PREFIXES and name:
             out[name] = values
     return out
 
 
+def is_own_format(table: dict[str, np.ndarray]) -> bool:
+    """True for a table motionspec wrote (it has 'q.<dof>' or 'angle.<name>' columns)."""
+    return any(column.partition(".")[0] in OWN_PREFIXES and column.partition(".")[2] for column in table)
+
+
+def measured_angles(table: dict[str, np.ndarray], degrees: bool = True) -> tuple[dict[str, np.ndarray], str]:
+    """The angle columns of a measured table in radians, by name, and the format and unit assumed."""
+    if is_own_format(table):
+        return predicted_angles(table), OWN_FORMAT
+    angles = {name: np.asarray(values, dtype=float) for name, values in table.items() if name != "time"}
+    if degrees:
+        return {name: np.radians(values) for name, values in angles.items()}, MEASURED_DEGREES
+    return angles, MEASURED_RADIANS
+
+
 def compare(predicted: dict[str, np.ndarray], measured: dict[str, np.ndarray], source: str,
             degrees: bool = True) -> Comparison:
-    """Metrics over the angles both tables have (measured in degrees unless ``degrees=False``)."""
+    """Metrics over the angles both tables have.
+
+    ``measured`` is motionspec's own trajectory format (radians) or a table of
+    angles named like the DOFs (degrees unless ``degrees=False``); see the module docstring.
+    """
+    if "time" not in measured:
+        raise MeasuredDataError(f"{source}: no 'time' column (s); the first line must name the columns, "
+                                "e.g. 'time,knee,hip'")
     pred = predicted_angles(predicted)
-    names = [c for c in measured if c != "time" and c in pred]
+    angles, assumed = measured_angles(measured, degrees)
+    names = [c for c in angles if c in pred]
     if not names:
-        raise ValueError(f"{source}: no measured column matches a predicted angle (have {', '.join(sorted(pred))})")
+        raise MeasuredDataError(
+            f"{source}: no measured column matches a predicted angle (read as {assumed}; measured columns: "
+            f"{', '.join(c for c in measured if c != 'time') or 'none'}; predicted angles: {', '.join(sorted(pred))})")
     rm, rr = {}, {}
     for name in names:
         p = np.degrees(resample(predicted["time"], pred[name]))
-        m = resample(measured["time"], measured[name] if degrees else np.degrees(measured[name]))
+        m = np.degrees(resample(measured["time"], angles[name]))
         rm[name], rr[name] = rmse(p, m), pearson(p, m)
-    return Comparison(source, rm, rr)
+    return Comparison(source, rm, rr, assumed)
 
 
 def summarize(results: list[Comparison]) -> dict[str, dict[str, float]]:
@@ -79,17 +127,81 @@ def summarize(results: list[Comparison]) -> dict[str, dict[str, float]]:
     return stats
 
 
-def load_prediction(out: Path) -> dict[str, np.ndarray]:
-    """The predicted motion of a results directory (the stitched one if there is one)."""
-    from motionspec.results.trajectory import read_csv
+def read_table(path: str | Path) -> dict[str, np.ndarray]:
+    """A CSV of numbers as {column: array}; text columns (the stitched trajectory's 'phase') are dropped.
 
+    Reads a phase's or the stitched ``trajectory.csv`` as well as measured tables.
+    """
+    p = Path(path)
+    try:
+        lines = [line for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
+    except FileNotFoundError:
+        raise MeasuredDataError(f"{path}: file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MeasuredDataError(f"{path}: cannot read it as UTF-8 text: {exc}") from None
+    if len(lines) < 3:
+        raise MeasuredDataError(f"{path}: needs a header line of column names and at least two rows of numbers")
+    names = [n.strip() for n in lines[0].split(",")]
+    rows = [line.split(",") for line in lines[1:]]
+    for number, row in enumerate(rows, start=2):
+        if len(row) != len(names):
+            raise MeasuredDataError(f"{path}:{number}: {len(row)} values for {len(names)} columns")
+    columns = {}
+    for i, name in enumerate(names):
+        try:
+            columns[name] = np.array([float(row[i]) for row in rows])
+        except ValueError:
+            if i == 0 and name == "phase":
+                continue  # the stitched trajectory's slot label
+            bad = next(n for n, row in enumerate(rows, start=2) if not _is_number(row[i]))
+            raise MeasuredDataError(f"{path}:{bad}: column {name!r} holds {rows[bad - 2][i]!r}, not a number") from None
+    return columns
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def load_prediction(out: Path) -> dict[str, np.ndarray]:
+    """The predicted motion of a results directory (the stitched one if there is one), angles only in 'q.'.
+
+    The 'q.' columns of translational DOFs are dropped when the directory's
+    ``spec.resolved.yaml`` tells which DOFs those are.
+    """
+    from motionspec.results.manifest import verify_results
+
+    out = Path(out)
+    verify_results(out)  # refuses an incomplete or changed directory
     stitched = out / "trajectory.csv"
     if stitched.exists():
-        lines = stitched.read_text().splitlines()
-        names = lines[0].split(",")[1:]
-        data = np.array([[float(v) for v in line.split(",")[1:]] for line in lines[1:]])
-        return {n: data[:, i] for i, n in enumerate(names)}
-    phases = sorted((out / "phases").iterdir())
-    if len(phases) != 1:
-        raise ValueError(f"{out} has several phases and no stitched trajectory; compare one phase's trajectory.csv")
-    return read_csv(phases[0] / "trajectory.csv")
+        table = read_table(stitched)
+    else:
+        phases = sorted((out / "phases").iterdir()) if (out / "phases").is_dir() else []
+        if not phases:
+            raise MeasuredDataError(f"{out} holds no results (no trajectory.csv, no phases/); "
+                                    "pass a directory written by 'motionspec solve'")
+        if len(phases) != 1:
+            raise MeasuredDataError(f"{out} has several phases and no stitched trajectory; "
+                                    "give the phases a 'graph: timeline:' to stitch them")
+        table = read_table(phases[0] / "trajectory.csv")
+    linear = translational_dofs(out)
+    return {c: v for c, v in table.items() if not (c.startswith("q.") and c[2:] in linear)}
+
+
+def translational_dofs(out: Path) -> set[str]:
+    """Prismatic DOFs of the skeleton in ``out/spec.resolved.yaml`` (none if it cannot be read)."""
+    from motionspec.skeleton.build import build_skeleton
+    from motionspec.skeleton.model import JointKind
+    from motionspec.spec.models import SkeletonSpec
+    from motionspec.spec.yamlio import YamlError, read_yaml_file
+
+    try:
+        raw, _ = read_yaml_file(out / "spec.resolved.yaml")
+        skeleton = build_skeleton(SkeletonSpec.model_validate(raw["skeleton"]))
+    except (MotionspecError, YamlError, ValueError, KeyError, TypeError, OSError):
+        return set()  # without the skeleton every 'q.' column is compared
+    return {j.name for j in skeleton.joints if j.kind is JointKind.PRISMATIC}

@@ -17,8 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from motionspec.builtin.constraints.velocity_corridor import TERMS
-
+# The predictor terms of eq. 8, in the order of the corridor file's beta_<term> columns (the file format this
+# module writes and the velocity_corridor constraint reads; it is defined here, by the writer).
+TERMS = ("0", "W", "H", "A", "W2", "H2")
 GRID = np.linspace(0.0, 1.0, 101)
 
 

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from motionspec.cli.output import EXIT_SPEC, console, handle_errors
+from motionspec.cli.output import console, handle_errors
 
 app = typer.Typer(
     name="motionspec",
@@ -26,6 +26,12 @@ SpecArg = Annotated[Path, typer.Argument(help="Path of the spec (YAML).", show_d
 SetOpt = Annotated[
     Optional[list[str]],
     typer.Option("--set", help="Override a spec value: KEY=VALUE, e.g. phases.lift.nodes=80 (repeatable)."),
+]
+AllowPathOpt = Annotated[
+    Optional[list[Path]],
+    typer.Option("--allow-path", help="A folder outside the spec's own whose files the spec may read "
+                 "(corridors, measured motions; repeatable). See docs/cli.md, 'Limits and file access'.",
+                 exists=True, file_okay=False, dir_okay=True),
 ]
 
 
@@ -50,19 +56,20 @@ def check(
     spec: SpecArg,
     set_: SetOpt = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the result as JSON (for editors and scripts).")] = False,
+    allow_path: AllowPathOpt = None,
 ) -> None:
     """Validate a spec: schema, units, plugin parameters and references to the skeleton."""
     from motionspec.errors import SpecError
     from motionspec.spec.loader import load_spec
 
     try:
-        task = load_spec(spec, set_ or ())
+        task = load_spec(spec, set_ or (), allow_paths=allow_path or ())
     except SpecError as exc:
         if json_out:
             import json
 
             typer.echo(json.dumps({"valid": False, "problems": [d.as_dict() for d in exc.diagnostics]}, indent=2))
-            raise typer.Exit(EXIT_SPEC) from None
+            raise typer.Exit(exc.exit_code) from None
         raise
     if json_out:
         import json
@@ -127,6 +134,7 @@ def solve(
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace results in an existing -o directory.")] = False,
     no_cache: Annotated[bool, typer.Option("--no-cache", help="Do not read or write the derivative cache.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only print the outcome.")] = False,
+    allow_path: AllowPathOpt = None,
 ) -> None:
     """Solve a task and write trajectories, torques, ground reactions and a summary (exit 3 if not converged)."""
     import time
@@ -140,12 +148,10 @@ def solve(
 
     start = time.perf_counter()
     spec_path = spec if spec is not None else _bundled(BUNDLED_LIFT)
-    task = load_spec(spec_path, set_ or ())
-    if phase:
-        unknown = [p for p in phase if p not in task.phases]
-        if unknown:
-            raise typer.BadParameter(f"unknown phase(s) {', '.join(unknown)}; the spec has {', '.join(task.phases)}")
-    out = prepare_output(output if output is not None else default_output(task.name), overwrite)
+    task = load_spec(spec_path, set_ or (), allow_paths=allow_path or ())
+    _known_phases(phase or [], task)
+    out = prepare_output(output if output is not None else default_output(task.name), overwrite,
+                         phases=phase or list(task.phases))  # writable, names fit, locked: before solving
     progress = ConsoleProgress(quiet=quiet)
     outcomes = solve_task(task, progress=progress, cache=None if no_cache else default_cache(), phases=phase)
     stitched = None
@@ -158,6 +164,16 @@ def solve(
     console().print(f"results written to {out}/ (summary.json, phases/*/trajectory.csv)")
     if not converged(outcomes):
         raise typer.Exit(EXIT_NOT_CONVERGED)
+
+
+def _known_phases(names: list[str], task) -> None:
+    """A usage error (exit 2) naming the first --phase the spec does not have, with a close match."""
+    from motionspec.registry.suggest import did_you_mean
+
+    for name in names:
+        if name not in task.phases:
+            raise typer.BadParameter(f"the spec has no phase {name!r}; {did_you_mean(name, task.phases, 'phase')}",
+                                     param_hint="'--phase'")
 
 
 @app.command("compile")
@@ -177,8 +193,7 @@ def compile_(
 
     task = load_spec(spec, set_ or ())
     name = phase or next(iter(task.phases))
-    if name not in task.phases:
-        raise typer.BadParameter(f"unknown phase {name!r}; the spec has {', '.join(task.phases)}")
+    _known_phases([name], task)
     compiled = compile_phase(build_problem(task, name))
     m = compiled.model
     if pprint:
@@ -225,6 +240,9 @@ def sweep(
     workers: Annotated[int, typer.Option(help="Worker processes (default: the CPU count).")] = 0,
     measured: Annotated[Optional[list[Path]], typer.Option("--measured", help="Measured angles (CSV, degrees) to "
                                                            "rank the cases by RMSE (repeatable).")] = None,
+    max_cases: Annotated[int, typer.Option("--max-cases", min=1, help="Refuse a sweep of more cases than this "
+                                           "(counted before any is built).")] = 10_000,
+    allow_path: AllowPathOpt = None,
 ) -> None:
     """Solve one spec for many cases in parallel; write OUT/sweep.csv (resumable; failed cases recorded).
 
@@ -236,13 +254,14 @@ def sweep(
     from motionspec.spec.loader import load_spec
     from motionspec.sweep import build_cases, merge_options, run_sweep
 
-    section = load_spec(spec).sweep
+    allowed = [str(p) for p in allow_path or []]
+    section = load_spec(spec, allow_paths=allowed).sweep
     sets = merge_options(section.set_options() if section else [], set_ or [])
     couples = merge_options(section.couple_options() if section else [], couple or [])
     measured = measured or (section.measured if section else [])
-    cases = build_cases(sets, couples)
+    cases = build_cases(sets, couples, max_cases=max_cases)
     for case in cases[:1]:
-        load_spec(spec, case.overrides)  # a wrong key or value is a spec error before anything runs
+        load_spec(spec, case.overrides, allow_paths=allowed)  # a wrong key or value is a spec error before anything runs
     out = console()
     n_workers = workers or (section.workers if section else 0) or os.cpu_count() or 1
 
@@ -252,7 +271,8 @@ def sweep(
         extra = f" rmse {row['rmse_deg']:.2f} deg" if "rmse_deg" in row else ""
         out.print(f"[{done}/{total}] {row['case']} {values}: {row['status']}{extra}", markup=False)
 
-    rows = run_sweep(str(spec), cases, output, n_workers, measured=[str(m) for m in measured or []], report=report)
+    rows = run_sweep(str(spec), cases, output, n_workers, measured=[str(m) for m in measured or []], report=report,
+                     allow_paths=allowed)
     failed = [r for r in rows if r["status"] == "failed"]
     out.print(f"{len(rows)} cases, {len(failed)} failed; table: {output / 'sweep.csv'}")
     ranked = [r for r in rows if "rmse_deg" in r]
@@ -266,19 +286,22 @@ def sweep(
 def compare_cmd(
     output: Annotated[Path, typer.Argument(help="A results directory written by 'motionspec solve'.")],
     measured: Annotated[list[Path], typer.Argument(help="Measured joint angles: CSV with 'time' (s) and angle "
-                                                   "columns named like the DOFs or derived angles.")],
-    radians: Annotated[bool, typer.Option("--radians", help="The measured angles are in radians, not degrees.")] = False,
+                                                   "columns named like the DOFs or derived angles (degrees), or a "
+                                                   "trajectory.csv written by motionspec ('q.<dof>', radians).")],
+    radians: Annotated[bool, typer.Option("--radians", help="Angles named like the DOFs are in radians, not degrees "
+                                          "(motionspec's own 'q.<dof>' columns always are).")] = False,
 ) -> None:
     """RMSE (degrees) and Pearson r of predicted against measured joint angles, per joint and overall."""
     import json
 
     from rich.table import Table
 
-    from motionspec.analysis.compare import compare, load_prediction, summarize
-    from motionspec.results.trajectory import read_csv
+    from motionspec.analysis.compare import compare, load_prediction, read_table, summarize
 
-    predicted = load_prediction(output)
-    results = [compare(predicted, read_csv(m), str(m), degrees=not radians) for m in measured]
+    predicted = load_prediction(output)  # refuses a directory without complete results
+    results = [compare(predicted, read_table(m), str(m), degrees=not radians) for m in measured]
+    for r in results:
+        console().print(f"{r.source}: read as {r.assumed}", markup=False)
     table = Table("trial", *[f"{j} RMSE / r" for j in results[0].rmse_deg], "overall RMSE / r", box=None)
     for r in results:
         table.add_row(Path(r.source).name, *[f"{r.rmse_deg[j]:.2f} / {r.pearson_r[j]:.2f}" for j in r.rmse_deg],
@@ -289,7 +312,7 @@ def compare_cmd(
         s = stats["overall_rmse_deg"]
         console().print(f"overall RMSE over {s['n']} trials: mean {s['mean']:.2f}, median {s['median']:.2f}, "
                         f"min {s['min']:.2f}, max {s['max']:.2f} deg")
-    report = {"trials": [{"source": r.source, "rmse_deg": r.rmse_deg, "pearson_r": r.pearson_r,
+    report = {"trials": [{"source": r.source, "assumed": r.assumed, "rmse_deg": r.rmse_deg, "pearson_r": r.pearson_r,
                           "overall_rmse_deg": r.overall_rmse_deg, "overall_r": r.overall_r} for r in results],
               "summary": stats}
     (output / "comparison.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
@@ -333,7 +356,10 @@ def plugins_list(
     from motionspec.registry import REGISTRIES
 
     if kind is not None and kind not in REGISTRIES:
-        raise typer.BadParameter(f"kind must be one of {', '.join(REGISTRIES)}")
+        from motionspec.registry.suggest import did_you_mean
+
+        raise typer.BadParameter(f"no plugin kind {kind!r}; {did_you_mean(kind, REGISTRIES, 'kind')}",
+                                 param_hint="'--kind'")
     table = Table(box=None, pad_edge=False)
     for col in ("name", "kind", "distribution", "summary"):
         table.add_column(col)
@@ -348,6 +374,9 @@ def plugins_list(
                 broken.append(str(exc))
                 summary = "[red]failed to load (see below)[/red]"
             table.add_row(entry.name, entry.kind, entry.distribution, summary)
+            if entry.note:  # a name collision: the entry is only reachable by its qualified name
+                broken.append(f"{entry.kind} {entry.name.split(':', 1)[1]!r} of {entry.distribution} is listed as "
+                              f"{entry.name!r}: {entry.note}")
     out = console()
     out.print(table)
     for message in broken:
@@ -436,6 +465,52 @@ def skeleton_mjcf(
     loads = [build_load(task.load, sk)] if task.load is not None else []
     output.write_text(sk.to_mjcf(loads), encoding="utf-8")
     console().print(f"wrote {output} ({sk.n_dof} DOF)")
+
+
+cache_app = typer.Typer(help="The derivative cache (see docs/cli.md): where it is, how big, clear it.",
+                        no_args_is_help=True)
+app.add_typer(cache_app, name="cache")
+
+
+@cache_app.command("info")
+@handle_errors
+def cache_info() -> None:
+    """Location, number and size of the cached derivative entries, and the size bound."""
+    import datetime
+
+    from motionspec.nlp.cache import ENV_DIR, ENV_MAX_MB, default_cache
+
+    info = default_cache().info()
+    out = console()
+    out.print(f"location: {info.directory} (set {ENV_DIR} to move it)", markup=False)
+    if info.problem:
+        out.print(f"not used: {info.problem}", style="yellow", markup=False)
+    out.print(f"entries: {info.entries}, {info.size_bytes / 1e6:.1f} MB of at most {info.max_bytes / 1e6:.0f} MB "
+              f"(set {ENV_MAX_MB}); least recently used are evicted first", markup=False)
+    if info.newest_use is not None:
+        def when(t: float) -> str:
+            return datetime.datetime.fromtimestamp(t).isoformat(sep=" ", timespec="seconds")
+
+        out.print(f"last used: {when(info.newest_use)}; least recently used: {when(info.oldest_use)}", markup=False)
+    if info.legacy_files:
+        out.print(f"{info.legacy_files} file(s) of the old pickle format (never loaded; 'motionspec cache clear' "
+                  "removes them)", markup=False)
+
+
+@cache_app.command("clear")
+@handle_errors
+def cache_clear() -> None:
+    """Remove every cached derivative entry (the next solve of each spec rebuilds its derivatives)."""
+    from motionspec.cli.output import EXIT_USAGE
+    from motionspec.nlp.cache import default_cache
+
+    cache = default_cache()
+    try:
+        removed, freed = cache.clear()
+    except PermissionError as exc:
+        console(True).print(f"error: {exc}", style="red", markup=False)
+        raise typer.Exit(EXIT_USAGE) from None
+    console().print(f"removed {removed} file(s), {freed / 1e6:.1f} MB, from {cache.directory}", markup=False)
 
 
 def main() -> None:

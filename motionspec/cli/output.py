@@ -60,22 +60,30 @@ def _excerpt(file: str | None, line: int | None, column: int | None) -> str:
 
 
 def handle_errors(fn: Callable) -> Callable:
-    """Map motionspec errors to documented exit codes; never show a traceback for user errors."""
+    """Map motionspec errors to documented exit codes; never show a traceback for user errors.
+
+    Usage errors raised by a command (``typer.BadParameter``, e.g. an unknown
+    ``--phase``) go to click, which prints them with the usage line (exit 2).
+    With ``MOTIONSPEC_DEBUG=1`` a plugin's exception is shown with its traceback.
+    """
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         import typer
+        from typer.exceptions import TyperException
 
         from motionspec.errors import MotionspecError, SpecError
 
         try:
             return fn(*args, **kwargs)
-        except typer.Exit:
+        except (typer.Exit, typer.Abort, TyperException):  # TyperException: BadParameter and other usage errors
             raise
         except SpecError as exc:
             print_diagnostics(exc.diagnostics)
-            raise typer.Exit(EXIT_SPEC) from None
+            raise typer.Exit(exc.exit_code) from None
         except MotionspecError as exc:
+            if os.environ.get("MOTIONSPEC_DEBUG") and exc.__cause__ is not None:
+                raise
             console(True).print(f"error: {exc}", style="red", markup=False)
             raise typer.Exit(getattr(exc, "exit_code", EXIT_SPEC)) from None
         except KeyboardInterrupt:

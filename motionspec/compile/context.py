@@ -10,7 +10,9 @@ The same plugin code runs on two backends:
   once with numpy (results, reports, constraint checks on a solution).
 
 Plugins never see variables or the solver, only these quantities (SI, world
-frame: x anterior, y left, z up).
+frame: x anterior, y left, z up).  Both contexts satisfy the public protocol
+``motionspec.plugin.Context`` (defined in ``motionspec.registry.types``); the
+members not in that protocol (``_dynamics``, ``series``, ...) are internal.
 """
 
 from __future__ import annotations
@@ -18,20 +20,24 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from functools import cached_property
-from typing import Any
 
 import numpy as np
 
-from motionspec.dynamics.algebra import Ops, Vec3
+from motionspec.dynamics.algebra import Ops
 from motionspec.dynamics.inverse import DynamicsResult, center_of_mass, inverse_dynamics, zero_moment_point
 from motionspec.dynamics.kinematics import PointState, point_kinematics
+from motionspec.registry.types import HeldLoad, Scalar, Vec3
 from motionspec.skeleton.model import Skeleton
 
 
 class PhaseContext(ABC):
-    """What a plugin may read about one phase at its evaluation nodes (k = 0 .. n_nodes-1)."""
+    """What a plugin may read about one phase at its evaluation nodes (k = 0 .. n_nodes-1).
 
-    def __init__(self, skeleton: Skeleton, load, s_nodes: np.ndarray, transcription, duration: Any, ops: Ops,
+    Implements ``motionspec.registry.types.Context``.
+    """
+
+    def __init__(self, skeleton: Skeleton, load: HeldLoad | None, s_nodes: np.ndarray, transcription,
+                 duration: Scalar, ops: Ops,
                  contact: Sequence[tuple[str, Sequence[tuple[float, float]]]] = ()):
         self.skeleton = skeleton
         self.contact = list(contact)  # (body, (s, share) breakpoints) of the ground reaction
@@ -58,39 +64,39 @@ class PhaseContext(ABC):
         load_mass = float(self.load.mass) if self.load is not None and _is_number(self.load.mass) else 0.0
         return (self.skeleton.total_mass + load_mass) * self.skeleton.gravity
 
-    def time(self, k: int):
+    def time(self, k: int) -> Scalar:
         """Time of node k from the phase start (s)."""
         return self.s[k] * self.duration
 
     # --------------------------------------------------------- coordinates
-    def q(self, k: int, dof: str):
+    def q(self, k: int, dof: str) -> Scalar:
         return self._coordinate(0, k, self._dofs[dof])
 
-    def qd(self, k: int, dof: str):
+    def qd(self, k: int, dof: str) -> Scalar:
         return self._coordinate(1, k, self._dofs[dof])
 
-    def qdd(self, k: int, dof: str):
+    def qdd(self, k: int, dof: str) -> Scalar:
         return self._coordinate(2, k, self._dofs[dof])
 
-    def angle(self, k: int, name: str, order: int = 0):
+    def angle(self, k: int, name: str, order: int = 0) -> Scalar:
         """A derived angle of the skeleton (e.g. an included joint angle) or its time derivative at node k."""
         angle = self.skeleton.derived_angles[name]
         read = (self.q, self.qd, self.qdd)[order]
         value = angle.value(lambda dof: read(k, dof))
         return value if order == 0 else value - angle.offset
 
-    def q_at(self, s: float, dof: str):
+    def q_at(self, s: float, dof: str) -> Scalar:
         """q at normalized time s (need not be a node)."""
         return self._at(0, s, self._dofs[dof])
 
-    def qd_at(self, s: float, dof: str):
+    def qd_at(self, s: float, dof: str) -> Scalar:
         return self._at(1, s, self._dofs[dof])
 
-    def qdd_at(self, s: float, dof: str):
+    def qdd_at(self, s: float, dof: str) -> Scalar:
         return self._at(2, s, self._dofs[dof])
 
     # ------------------------------------------------------------- dynamics
-    def tau(self, k: int, dof: str):
+    def tau(self, k: int, dof: str) -> Scalar:
         """Generalized force of ``dof`` at node k (floating-base DOFs: the ground's residual)."""
         return self._pick(self._dynamics(k).tau[self._dofs[dof]], k)
 
@@ -103,12 +109,17 @@ class PhaseContext(ABC):
         state = self._points[key]
         return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
 
+    def body_point(self, k: int, body: str, local: Vec3) -> PointState:
+        """World position, velocity and acceleration of a point fixed at ``local`` (body frame) on ``body``."""
+        state = point_kinematics(self._dynamics(k).kinematics, body, local)
+        return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
+
     def ground_wrench(self, k: int) -> tuple[Vec3, Vec3]:
         """(force, moment about the world origin) the ground must apply to the body + load."""
         dyn = self._dynamics(k)
         return self._pick_vec(dyn.ground_force, k), self._pick_vec(dyn.ground_moment, k)
 
-    def zmp(self, k: int):
+    def zmp(self, k: int) -> tuple[Scalar, Scalar]:
         """(x, y) of the zero-moment point on the floor z = 0."""
         force, moment = self.ground_wrench(k)
         return zero_moment_point(force, moment)

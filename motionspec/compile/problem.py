@@ -8,6 +8,8 @@ solvers and the result writers all agree on what x means.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -31,6 +33,34 @@ class Term:
     @property
     def factor(self) -> float:
         return self.weight / self.scale
+
+
+@contextmanager
+def plugin_call(kind: str, name: str, key: str, phase: str, method: str) -> Iterator[None]:
+    """Report any exception raised inside a plugin's ``method`` as a ``PluginError`` (exit 4).
+
+    The message names the plugin, the term's label and the phase, so a user
+    can tell which entry of which phase to disable and whom to report it to.
+    motionspec's own errors pass through unchanged (a plugin raising a
+    ``SpecError`` or a ``PluginError`` chose its message).
+    """
+    from motionspec.errors import MotionspecError, PluginError
+
+    try:
+        yield
+    except MotionspecError:
+        raise
+    except Exception as exc:
+        raise PluginError(
+            f"{kind} plugin {name!r} (term {key!r}, phase {phase!r}) raised {type(exc).__name__} in {method}(): "
+            f"{exc}\nThis is a bug in the plugin or a use it does not support; disable the term ('enabled: false') "
+            "or report it to the plugin's authors (MOTIONSPEC_DEBUG=1 shows the traceback)."
+        ) from exc
+
+
+def term_call(term: Term, phase: str, method: str):
+    """``plugin_call`` for an enabled term of a phase."""
+    return plugin_call(term.kind, term.name, term.key, phase, method)
 
 
 @dataclass
@@ -118,7 +148,8 @@ def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None
         duration, bounds = free.initial, (free.lower, free.upper)
     problem = PhaseProblem(
         phase_name, skeleton, load, transcription, node_grid(phase.nodes), trapezoid_weights(phase.nodes),
-        duration, bounds, _terms(phase.costs, "cost"), _terms(phase.constraints, "constraint") + list(extra_constraints),
+        duration, bounds, _terms(phase.costs, "cost", phase_name),
+        _terms(phase.constraints, "constraint", phase_name) + list(extra_constraints),
         [(body, share_points(v)) for body, v in phase.ground_contact.items()],
     )
     _set_variables(problem, initial_guess)
@@ -150,7 +181,8 @@ def _normalize_at_guess(problem: PhaseProblem) -> None:
         term.scale = value if value > 1e-12 else 1.0
 
 
-def _terms(entries, kind: str) -> list[Term]:
+def _terms(entries, kind: str, phase: str = "?") -> list[Term]:
+    """The enabled entries as ``Term`` objects with unique keys; ``phase`` names them in plugin errors."""
     out, seen = [], set()
     for entry in entries:
         if not entry.enabled:
@@ -159,7 +191,9 @@ def _terms(entries, kind: str) -> list[Term]:
         if key in seen:
             key = f"{key}#{len(seen)}"
         seen.add(key)
-        out.append(Term(key, entry.name, kind, entry.plugin(), getattr(entry, "weight", 1.0)))
+        with plugin_call(kind, entry.name, key, phase, "__init__"):
+            plugin = entry.plugin()
+        out.append(Term(key, entry.name, kind, plugin, getattr(entry, "weight", 1.0)))
     return out
 
 
@@ -191,9 +225,10 @@ def initial_parameters(problem: PhaseProblem) -> np.ndarray:
     sk = problem.skeleton
     hints: dict[str, list[tuple[float, float]]] = {d: [] for d in sk.dof_names}
     for term in problem.constraints:
-        for s, values in term.plugin.guess(sk):
-            for dof, value in values.items():
-                hints[dof].append((float(s), float(value)))
+        with term_call(term, problem.name, "guess"):  # also a hint for a DOF the skeleton does not have
+            for s, values in term.plugin.guess(sk):
+                for dof, value in values.items():
+                    hints[dof].append((float(s), float(value)))
     default = np.array([_neutral(j) for j in sk.joints])
     free = [i for i, d in enumerate(sk.dof_names) if not hints[d]]
     times = sorted({s for pts in hints.values() for s, _ in pts})
@@ -238,10 +273,10 @@ def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[
                                   problem.duration, problem.contact, vectorized=False)
         out = []
         for term in problem.constraints:
-            for row in term.plugin.rows(ctx):
-                if row.s is None or abs(row.s - s) > 1e-9:
-                    continue  # a row about another time of the phase, or relating several times
-                value = float(row.expr)
+            with term_call(term, problem.name, "rows"):
+                rows = [(row, float(row.expr)) for row in term.plugin.rows(ctx)
+                        if row.s is not None and abs(row.s - s) <= 1e-9]  # rows about time s alone
+            for row, value in rows:
                 if row.lower is not None and value < row.lower:
                     out.append(row.lower - value)
                 elif row.upper is not None and value > row.upper:

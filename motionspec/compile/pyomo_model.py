@@ -24,7 +24,7 @@ import numpy as np
 import pyomo.environ as pyo
 
 from motionspec.compile.context import PhaseContext
-from motionspec.compile.problem import PhaseProblem
+from motionspec.compile.problem import PhaseProblem, term_call
 from motionspec.dynamics.algebra import Ops, is_number
 from motionspec.dynamics.inverse import DynamicsResult, inverse_dynamics
 
@@ -187,13 +187,15 @@ def _costs(m: pyo.ConcreteModel, problem: PhaseProblem, ctx: PyomoPhaseContext):
     out = []
     for term in problem.costs:
         if term.plugin.mode == "integral":
-            for k, w in enumerate(problem.quadrature):
-                m.integrand[term.key, k] = term.plugin.integrand(ctx, k)
+            with term_call(term, problem.name, "integrand"):  # also a value Pyomo cannot take as an expression
+                for k, w in enumerate(problem.quadrature):
+                    m.integrand[term.key, k] = term.plugin.integrand(ctx, k)
             # Framework-applied quadrature: T * sum_k w_k f_k, one product per node (keeps nodes separable).
             m.cost[term.key] = sum(float(w) * m.T_expr * m.integrand[term.key, k]
                                    for k, w in enumerate(problem.quadrature) if w != 0.0)
         else:
-            m.cost[term.key] = term.plugin.value(ctx)
+            with term_call(term, problem.name, "value"):
+                m.cost[term.key] = term.plugin.value(ctx)
         out.append((term.key, float(term.factor), m.cost[term.key]))
     return out
 
@@ -203,13 +205,15 @@ def _constraints(m: pyo.ConcreteModel, problem: PhaseProblem, ctx: PyomoPhaseCon
     datas: list = []
     for term in problem.constraints:
         bodies = []
-        for row in term.plugin.rows(ctx):
-            if row.lower is None and row.upper is None:
-                continue
-            bodies.append(row)
-            rows.append(RowInfo(term.key, row.label, row.lower, row.upper))
-        name = _component_name("con", term.key)
-        component = pyo.Constraint(range(len(bodies)), rule=lambda _m, i, b=bodies: (b[i].lower, b[i].expr, b[i].upper))
-        m.add_component(name, component)
+        with term_call(term, problem.name, "rows"):
+            for row in term.plugin.rows(ctx):
+                if row.lower is None and row.upper is None:
+                    continue
+                bodies.append(row)
+                rows.append(RowInfo(term.key, row.label, row.lower, row.upper))
+            name = _component_name("con", term.key)
+            component = pyo.Constraint(range(len(bodies)), rule=lambda _m, i, b=bodies: (b[i].lower, b[i].expr,
+                                                                                          b[i].upper))
+            m.add_component(name, component)  # builds the rows: a row Pyomo cannot take fails here
         datas += [component[i] for i in range(len(bodies))]
     return rows, datas

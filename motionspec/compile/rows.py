@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from motionspec.compile.problem import PhaseProblem
+from motionspec.compile.problem import PhaseProblem, term_call
 
 
 @dataclass
@@ -47,14 +47,18 @@ def evaluate_rows(problem: PhaseProblem, x: np.ndarray) -> RowTable:
     ctx = problem.numeric_context(x)
     terms, labels, lower, upper, values = [], [], [], [], []
     for term in problem.constraints:
-        for row in term.plugin.rows(ctx):
-            if row.lower is None and row.upper is None:
-                continue
-            terms.append(term.key)
-            labels.append(row.label)
-            lower.append(-np.inf if row.lower is None else float(row.lower))
-            upper.append(np.inf if row.upper is None else float(row.upper))
-            values.append(float(row.expr))
+        with term_call(term, problem.name, "rows"):  # also a row whose bounds or value are not numbers
+            for row in term.plugin.rows(ctx):
+                if row.lower is None and row.upper is None:
+                    continue
+                bounds = (-np.inf if row.lower is None else float(row.lower),
+                          np.inf if row.upper is None else float(row.upper))
+                value = float(row.expr)
+                terms.append(term.key)
+                labels.append(row.label)
+                lower.append(bounds[0])
+                upper.append(bounds[1])
+                values.append(value)
     return RowTable(terms, labels, np.array(lower), np.array(upper), np.array(values))
 
 
@@ -64,9 +68,11 @@ def evaluate_costs(problem: PhaseProblem, x: np.ndarray) -> dict[str, dict[str, 
     out = {}
     for term in problem.costs:
         if term.plugin.mode == "integral":
-            values = np.array([float(term.plugin.integrand(ctx, k)) for k in range(ctx.n_nodes)])
+            with term_call(term, problem.name, "integrand"):
+                values = np.array([float(term.plugin.integrand(ctx, k)) for k in range(ctx.n_nodes)])
             value = float(ctx.duration * problem.quadrature @ values)
         else:
-            value = float(term.plugin.value(ctx))
+            with term_call(term, problem.name, "value"):
+                value = float(term.plugin.value(ctx))
         out[term.key] = {"value": value, "weight": term.weight, "scale": term.scale, "weighted": term.factor * value}
     return out

@@ -1,10 +1,13 @@
 """``PhaseGraph``: phases as nodes, boundary-condition edges, the timeline — checked as a whole.
 
 An edge ``from: A.end, to: B.start`` imposes A's solved end state on B's
-start, so B is solved after A.  The timeline says how phase instances follow
-each other in the stitched motion; a phase with a mirroring ``periodic``
-constraint repeats as alternating mirrored gait steps.  Every problem is
-reported at once, with its spec location, before anything is solved.
+start, so B is solved after A.  A self-edge ``from: A.end, to: A.start`` joins
+a phase to itself (periodicity); a timeline entry ``{phase: A, repeat: N}``
+with N > 1 implies one (advancing along the skeleton's walking DOF), and with
+``mirror: true`` its odd repeats are left/right mirrored gait steps.  The
+graph turns all of these into equations itself (``graph.conditions``); no
+constraint plugin is recognised by its name.  Every problem is reported at
+once, with its spec location, before anything is solved.
 """
 
 from __future__ import annotations
@@ -17,21 +20,30 @@ from motionspec.errors import SpecError
 from motionspec.spec.diagnostics import Diagnostic
 from motionspec.spec.yamlio import PathKey
 
+BETWEEN_PHASES_QDD_TOLERANCE = 1e-3  # rad/s^2 (m/s^2): q-ddot match of an edge with 'acceleration: true'
+PERIODIC_QDD_TOLERANCE = 1.0  # rad/s^2 (m/s^2): eq. 21's epsilon for a phase joined to itself
+
 
 @dataclass(frozen=True)
 class Edge:
-    index: int
+    index: int  # position in graph.edges; -1: implied by a repeated timeline entry
     source: str  # phase
     source_end: str  # "start" | "end"
     target: str
     target_end: str
     mirror: bool  # resolved (auto -> from the timeline parity)
-    shift: tuple[str, ...]  # position matched up to a constant (frame offset)
-    acceleration: bool
+    shift: tuple[str, ...]  # position matched up to a constant (frame offset, a step's advance)
+    acceleration: bool  # q-ddot matched too (resolved: default on for a phase's own edge)
+    qdd_tolerance: float = BETWEEN_PHASES_QDD_TOLERANCE
 
     @property
     def label(self) -> str:
         return f"{self.source}.{self.source_end} -> {self.target}.{self.target_end}"
+
+    @property
+    def own(self) -> bool:
+        """A phase joined to itself (periodicity), not to another phase."""
+        return self.source == self.target
 
 
 @dataclass(frozen=True)
@@ -44,34 +56,95 @@ class Slot:
 
 
 class PhaseGraph:
-    def __init__(self, phases: list[str], edges: list[Edge], timeline: list[Slot], order: list[str]):
+    def __init__(self, phases: list[str], edges: list[Edge], timeline: list[Slot], order: list[str],
+                 own: dict[str, Edge] | None = None):
         self.phases = phases
-        self.edges = edges
+        self.edges = edges  # between two phases
         self.timeline = timeline
         self.order = order  # solve order (sources before targets)
+        self.own = own or {}  # phase -> the edge joining it to itself
 
     def edges_into(self, phase: str) -> list[Edge]:
         return [e for e in self.edges if e.target == phase]
 
+    def conditions(self, phase: str, skeleton) -> list:
+        """The framework's constraint terms inside ``phase`` (its periodicity), for every strategy."""
+        from motionspec.graph.conditions import link_term
+
+        return [link_term(self.own[phase], skeleton)] if phase in self.own else []
+
     @classmethod
-    def from_task(cls, task) -> "PhaseGraph":
+    def from_task(cls, task, skeleton=None) -> "PhaseGraph":
         """Build and check the graph of a validated task; raise ``SpecError`` listing every problem."""
+        if skeleton is None:
+            from motionspec.skeleton.build import build_skeleton
+
+            skeleton = build_skeleton(task.skeleton)
         problems: list[tuple[PathKey, str, str]] = []
         phases = list(task.phases)
-        mirrored = {name for name in phases if _mirrors(task.phases[name])}
+        explicit = _explicit_own(task, problems)
+        mirrored = _mirrored(task, explicit, problems)
         timeline = _timeline(task, mirrored, problems)
         repeats = {slot.phase: slot.repeat + 1 for slot in timeline}
         edges = _edges(task, mirrored, repeats, problems)
+        own = _own_edges(task, explicit, mirrored, skeleton)
+        _check_shifts(task, skeleton, problems)
         _check_ends(edges, problems)
         _check_seams(task, timeline, edges, mirrored, problems)
         order = _order(phases, edges, problems)
         if problems:
             raise SpecError([_locate(task, path, msg, hint) for path, msg, hint in problems], _file(task))
-        return cls(phases, edges, timeline, order)
+        return cls(phases, edges, timeline, order, own)
 
 
-def _mirrors(phase) -> bool:
-    return any(t.enabled and t.name == "periodic" and t.params.mirror for t in phase.constraints)
+def phase_conditions(task, phase: str) -> list:
+    """The graph's terms inside one phase (its periodicity), for solving or compiling that phase alone."""
+    from motionspec.skeleton.build import build_skeleton
+
+    skeleton = build_skeleton(task.skeleton)
+    return PhaseGraph.from_task(task, skeleton).conditions(phase, skeleton)
+
+
+def _split(spec) -> tuple[str, str, str, str]:
+    (src, src_end), (dst, dst_end) = (end.rsplit(".", 1) for end in (spec.source, spec.target))
+    return src, src_end, dst, dst_end
+
+
+def _explicit_own(task, problems) -> dict[str, tuple[int, object]]:
+    """Self-edges of the spec by phase: {phase: (index, EdgeSpec)}."""
+    found: dict[str, tuple[int, object]] = {}
+    for i, spec in enumerate(task.graph.edges):
+        src, src_end, dst, dst_end = _split(spec)
+        if src != dst:
+            continue
+        if src_end == dst_end:
+            problems.append((("graph", "edges", i), f"edge {spec.source} -> {spec.target} joins an end to itself",
+                             f"a phase joined to itself goes from one end to the other: "
+                             f"{{from: {src}.end, to: {src}.start}}"))
+        elif src in found:
+            problems.append((("graph", "edges", i), f"phase {src!r} is already joined to itself by edge "
+                             f"{found[src][0]}", "keep one self-edge per phase"))
+        else:
+            found[src] = (i, spec)
+    return found
+
+
+def _mirrored(task, explicit: dict, problems) -> set[str]:
+    """Phases whose odd repeats are mirrored: the timeline entry's ``mirror``, else its self-edge's type."""
+    out = set()
+    entries = {entry.phase: (i, entry) for i, entry in enumerate(task.graph.timeline)}
+    for name in task.phases:
+        edge_type = explicit[name][1].type if name in explicit else "auto"
+        i, entry = entries.get(name, (None, None))
+        said = entry is not None and "mirror" in entry.model_fields_set
+        if said and edge_type != "auto" and (edge_type == "mirror") != entry.mirror:
+            index = explicit[name][0]
+            problems.append((("graph", "edges", index, "type"), f"edge {index} joins {name!r} to itself with "
+                             f"type {edge_type!r} but the timeline says 'mirror: {str(entry.mirror).lower()}'",
+                             "use 'type: auto' on the edge (it follows the timeline) or make them agree"))
+        if (entry.mirror if said else edge_type == "mirror"):
+            out.add(name)
+    return out
 
 
 def _timeline(task, mirrored: set[str], problems) -> list[Slot]:
@@ -83,21 +156,17 @@ def _timeline(task, mirrored: set[str], problems) -> list[Slot]:
             problems.append((("graph", "timeline", i), f"phase {entry.phase!r} appears twice in the timeline",
                              "use 'repeat: N' on one entry for repeated steps"))
         seen.add(entry.phase)
-        if entry.repeat > 1 and not any(t.enabled and t.name == "periodic" for t in task.phases[entry.phase].constraints):
-            problems.append((("graph", "timeline", i, "repeat"), f"phase {entry.phase!r} repeats but has no 'periodic' "
-                             "constraint, so its end does not join its start", "add '- name: periodic' to its constraints"))
         for r in range(entry.repeat):
             slots.append(Slot(entry.phase, r, entry.phase in mirrored and r % 2 == 1))
     return slots
 
 
 def _edges(task, mirrored: set[str], repeats: dict[str, int], problems) -> list[Edge]:
+    """Edges between two phases, their mirror resolved from the timeline parity."""
     edges = []
     for i, spec in enumerate(task.graph.edges):
-        (src, src_end), (dst, dst_end) = (end.rsplit(".", 1) for end in (spec.source, spec.target))
+        src, src_end, dst, dst_end = _split(spec)
         if src == dst:
-            problems.append((("graph", "edges", i), f"edge {spec.source} -> {spec.target} links a phase to itself",
-                             "a step that repeats on itself uses the 'periodic' constraint, not an edge"))
             continue
         # the source end's instance: the first repeat for a start, the last for an end
         last = repeats.get(src, 1) - 1 if src_end == "end" else 0
@@ -108,11 +177,45 @@ def _edges(task, mirrored: set[str], repeats: dict[str, int], problems) -> list[
             mirror = spec.type == "mirror"
             if src in mirrored and mirror != parity:
                 want = "mirror" if parity else "continuity"
-                problems.append((("graph", "edges", i, "type"), f"with {src!r} repeated {repeats.get(src, 1)} times its "
-                                 f"{src_end} instance is {'mirrored' if parity else 'not mirrored'}",
+                problems.append((("graph", "edges", i, "type"), f"with {src!r} repeated {repeats.get(src, 1)} "
+                                 f"times its {src_end} instance is {'mirrored' if parity else 'not mirrored'}",
                                  f"use 'type: {want}' or 'type: auto'"))
-        edges.append(Edge(i, src, src_end, dst, dst_end, mirror, tuple(spec.shift), spec.acceleration))
+        tolerance = spec.qdd_tolerance if spec.qdd_tolerance is not None else BETWEEN_PHASES_QDD_TOLERANCE
+        edges.append(Edge(i, src, src_end, dst, dst_end, mirror, tuple(spec.shift), bool(spec.acceleration),
+                          tolerance))
     return edges
+
+
+def _own_edges(task, explicit: dict, mirrored: set[str], skeleton) -> dict[str, Edge]:
+    """Each phase's edge to itself: its self-edge, or the one a repeated timeline entry implies.
+
+    Implied: end -> start, mirrored as the timeline says, advancing along the
+    skeleton's walking DOF, q-ddot within eq. 21's epsilon.
+    """
+    own = {}
+    for name, (i, spec) in explicit.items():
+        src, src_end, _, dst_end = _split(spec)
+        if src_end == dst_end:
+            continue
+        tolerance = spec.qdd_tolerance if spec.qdd_tolerance is not None else PERIODIC_QDD_TOLERANCE
+        acceleration = True if spec.acceleration is None else spec.acceleration
+        own[name] = Edge(i, name, src_end, name, dst_end, name in mirrored, tuple(spec.shift), acceleration, tolerance)
+    advancing = (skeleton.roles.forward,) if skeleton.roles.forward is not None else ()
+    for entry in task.graph.timeline:
+        if entry.repeat > 1 and entry.phase not in own and entry.phase not in explicit:
+            own[entry.phase] = Edge(-1, entry.phase, "end", entry.phase, "start", entry.phase in mirrored, advancing,
+                                    True, PERIODIC_QDD_TOLERANCE)
+    return own
+
+
+def _check_shifts(task, skeleton, problems) -> None:
+    from motionspec.registry.suggest import did_you_mean
+
+    for i, spec in enumerate(task.graph.edges):
+        for k, dof in enumerate(spec.shift):
+            if dof not in skeleton.dof_index:
+                problems.append((("graph", "edges", i, "shift", k), f"unknown DOF {dof!r}",
+                                 did_you_mean(dof, skeleton.dof_names, "DOF")))
 
 
 def _check_ends(edges: list[Edge], problems) -> None:

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
-
-from motionspec.compile.problem import Term
+from motionspec.graph.conditions import boundary_term as _boundary_values
 from motionspec.graph.model import Edge, PhaseGraph
 
 
@@ -21,35 +19,23 @@ def boundary_state(outcome, end: str) -> dict[str, dict[str, float]]:
     }
 
 
-def boundary_term(edge: Edge, source_outcome, skeleton) -> Term:
-    """A ``boundary_from`` constraint for the target of ``edge`` with the source's solved state."""
-    from motionspec.builtin.constraints.boundary_from import BoundaryFrom
-
-    state = boundary_state(source_outcome, edge.source_end)
-    names = skeleton.dof_names
-    perm = skeleton.mirror_permutation() if edge.mirror else np.arange(len(names))
-    positioned = [i for i, n in enumerate(names) if n not in edge.shift]
-
-    def mapped(kind: str, indices) -> dict[str, float]:
-        return {names[i]: float(state[kind][names[perm[i]]]) for i in indices}
-
-    every = range(len(names))
-    params = BoundaryFrom.Params(
-        at=edge.target_end, source=f"{edge.source}.{edge.source_end}" + (" (mirrored)" if edge.mirror else ""),
-        q=mapped("q", positioned), qd=mapped("qd", every), qdd=mapped("qdd", every) if edge.acceleration else {},
-        qdd_tolerance=1e-3,
-    )
-    key = f"from_{edge.source}_{edge.source_end}"
-    return Term(key, "boundary_from", "constraint", BoundaryFrom(params))
+def boundary_term(edge: Edge, source_outcome, skeleton):
+    """The constraint term fixing ``edge``'s target end at the source's solved (mirrored) state (eq. 23)."""
+    return _boundary_values(edge, boundary_state(source_outcome, edge.source_end), skeleton)
 
 
 def solve_sequential(task, graph: PhaseGraph, solve_phase, **kwargs) -> dict:
-    """Solve every phase once, sources first; return {phase: outcome}."""
+    """Solve every phase once, sources first; return {phase: outcome}.
+
+    Each phase gets the graph's conditions: its own periodicity, then one
+    boundary term per edge into it.
+    """
     from motionspec.skeleton.build import build_skeleton
 
     skeleton = build_skeleton(task.skeleton)
     outcomes: dict = {}
     for name in graph.order:
-        extra = [boundary_term(e, outcomes[e.source], skeleton) for e in graph.edges_into(name)]
+        extra = graph.conditions(name, skeleton)
+        extra += [boundary_term(e, outcomes[e.source], skeleton) for e in graph.edges_into(name)]
         outcomes[name] = solve_phase(task, name, extra_constraints=extra, **kwargs)
     return outcomes

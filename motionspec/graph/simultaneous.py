@@ -4,7 +4,9 @@ Each phase is compiled into its own Block of one Pyomo model; each edge adds
 rows equating the two ends' q (up to the shifted DOFs), q-dot and q-ddot —
 acceleration continuity, which the subtask method cannot impose and whose
 absence causes the torque jumps at transitions the paper reports.  A
-repeated gait step appears once (its ``periodic`` constraint makes it repeat).
+repeated gait step appears once (the graph's periodicity of that phase makes
+it repeat).  The equations come from ``graph.conditions``, as in the
+sequential strategy.
 Initial guess: each phase's own, with the boundary states of the phases it is
 joined to (at their initial guesses) as hints.
 """
@@ -21,7 +23,7 @@ from motionspec.compile.problem import PhaseProblem, build_problem
 from motionspec.compile.pyomo_model import CompiledPhase, RowInfo, compile_phase
 from motionspec.compile.rows import evaluate_costs, evaluate_rows
 from motionspec.graph.model import PhaseGraph
-from motionspec.nlp.solvers import NLP, SOLVERS
+from motionspec.nlp.solvers import NLP, SOLVERS, solver_capabilities
 
 
 @dataclass
@@ -63,12 +65,14 @@ def compile_task(task, graph: PhaseGraph) -> tuple[CompiledTask, dict[str, Phase
     from motionspec.skeleton.build import build_skeleton
 
     skeleton = build_skeleton(task.skeleton)
-    problems = {name: build_problem(task, name) for name in graph.order if not graph.edges_into(name)}
+    own = {name: graph.conditions(name, skeleton) for name in graph.order}
+    problems = {name: build_problem(task, name, extra_constraints=own[name])
+                for name in graph.order if not graph.edges_into(name)}
     hints = _hint_terms(task, graph, {**problems}, skeleton) if problems else {}
     for name in graph.order:
         if name not in problems:
-            seeded = build_problem(task, name, extra_constraints=hints.get(name, []))
-            problems[name] = build_problem(task, name, initial_guess=seeded.x0)
+            seeded = build_problem(task, name, extra_constraints=own[name] + hints.get(name, []))
+            problems[name] = build_problem(task, name, initial_guess=seeded.x0, extra_constraints=own[name])
     m = pyo.ConcreteModel(name=task.name)
     compiled, offsets, variables, rows, datas = [], [], [], [], []
     for name in graph.order:
@@ -89,22 +93,21 @@ def compile_task(task, graph: PhaseGraph) -> tuple[CompiledTask, dict[str, Phase
 
 
 def _links(m, graph: PhaseGraph, compiled: dict[str, CompiledPhase], skeleton):
-    """Edge rows: target end = (mirrored) source end in q (except shifted DOFs), q-dot and q-ddot."""
-    names = skeleton.dof_names
+    """Edge rows: target end = (mirrored) source end in q (except shifted DOFs), q-dot and q-ddot (equalities)."""
+    from motionspec.graph.conditions import matches
+
+    index = skeleton.dof_index
     rows, bodies = [], []
     for edge in graph.edges:
         a, b = compiled[edge.source], compiled[edge.target]
         ka = 0 if edge.source_end == "start" else len(a.problem.s_nodes) - 1
         kb = 0 if edge.target_end == "start" else len(b.problem.s_nodes) - 1
-        perm = skeleton.mirror_permutation() if edge.mirror else np.arange(len(names))
-        for kind, comp in (("q", "q"), ("qd", "qd"), ("qdd", "qdd")):
-            for i, name in enumerate(names):
-                if kind == "q" and name in edge.shift:
-                    continue
-                body = getattr(b.model, comp)[kb, i] - getattr(a.model, comp)[ka, int(perm[i])]
-                rows.append(RowInfo(f"edge_{edge.index}", f"{kind}.{name}", 0.0, 0.0))
-                bodies.append(body)
-    m.links = pyo.Constraint(range(len(bodies)), rule=lambda _m, i: (0.0, bodies[i], 0.0))
+        for match in matches(edge, skeleton, acceleration=True, qdd_tolerance=0.0):
+            here = getattr(b.model, match.kind)[kb, index[match.dof]]
+            there = getattr(a.model, match.kind)[ka, index[match.source_dof]]
+            bodies.append(here - there if match.sign > 0 else here + there)
+            rows.append(RowInfo(f"edge_{edge.index}", match.label, match.lower, match.upper))
+    m.links = pyo.Constraint(range(len(bodies)), rule=lambda _m, i: (rows[i].lower, bodies[i], rows[i].upper))
     return rows, [m.links[i] for i in range(len(bodies))]
 
 
@@ -121,7 +124,7 @@ def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
     build_s = time.perf_counter() - t
     say(task.name, "derivatives", {})
     t = time.perf_counter()
-    oracle = build_oracle(compiled, derivatives=task.solver.name == "ipopt")
+    oracle = build_oracle(compiled, derivatives=solver_capabilities(task.solver.name).derivatives)
     deriv_s = time.perf_counter() - t
     x0 = np.concatenate([problems[n].x0 for n in graph.order])
     lower = np.concatenate([problems[n].x_lower for n in graph.order])

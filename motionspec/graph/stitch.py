@@ -1,15 +1,17 @@
 """Stitch solved phases into one motion along the timeline.
 
 Each slot (a phase instance) is its sampled trajectory, mirrored for the odd
-repeats of a mirrored gait step (left and right columns swapped) and moved
-so that it starts where the previous slot ended: time, and the horizontal
-position (``pelvis_tx`` and every world x column, the ground moment about the
-origin accordingly).  Seams report the jumps left in q, q-dot, q-ddot and tau.
+repeats of a mirrored gait step and moved so that it starts where the previous
+slot ended: in time, and along the skeleton's walking direction (its declared
+``forward`` DOF; every world position column, the ground moment about the
+origin accordingly).  Mirroring swaps the columns of the skeleton's left/right
+DOF, point and body names and reflects the lateral world axis.  Seams report
+the jumps left in q, q-dot, q-ddot and tau.  Nothing here knows a preset's names:
+they come from ``Skeleton.roles``.
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +19,9 @@ import numpy as np
 from motionspec.graph.model import PhaseGraph, Slot
 from motionspec.results.trajectory import trajectory_table
 
-FORWARD = "pelvis_tx"
+COORDINATES = ("q", "qd", "qdd", "tau")  # per-DOF column kinds
+AXES = {"x": 0, "y": 1, "z": 2}
+LATERAL = 1  # world y: the subject's left (the mirror reflects it)
 
 
 @dataclass
@@ -28,35 +32,49 @@ class Stitched:
     seams: list[dict]
 
 
-def _swap_name(name: str, pairs: dict[str, str]) -> str:
-    """Column name with left and right swapped (DOF pairs, and _l/_r point and body names)."""
-    kind, _, rest = name.partition(".")
-    if kind in ("q", "qd", "qdd", "tau") and rest in pairs:
-        return f"{kind}.{pairs[rest]}"
-    m = re.match(r"^(.*)_([lr])(\..*)?$", name)
-    if m:
-        return f"{m.group(1)}_{'r' if m.group(2) == 'l' else 'l'}{m.group(3) or ''}"
-    return name
+def _position_axis(name: str) -> int | None:
+    """World axis of a position column ('<point>.x', 'com.y', 'zmp.x', '<load>.z'), else None."""
+    stem, dot, axis = name.rpartition(".")
+    if not dot or axis not in AXES or stem in ("grf", "grm", "angle", "share", *COORDINATES) or "." in stem:
+        return None
+    return AXES[axis]
+
+
+def _swap_name(name: str, skeleton) -> str:
+    """The column holding the left/right counterpart of ``name`` (each dotted part mirrored)."""
+    return ".".join(skeleton.mirror_name(part) for part in name.split("."))
 
 
 def _mirror(cols: dict[str, np.ndarray], skeleton) -> dict[str, np.ndarray]:
-    pairs = {}
-    for left, right in skeleton.mirror_pairs:
-        pairs[left], pairs[right] = right, left
+    """The slot seen in the mirror: left and right swapped, signed DOFs and lateral components negated."""
+    signs = dict(zip(skeleton.dof_names, skeleton.mirror_signs()))
     out = {}
     for name, values in cols.items():
-        source = _swap_name(name, pairs)
-        out[name] = cols.get(source, values)
+        value = cols.get(_swap_name(name, skeleton), values)
+        kind, _, rest = name.partition(".")
+        if kind in COORDINATES and rest in signs:
+            value = signs[rest] * value
+        elif _position_axis(name) == LATERAL or name in ("grf.y", "grm.x", "grm.z") or name.endswith((".vy", ".ay")):
+            value = 0.0 - value  # a reflection: lateral vectors flip, the moment (a pseudo-vector) in x and z
+            # (0.0 - v rather than -v: a structural zero stays 0, not -0, in the written CSV)
+        out[name] = value
     return out
 
 
-def _shift_x(cols: dict[str, np.ndarray], dx: float) -> None:
+def _shift(cols: dict[str, np.ndarray], skeleton, distance: float) -> None:
+    """Move a slot ``distance`` along the forward DOF: its q, every world position, the ground moment."""
+    axis = skeleton.forward_axis()
+    cols[f"q.{skeleton.roles.forward}"] = cols[f"q.{skeleton.roles.forward}"] + distance
+    d = distance * axis
     for name in list(cols):
-        if name == f"q.{FORWARD}" or (name.endswith(".x") and not name.startswith(("grf.", "grm."))):
-            cols[name] = cols[name] + dx
-    if "grm.y" in cols:  # moment about the origin of a wrench moved by dx along x
-        cols["grm.y"] = cols["grm.y"] - dx * cols["grf.z"]
-        cols["grm.z"] = cols["grm.z"] + dx * cols["grf.y"]
+        index = _position_axis(name)
+        if index is not None and d[index] != 0.0:
+            cols[name] = cols[name] + d[index]
+    if "grm.x" in cols:  # moment about the origin of a wrench moved by d: M + d x F
+        fx, fy, fz = cols["grf.x"], cols["grf.y"], cols["grf.z"]
+        cols["grm.x"] = cols["grm.x"] + d[1] * fz - d[2] * fy
+        cols["grm.y"] = cols["grm.y"] + d[2] * fx - d[0] * fz
+        cols["grm.z"] = cols["grm.z"] + d[0] * fy - d[1] * fx
 
 
 def slot_label(slot: Slot, repeated: bool) -> str:
@@ -72,10 +90,12 @@ def stitch(graph: PhaseGraph, outcomes: dict) -> Stitched:
     for slot in graph.timeline:
         outcome = outcomes[slot.phase]
         cols = trajectory_table(outcome.problem, outcome.result.x)
+        skeleton = outcome.problem.skeleton
         if slot.mirrored:
-            cols = _mirror(cols, outcome.problem.skeleton)
-        if previous is not None:
-            _shift_x(cols, previous[f"q.{FORWARD}"][-1] - cols[f"q.{FORWARD}"][0])
+            cols = _mirror(cols, skeleton)
+        forward = skeleton.roles.forward
+        if previous is not None and forward is not None:
+            _shift(cols, skeleton, previous[f"q.{forward}"][-1] - cols[f"q.{forward}"][0])
         cols["time"] = cols["time"] + t0
         label = slot_label(slot, counts[slot.phase] > 1)
         if previous is not None:

@@ -45,7 +45,7 @@ def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
     n_x = len(variables)
     var_index = {id(v): i for i, v in enumerate(variables)}
     sites, leaf_pos, leaf_maps = _leaves(compiled, var_index)
-    fingerprint = Fingerprinter(leaf_pos, var_index)
+    fingerprint = Fingerprinter(leaf_pos, var_index, _site_order)
     groups: dict[tuple, _Group] = {}
 
     def group_of(expr):

@@ -1,12 +1,29 @@
 """Structural fingerprints of Pyomo expressions: equal fingerprint => identical CasADi function.
 
-A fingerprint hashes node types, constants, function names and leaves (by
-their position within their node, not their identity), bottom-up, memoized
-per object — so the rows of every interior node of a phase hash alike and
-only one of them needs translating.  It also records which leaf sites
-(nodes) and which design variables an expression touches, for grouping.
-Walking Pyomo in Python costs a microsecond or two per node, an order of
-magnitude less than building CasADi SX nodes from Python.
+A fingerprint hashes node types, constants, function names and leaves,
+bottom-up and memoized per object, so that the rows of every interior node
+of a phase hash alike and only one of them needs translating.  It also
+records which leaf sites (nodes) and which design variables an expression
+touches, for grouping.  Walking Pyomo in Python costs a microsecond or two
+per node, an order of magnitude less than building CasADi SX nodes from Python.
+
+Orientation.  The oracle feeds a group's local inputs in the order of its
+*sorted* sites, so two expressions may share a class only if their leaves
+sit at the same rank in their own sorted site tuples.  A leaf is therefore
+hashed by its position within its site *and* by the rank of that site among
+the sites of the expression being fingerprinted.  Ranks depend on the whole
+expression, which a bottom-up memo cannot know, so the walk has two passes:
+
+* the *local* pass (memoized per node) hashes a leaf by its position only and
+  collects the sites each sub-expression touches;
+* the *ranked* pass, run only for expressions that touch two or more sites,
+  re-hashes the tree with each single-site sub-tree folded in as
+  ``(rank of its site, its local hash)``: within one site, positions are
+  already canonical, so this is exact, and only multi-site nodes are revisited.
+
+``q(k) - q(mid)`` for k before and after ``mid`` then hash differently
+(the leaf of ``mid`` has rank 1 in one and rank 0 in the other), which is the
+orientation bug the property tests in ``tests/test_oracle_properties.py`` pin down.
 """
 
 from __future__ import annotations
@@ -17,19 +34,27 @@ from pyomo.core.expr.numvalue import native_numeric_types
 
 _EMPTY: frozenset = frozenset()
 
+Fingerprint = tuple[int, frozenset, frozenset]  # (hash, sites touched, design-variable indices touched)
+
 
 class Fingerprinter:
-    def __init__(self, leaves: dict[int, tuple[Any, int]], variables: dict[int, int]):
+    def __init__(self, leaves: dict[int, tuple[Any, int]], variables: dict[int, int], site_order=None):
         self._leaves = leaves  # id(leaf Expression) -> (site, position)
         self._vars = variables  # id(VarData) -> design-vector index
-        self._memo: dict[int, tuple[int, frozenset, frozenset]] = {}
+        self._site_order = site_order or (lambda site: site)  # the sort key groups use for their sites
+        self._memo: dict[int, Fingerprint] = {}
         self._alive: list[Any] = []  # keep visited nodes alive: the memo is keyed by id()
 
-    def __call__(self, expr: Any) -> tuple[int, frozenset, frozenset]:
-        """(hash, sites touched, design-variable indices touched)."""
-        return self._visit(expr)
+    def __call__(self, expr: Any) -> Fingerprint:
+        """(orientation-safe hash, sites touched, design-variable indices touched)."""
+        digest, sites, variables = self._visit(expr)
+        if len(sites) < 2:
+            return digest, sites, variables
+        rank = {site: r for r, site in enumerate(sorted(sites, key=self._site_order))}
+        return self._ranked(expr, rank, {}), sites, variables
 
-    def _visit(self, node: Any) -> tuple[int, frozenset, frozenset]:
+    # ------------------------------------------------------------ local pass
+    def _visit(self, node: Any) -> Fingerprint:
         if type(node) in native_numeric_types:
             return (hash(("c", float(node))), _EMPTY, _EMPTY)
         key = id(node)
@@ -45,7 +70,7 @@ class Fingerprinter:
         self._alive.append(node)
         return result
 
-    def _compose(self, node: Any) -> tuple[int, frozenset, frozenset]:
+    def _compose(self, node: Any) -> Fingerprint:
         if node.is_variable_type():
             if node.fixed:
                 return (hash(("c", float(node.value))), _EMPTY, _EMPTY)
@@ -58,12 +83,38 @@ class Fingerprinter:
 
             return (hash(("c", float(value(node)))), _EMPTY, _EMPTY)
         parts = [self._visit(a) for a in node.args]
-        name = type(node).__name__
-        tag = node.getname() if name.endswith("UnaryFunctionExpression") else name
-        digest = hash((tag, *(p[0] for p in parts)))
+        digest = hash((_tag(node), *(p[0] for p in parts)))
         sites = _union([p[1] for p in parts])
         variables = _union([p[2] for p in parts])
         return (digest, sites, variables)
+
+    # ----------------------------------------------------------- ranked pass
+    def _ranked(self, node: Any, rank: dict, memo: dict[int, int]) -> int:
+        """Hash of ``node`` with every site replaced by its rank (see module docstring)."""
+        if type(node) in native_numeric_types:
+            return self._visit(node)[0]
+        local, sites, _ = self._visit(node)
+        if len(sites) == 0:
+            return local
+        if len(sites) == 1:
+            (site,) = sites
+            return hash(("R", rank[site], local))
+        key = id(node)
+        hit = memo.get(key)
+        if hit is not None:
+            return hit
+        if node.is_named_expression_type():
+            digest = self._ranked(node.expr, rank, memo)
+        else:
+            digest = hash((_tag(node), *(self._ranked(a, rank, memo) for a in node.args)))
+        memo[key] = digest
+        return digest
+
+
+def _tag(node: Any) -> str:
+    """Node type, with the function name for unary functions (sin and cos differ)."""
+    name = type(node).__name__
+    return node.getname() if name.endswith("UnaryFunctionExpression") else name
 
 
 def _union(sets: list[frozenset]) -> frozenset:

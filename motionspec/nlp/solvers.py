@@ -4,12 +4,16 @@
 
 Both take an ``Oracle`` (``objective``, ``constraints`` and, for IPOPT,
 ``gradient``, ``jacobian``, ``hessian``) and report a ``SolverResult``.
+They are registered solver plugins (entry-point group ``motionspec.solvers``,
+``Ipopt`` and ``ScipySlsqp`` below) declaring their ``capabilities``; the
+pipeline looks a spec's ``solver.name`` up with ``SOLVERS[name]`` and asks
+``solver_capabilities(name)`` what the oracle must provide.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +21,8 @@ import numpy as np
 
 from motionspec.errors import MotionspecError
 from motionspec.nlp.status import Status, from_ipopt
+from motionspec.registry.plugin import PluginParams
+from motionspec.registry.routes import SolverCapabilities, SolverPlugin
 
 # Defaults chosen for these problems; every IPOPT option can be overridden from the spec.
 IPOPT_DEFAULTS: dict[str, Any] = {
@@ -234,4 +240,61 @@ def _slsqp_options(options: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
     return opts, ignored
 
 
-SOLVERS = {"ipopt": solve_ipopt, "scipy-slsqp": solve_slsqp}
+class Ipopt(SolverPlugin):
+    """IPOPT (interior point, via cyipopt) with the oracle's exact gradient, Jacobian and Hessian.
+
+    ``solver.options`` are IPOPT options (https://coin-or.github.io/Ipopt/OPTIONS.html) over this route's
+    defaults (``IPOPT_DEFAULTS``).
+    """
+
+    Params = PluginParams
+    capabilities = SolverCapabilities(derivatives=True, exact_hessian=True, bounds=True, inequalities=True)
+
+    def solve(self, nlp, options, progress=None):
+        return solve_ipopt(nlp, options, progress)
+
+
+class ScipySlsqp(SolverPlugin):
+    """scipy SLSQP with finite-difference gradients and Jacobians (values-only oracle; the baseline route).
+
+    ``solver.options``: ``max_iter`` and SLSQP's own names (maxiter, ftol, eps); other IPOPT names are ignored
+    and listed in the result message.
+    """
+
+    Params = PluginParams
+    capabilities = SolverCapabilities(derivatives=False, exact_hessian=False, bounds=True, inequalities=True)
+
+    def solve(self, nlp, options, progress=None):
+        return solve_slsqp(nlp, options, progress)
+
+
+def solver_class(name: str) -> type[SolverPlugin]:
+    """The registered solver plugin ``name`` (``PluginError`` with suggestions if unknown)."""
+    from motionspec.registry import solvers
+
+    return solvers.get(name)  # type: ignore[return-value]
+
+
+def solver_capabilities(name: str) -> SolverCapabilities:
+    """What the solver registered as ``name`` uses and handles."""
+    return solver_class(name).capabilities
+
+
+class _Routes(Mapping):
+    """``SOLVERS[name](nlp, options, progress)``: the registered solver ``name`` as a function."""
+
+    def __getitem__(self, name: str) -> Callable[..., SolverResult]:
+        return solver_class(name)().solve
+
+    def __iter__(self):
+        from motionspec.registry import solvers
+
+        return iter(solvers.names())
+
+    def __len__(self) -> int:
+        from motionspec.registry import solvers
+
+        return len(solvers.names())
+
+
+SOLVERS: Mapping[str, Callable[..., SolverResult]] = _Routes()

@@ -7,6 +7,7 @@
 | infeasible | the solver concluded (locally) that the constraints cannot all hold | 3 |
 | iteration_limit | stopped by an iteration or time budget before converging | 3 |
 | error | any other failure (numerical trouble, invalid problem) | 3 |
+| constraints_violated | the solver reported success, but a written constraint row exceeds the feasibility tolerance | 3 |
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ class Status(str, Enum):
     INFEASIBLE = "infeasible"
     ITERATION_LIMIT = "iteration_limit"
     ERROR = "error"
+    CONSTRAINTS_VIOLATED = "constraints_violated"
 
     @property
     def converged(self) -> bool:

@@ -5,24 +5,31 @@ pydantic ``Params`` model (its parameters, extra keys forbidden, units in the
 field descriptions) and one method that produces expressions from a narrow
 phase context.  The framework applies weights, normalization and quadrature;
 a plugin never sees the solver.
+
+Plugin authors import these from :mod:`motionspec.plugin`, the public module;
+the types of the contract (``Context``, ``PhaseInfo``, ``Scalar``) are in
+:mod:`motionspec.registry.types`.
 """
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Literal
+from typing import TYPE_CHECKING, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict
+
+from motionspec.registry.types import Context, PhaseInfo, Scalar
 
 if TYPE_CHECKING:
     from motionspec.skeleton.model import Skeleton
 
 
 class PluginParams(BaseModel):
-    """Base of every plugin's ``Params``: unknown keys are errors."""
+    """Base of every plugin's ``Params``: unknown keys are errors, NaN and infinities are refused."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 @dataclass(frozen=True)
@@ -42,12 +49,19 @@ class Plugin:
 
     kind: ClassVar[str] = "plugin"
     Params: ClassVar[type[PluginParams]] = PluginParams
+    needs_load: ClassVar[bool] = False  # True: reads the held load; 'motionspec check' reports a spec without 'load:'
 
     def __init__(self, params: PluginParams | None = None):
         self.params = params if params is not None else self.Params()
 
-    def check(self, skeleton: "Skeleton") -> Iterable[Issue]:  # noqa: ARG002 - default: nothing to check
-        """Problems with ``self.params`` given the skeleton (unknown DOF names, ...)."""
+    def check(self, skeleton: Skeleton, phase: PhaseInfo) -> Iterable[Issue]:  # noqa: ARG002 - default: none
+        """Problems with ``self.params`` in this phase (unknown DOF names, a missing load, ...).
+
+        ``phase`` describes the whole phase (load, contact bodies,
+        transcription, node count, graph edges).  A plugin may also define
+        the older one-argument form ``check(self, skeleton)``; ``check_term``
+        calls whichever form the plugin defines.
+        """
         return ()
 
     @classmethod
@@ -67,10 +81,10 @@ class CostTerm(Plugin):
     kind: ClassVar[str] = "cost"
     mode: ClassVar[Literal["integral", "value"]] = "integral"
 
-    def integrand(self, ctx: Any, k: int) -> Any:
+    def integrand(self, ctx: Context, k: int) -> Scalar:
         raise TypeError(f"{type(self).__name__} declares mode 'integral' but does not define integrand()")
 
-    def value(self, ctx: Any) -> Any:
+    def value(self, ctx: Context) -> Scalar:
         raise TypeError(f"{type(self).__name__} declares mode 'value' but does not define value()")
 
 
@@ -84,7 +98,7 @@ class Row:
     """
 
     label: str
-    expr: Any
+    expr: Scalar
     lower: float | None = None
     upper: float | None = None
     s: float | None = None
@@ -99,10 +113,10 @@ class ConstraintTerm(Plugin):
 
     kind: ClassVar[str] = "constraint"
 
-    def rows(self, ctx: Any) -> Iterable[Row]:
+    def rows(self, ctx: Context) -> Iterable[Row]:
         raise TypeError(f"{type(self).__name__} does not define rows()")
 
-    def guess(self, skeleton: "Skeleton") -> list[tuple[float, dict[str, float]]]:  # noqa: ARG002
+    def guess(self, skeleton: Skeleton) -> list[tuple[float, dict[str, float]]]:  # noqa: ARG002
         return []
 
 
@@ -111,7 +125,7 @@ class SkeletonPreset(Plugin):
 
     kind: ClassVar[str] = "skeleton"
 
-    def build(self) -> "Skeleton":
+    def build(self) -> Skeleton:
         raise TypeError(f"{type(self).__name__} does not define build()")
 
 
@@ -126,3 +140,27 @@ def unknown_names(
         if name not in known:
             issues.append(Issue((field, i), f"unknown {what} {name!r}", did_you_mean(name, known, what)))
     return issues
+
+
+def check_term(plugin: Plugin, phase: PhaseInfo) -> list[Issue]:
+    """Run ``plugin.check`` with the arguments its signature takes.
+
+    ``check(self, skeleton, phase)`` receives the ``PhaseInfo``;
+    ``check(self, skeleton)`` (plugins written before ``PhaseInfo`` existed)
+    receives the skeleton only.
+    """
+    method = plugin.check
+    if _positional_arity(method) >= 2:
+        return list(method(phase.skeleton, phase))
+    return list(method(phase.skeleton))  # type: ignore[call-arg]
+
+
+def _positional_arity(method: object) -> int:
+    """How many positional arguments a bound method accepts (a large number for ``*args``)."""
+    try:
+        parameters = inspect.signature(method).parameters.values()  # type: ignore[arg-type]
+    except (TypeError, ValueError):  # a C callable without a signature: assume the current form
+        return 2
+    if any(p.kind is p.VAR_POSITIONAL for p in parameters):
+        return 1_000
+    return sum(p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) for p in parameters)

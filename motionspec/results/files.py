@@ -1,18 +1,42 @@
-"""Write a solved task to a directory.
+"""Write a solved task to a directory, atomically and completely.
 
-OUT/summary.json                     status, timings, sizes, objective and cost terms per phase
+OUT/summary.json                     status, timings, sizes, objective and cost terms per phase, and
+                                     ``files``: the manifest (size, SHA-256) of every other file
 OUT/spec.resolved.yaml               the spec exactly as solved (overrides applied, SI units)
 OUT/trajectory.csv                   the stitched motion on one time line, with a phase column (several phases)
 OUT/phases/<phase>/trajectory.csv    time, q/qd/qdd/tau per DOF, GRF, ZMP, COM, load, contact points
 OUT/phases/<phase>/constraints.csv   every constraint row at the solution: value, bounds, violation
 OUT/phases/<phase>/solution.json     the design vector by name (reusable as an initial guess)
 OUT/phases/<phase>/iterations.csv    solver history: iteration, objective, primal infeasibility
+
+How a directory is written, so that a reader never sees half of one:
+
+1. :func:`prepare_output`, before the solve: the names fit the filesystem, the
+   parent of OUT is writable (probed, not guessed from permission bits), a lock
+   ``.<OUT name>.lock`` next to OUT is taken (a second process writing the same
+   OUT fails naming the holder's PID; the lock of a dead process is taken over),
+   and an existing OUT is refused unless ``--overwrite``.
+2. :func:`write_results`: every file goes to a temporary name inside a new
+   sibling directory and is renamed into place; ``summary.json`` with the
+   manifest comes last; then the new directory replaces OUT as a whole (an
+   atomic exchange where the OS offers one, else rename old aside, rename new
+   in, remove old), so no file of an earlier run survives ``--overwrite``.
+   A failure (full disk) removes the new directory and leaves OUT as it was.
+
+JSON files hold no NaN or Infinity: non-finite numbers are written as null.
 """
 
 from __future__ import annotations
 
+import atexit
+import errno
 import json
+import math
+import os
 import platform
+import secrets
+import shutil
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -20,31 +44,320 @@ import numpy as np
 
 from motionspec.errors import MotionspecError
 from motionspec.pipeline import PhaseOutcome, max_violation, overall_status
+from motionspec.results.manifest import MANIFEST_KEY, SUMMARY, build_manifest
 from motionspec.results.trajectory import trajectory_table, write_csv
+
+RESULT_NAMES = frozenset({SUMMARY, "spec.resolved.yaml", "trajectory.csv", "phases", "plots", "comparison.json",
+                          "case.json"})  # what an earlier run (and plot/compare/sweep) leaves in OUT
+LONGEST_FILE = ".constraints.csv.0123456789abcdef.tmp"  # the longest temporary name inside a phase folder
 
 
 class OutputExists(MotionspecError, FileExistsError):
     """The output directory already holds results."""
 
 
-def prepare_output(out: Path, overwrite: bool) -> Path:
-    """Create ``out``; refuse a non-empty existing directory unless ``overwrite``."""
-    if out.exists() and not out.is_dir():
-        raise OutputExists(f"{out} exists and is not a directory; choose another -o")
-    if out.exists() and any(out.iterdir()) and not overwrite:
-        raise OutputExists(f"{out} already holds results; pass --overwrite to replace them or choose another -o")
-    out.mkdir(parents=True, exist_ok=True)
+class OutputError(MotionspecError, OSError):
+    """The output directory cannot be written (read-only, full, names too long): exit 2."""
+
+    exit_code = 2
+
+
+class OutputLocked(OutputError):
+    """Another process is writing the same output directory."""
+
+
+# ----------------------------------------------------------------- before the solve
+def prepare_output(out: Path, overwrite: bool, phases=()) -> Path:
+    """Check and lock ``out`` before solving (see the module docstring); create it if needed.
+
+    ``phases`` are the names of the phase folders that will be written, checked against the filesystem.
+    """
+    out = Path(out)
+    check_names(out, phases)
+    _make_parent(out)
+    _probe(out)
+    acquire_lock(out)
+    try:
+        _remove_stale_siblings(out)
+        if out.exists() and not out.is_dir():
+            raise OutputExists(f"{out} exists and is not a directory; choose another -o")
+        if out.is_dir() and any(out.iterdir()):
+            if not overwrite:
+                raise OutputExists(f"{out} already holds results; pass --overwrite to replace them or choose "
+                                   "another -o")
+            _check_replaceable(out)
+        out.mkdir(exist_ok=True)
+    except OSError as exc:
+        release_output(out)
+        if isinstance(exc, MotionspecError):
+            raise
+        raise OutputError(f"cannot create {out}: {exc.strerror or exc}; choose another -o") from None
+    except BaseException:
+        release_output(out)
+        raise
     return out
 
 
 def default_output(name: str, base: Path = Path("motionspec-results")) -> Path:
-    """``motionspec-results/<name>``, or the first ``<name>-2``, ``-3``, ... that does not exist yet."""
-    candidate = base / name
-    i = 2
-    while candidate.exists():
-        candidate = base / f"{name}-{i}"
-        i += 1
-    return candidate
+    """``motionspec-results/<name>``, or the first ``<name>-2``, ``-3``, ... not taken yet (created, so two
+    runs started at once never pick the same one)."""
+    base = Path(base)
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create {base}: {exc.strerror or exc}; pass -o DIR to write elsewhere") from None
+    i = 1
+    while True:
+        candidate = base / (name if i == 1 else f"{name}-{i}")
+        try:
+            candidate.mkdir()
+            return candidate
+        except FileExistsError:
+            i += 1
+        except OSError as exc:
+            if exc.errno == errno.ENAMETOOLONG:
+                check_names(candidate, ())
+            raise OutputError(f"cannot create {candidate}: {exc.strerror or exc}; pass -o DIR to write "
+                              "elsewhere") from None
+
+
+def _limits(path: Path) -> tuple[int, int]:
+    """NAME_MAX and PATH_MAX (bytes) of the filesystem holding ``path`` (its nearest existing ancestor)."""
+    probe = path.absolute().parent
+    while probe != probe.parent and not os.path.isdir(probe):  # isdir, unlike Path.exists, never raises
+        probe = probe.parent
+    try:
+        return os.pathconf(probe, "PC_NAME_MAX"), os.pathconf(probe, "PC_PATH_MAX")
+    except (OSError, ValueError, AttributeError):
+        return 255, 4096
+
+
+def _name_problem(name: str, limit: int) -> str | None:
+    if name in ("", ".", ".."):
+        return "it is empty, '.' or '..'"
+    if "/" in name or "\0" in name or (os.sep != "/" and os.sep in name):
+        return "it contains a path separator or a NUL character"
+    if any(ord(ch) < 32 or ord(ch) == 127 for ch in name):
+        return "it contains a control character (a newline, a tab)"
+    size = len(os.fsencode(name))
+    if size > limit:
+        return f"it is {size} bytes long; this filesystem allows {limit}"
+    return None
+
+
+def check_names(out: Path, phases=()) -> None:
+    """``OutputError`` (exit 2) if OUT, its lock or a phase folder cannot be created on the filesystem."""
+    name_max, path_max = _limits(out)
+    out_name = Path(out).absolute().name
+    problem = _name_problem(out_name, name_max - len(".lock") - 1)
+    if problem:
+        raise OutputError(f"-o {out}: the directory name cannot be used ({problem}, and the lock file "
+                          f"'.<name>.lock' must fit too); choose a shorter -o")
+    for phase in phases:
+        problem = _name_problem(phase, name_max)
+        if problem:
+            raise OutputError(f"phase {phase!r} cannot be a folder name on this filesystem ({problem}); "
+                              "rename the phase in the spec")
+    longest = max((len(os.fsencode(p)) for p in phases), default=0)
+    staging = len(os.fsencode(str(_sibling(out, "new").absolute())))
+    total = staging + len("/phases/") + longest + 1 + len(LONGEST_FILE)
+    if total >= path_max:
+        raise OutputError(f"-o {out}: the result paths would be {total} bytes long; this filesystem allows "
+                          f"{path_max - 1}; choose a shorter -o or shorter phase names")
+
+
+def _make_parent(out: Path) -> None:
+    try:
+        out.absolute().parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create {out.absolute().parent}: {exc.strerror or exc}; choose another -o") from None
+
+
+def _probe(out: Path) -> None:
+    """Create and remove a folder with a file next to ``out``: the parent is really writable."""
+    probe = _sibling(out, "probe")
+    try:
+        probe.mkdir()
+        try:
+            _write_text(probe / "probe", "motionspec\n")
+        finally:
+            shutil.rmtree(probe, ignore_errors=True)
+    except OSError as exc:
+        raise OutputError(f"cannot write results to {out}: {out.absolute().parent} is not writable "
+                          f"({exc.strerror or exc}); results are written next to OUT and renamed into place, so "
+                          "its parent must be writable; choose another -o") from None
+
+
+def _check_replaceable(out: Path) -> None:
+    """--overwrite replaces a results directory only, never a folder of other files."""
+    names = {p.name for p in out.iterdir()}
+    if SUMMARY in names or names <= RESULT_NAMES:
+        return
+    other = ", ".join(sorted(names - RESULT_NAMES)[:5])
+    raise OutputExists(f"{out} does not look like a motionspec results directory (it holds {other}); --overwrite "
+                       "would delete it as a whole, so it is refused; choose another -o")
+
+
+def _remove_stale_siblings(out: Path) -> None:
+    """Remove the half-written sibling directories a killed writer of ``out`` left (its PID is gone)."""
+    out = Path(out).absolute()
+    prefix = f".{out.name[:40]}."
+    try:
+        names = os.listdir(out.parent)
+    except OSError:
+        return
+    for name in names:
+        tag, _, rest = name[len(prefix):].partition("-") if name.startswith(prefix) else ("", "", "")
+        pid = rest.partition("-")[0]
+        if tag in ("new", "old", "probe") and pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(out.parent / name, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True  # exists, owned by someone else
+    return True
+
+
+def _sibling(out: Path, tag: str) -> Path:
+    """A hidden unique name next to ``out`` (short, whatever the length of out's name)."""
+    out = Path(out)
+    return out.parent / f".{out.name[:40]}.{tag}-{os.getpid()}-{secrets.token_hex(4)}"
+
+
+# --------------------------------------------------------------------------- lock
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - Windows
+    fcntl = None
+
+_LOCKS: dict[Path, int] = {}
+
+
+def lock_path(out: Path) -> Path:
+    out = Path(out).absolute()
+    return out.parent / f".{out.name}.lock"
+
+
+def _holder(path: Path) -> str:
+    try:
+        return path.read_text(encoding="ascii", errors="replace").strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
+def acquire_lock(out: Path) -> None:
+    """Lock ``out`` for this process (``OutputLocked`` naming the holder's PID if another has it)."""
+    key = Path(out).absolute()
+    if key in _LOCKS:
+        return
+    path = lock_path(out)
+    flags = os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+    while True:
+        try:
+            fd = os.open(path, flags, 0o644)
+        except OSError as exc:
+            raise OutputError(f"cannot create the lock {path}: {exc.strerror or exc}; choose another -o") from None
+        if not _try_lock(fd, path):
+            os.close(fd)
+            raise OutputLocked(f"{out} is being written by another motionspec process (PID {_holder(path)}, lock "
+                               f"{path}); wait for it to finish, or choose another -o")
+        try:
+            same = os.path.samestat(os.fstat(fd), os.stat(path))
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)  # the holder removed the lock file between our open and our lock: try again
+    os.ftruncate(fd, 0)
+    os.write(fd, f"{os.getpid()}\n".encode())
+    _LOCKS[key] = fd
+
+
+def _try_lock(fd: int, path: Path) -> bool:
+    if fcntl is not None:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return True
+        except BlockingIOError:
+            return False
+    text = _holder(path)  # no flock: a lock naming a live PID is held
+    return not (text.isdigit() and int(text) != os.getpid() and _alive(int(text)))
+
+
+def release_output(out: Path) -> None:
+    """Release this process's lock of ``out`` (no-op if it holds none)."""
+    fd = _LOCKS.pop(Path(out).absolute(), None)
+    if fd is None:
+        return
+    try:
+        os.unlink(lock_path(out))  # removed while still held, so no one locks a file that is going away
+    except OSError:
+        pass
+    os.close(fd)
+
+
+@atexit.register
+def _release_all() -> None:
+    for out in list(_LOCKS):
+        release_output(out)
+
+
+# --------------------------------------------------------------------------- writing
+def finite_json(value):
+    """``value`` with every non-finite float replaced by None (and numpy scalars/arrays as Python values)."""
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return finite_json(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def dumps(value, indent: int | None = 2) -> str:
+    """Strict JSON: non-finite numbers become null; anything else unserializable is an error."""
+    return json.dumps(finite_json(value), indent=indent, allow_nan=False, default=_json_default) + "\n"
+
+
+def _temporary(path: Path) -> Path:
+    return path.with_name(f".{path.name}.{secrets.token_hex(8)}.tmp")
+
+
+def _write_atomic(path: Path, writer: Callable[[Path], None]) -> None:
+    """``writer(tmp)`` writes a temporary sibling, which is then renamed to ``path``."""
+    tmp = _temporary(path)
+    try:
+        writer(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _write_text(path: Path, text: str) -> None:
+    data = text.encode("utf-8")
+
+    def write(tmp: Path) -> None:
+        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+        fd = os.open(tmp, flags, 0o644)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+
+    _write_atomic(path, write)
 
 
 def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str, Any]:
@@ -83,6 +396,35 @@ def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str,
 
 def write_results(out: Path, task, outcomes: list[PhaseOutcome], total_time: float, spec_path: str | None,
                   stitched=None) -> None:
+    """Write the results into a new sibling directory and swap it in for ``out`` (see the module docstring).
+
+    ``OutputError`` (exit 2) if the disk refuses (``out`` is then left as it was); the lock is released.
+    """
+    out = Path(out)
+    staging = None
+    try:
+        acquire_lock(out)
+        _make_parent(out)
+        staging = _sibling(out, "new")
+        staging.mkdir()
+        write_contents(staging, task, outcomes, total_time, spec_path, stitched)
+        _swap_in(staging, out)
+        staging = None
+    except OSError as exc:
+        if isinstance(exc, MotionspecError):
+            raise
+        where = f" ({exc.filename})" if exc.filename else ""
+        raise OutputError(f"cannot write the results to {out}: {exc.strerror or exc}{where}; {out} was left as it "
+                          "was; free some space or choose another -o") from None
+    finally:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+        release_output(out)
+
+
+def write_contents(directory: Path, task, outcomes: list[PhaseOutcome], total_time: float,
+                   spec_path: str | None, stitched=None) -> None:
+    """Every result file into ``directory``; ``summary.json`` with the manifest last."""
     from motionspec import __version__
 
     summary = {
@@ -101,39 +443,78 @@ def write_results(out: Path, task, outcomes: list[PhaseOutcome], total_time: flo
         summary["timeline"] = [{"slot": label, "start_s": t} for label, t in stitched.boundaries]
         summary["duration_s"] = float(stitched.columns["time"][-1])
         summary["seams"] = stitched.seams
-        write_stitched(out / "trajectory.csv", stitched)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n", encoding="utf-8")
-    write_resolved_spec(out / "spec.resolved.yaml", task)
+        _write_atomic(directory / "trajectory.csv", lambda tmp: write_stitched(tmp, stitched))
+    write_resolved_spec(directory / "spec.resolved.yaml", task)
     for outcome in outcomes:
-        write_phase(out / "phases" / outcome.name, outcome)
+        write_phase(directory / "phases" / outcome.name, outcome)
+    summary[MANIFEST_KEY] = build_manifest(directory)
+    _write_text(directory / SUMMARY, dumps(summary))
 
 
 def write_phase(directory: Path, outcome: PhaseOutcome) -> None:
     directory.mkdir(parents=True, exist_ok=True)
     problem, x = outcome.problem, outcome.result.x
-    write_csv(directory / "trajectory.csv", trajectory_table(problem, x))
+    table = trajectory_table(problem, x)
+    _write_atomic(directory / "trajectory.csv", lambda tmp: write_csv(tmp, table))
     rows = outcome.rows
     lines = ["term,row,value,lower,upper,violation"]
     for t, label, v, lo, hi, viol in zip(rows.terms, rows.labels, rows.values, rows.lower, rows.upper,
                                          rows.violations()):
         lines.append(f"{t},{label},{v:.17g},{lo:.17g},{hi:.17g},{viol:.3e}")
-    (directory / "constraints.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    _write_text(directory / "constraints.csv", "\n".join(lines) + "\n")
     solution = {"names": problem.variable_names(), "x": [float(v) for v in x],
                 "dof_names": problem.skeleton.dof_names, "control_points_per_dof": problem.n_params}
-    (directory / "solution.json").write_text(json.dumps(solution, indent=1) + "\n", encoding="utf-8")
+    _write_text(directory / "solution.json", dumps(solution, indent=1))
     history = ["iteration,objective,infeasibility"] + [f"{i},{f:.17g},{v:.3e}" for i, f, v in outcome.result.history]
-    (directory / "iterations.csv").write_text("\n".join(history) + "\n", encoding="utf-8")
+    _write_text(directory / "iterations.csv", "\n".join(history) + "\n")
 
 
 def write_resolved_spec(path: Path, task) -> None:
+    import io
+
     from ruamel.yaml import YAML
 
     data = json.loads(task.model_dump_json(by_alias=True))
     yaml = YAML()
     yaml.default_flow_style = None
-    with path.open("w", encoding="utf-8") as fh:
-        fh.write("# The spec as solved: overrides applied, every quantity in SI units (rad, m, kg, s, N).\n")
-        yaml.dump(data, fh)
+    buffer = io.StringIO()
+    buffer.write("# The spec as solved: overrides applied, every quantity in SI units (rad, m, kg, s, N).\n")
+    yaml.dump(data, buffer)
+    _write_text(path, buffer.getvalue())
+
+
+def _swap_in(staging: Path, out: Path) -> None:
+    """Make ``staging`` the directory ``out``; the previous ``out`` (if any) is removed as a whole."""
+    try:
+        os.rename(staging, out)  # out absent or an empty directory: one atomic step
+        return
+    except OSError as exc:
+        if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+            raise
+    if _exchange(staging, out):  # Linux: swap both names at once; the old results are now at staging
+        shutil.rmtree(staging, ignore_errors=True)
+        return
+    old = _sibling(out, "old")
+    os.rename(out, old)
+    try:
+        os.rename(staging, out)
+    except OSError:
+        os.rename(old, out)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Atomically exchange two paths with renameat2(RENAME_EXCHANGE); False where unsupported."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    return renameat2(at_fdcwd, os.fsencode(str(a)), at_fdcwd, os.fsencode(str(b)), rename_exchange) == 0
 
 
 def _json_default(value):

@@ -1,24 +1,26 @@
 """Figures of a solved task (matplotlib, PNG and SVG), like paper 000's Figures 4-6.
 
-* joint_angles     spine, shoulder, elbow, right hip, right knee over % of the task, phase boundaries marked
-* joint_torques    spine, shoulder, right hip
-* snapshots        a strip of stick figures with the box (and the table when the spec has one)
+* joint_angles     the skeleton's ``plot_angles`` over % of the task, phase boundaries marked
+* joint_torques    its ``plot_torques``
+* snapshots        a strip of stick figures (its ``segments`` and foot soles) with the box (and the table when
+                   the spec has one)
 * ground_reaction  vertical and horizontal ground reaction; ZMP against the feet (support region)
+
+Which DOFs, segments and feet: the skeleton's declared roles (``Skeleton.roles``); nothing here names a
+preset's DOFs, so every preset plots.
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
-ANGLES = ["spine", "shoulder", "elbow", "hip_r", "knee_r"]
-TORQUES = ["spine", "shoulder", "hip_r"]
-
 
 def _load(out: Path) -> tuple[dict[str, np.ndarray], list[str], list[tuple[str, float]], dict]:
-    summary = json.loads((out / "summary.json").read_text())
+    from motionspec.results.manifest import verify_results
+
+    summary = verify_results(out)  # refuses an incomplete or changed directory
     stitched = out / "trajectory.csv"
     if stitched.exists():
         lines = stitched.read_text().splitlines()
@@ -65,7 +67,8 @@ def _skeleton(out: Path):
     from motionspec.skeleton.build import build_load, build_skeleton
     from motionspec.spec.loader import load_spec
 
-    task = load_spec(out / "spec.resolved.yaml", check=False)
+    # The resolved spec names data files by absolute path (as solved); plotting reads none of them.
+    task = load_spec(out / "spec.resolved.yaml", check=False, allow_paths=[Path(out).resolve().anchor])
     sk = build_skeleton(task.skeleton)
     load = build_load(task.load, sk) if task.load is not None else None
     table_geometry = (None, None)
@@ -76,41 +79,44 @@ def _skeleton(out: Path):
     return sk, load, table_geometry
 
 
-def _snapshots(out: Path, table, labels, count: int = 12):
+def _place(sk, kin, q, name: str) -> tuple[float, float]:
+    """World (x, z) of a stick-figure end: a point, or a body frame's origin."""
+    if name in sk.points:
+        p = sk.point_position(name, q)
+        return float(p[0]), float(p[2])
+    p = kin.bodies[name].p
+    return float(p[0]), float(p[2])
+
+
+def _snapshots(out: Path, table, labels, scene, count: int = 12):
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
-    from motionspec.skeleton.model import WORLD
-
-    sk, load, (table_phase, table_geometry) = _skeleton(out)
+    sk, load, (table_phase, table_geometry) = scene
     fig, ax = plt.subplots(figsize=(12, 3.6), constrained_layout=True)
     picks = np.linspace(0, len(table["time"]) - 1, count).astype(int)
-    spread = 0.0 if np.ptp(table["q.pelvis_tx"]) > 0.5 else 0.6  # a motion in place is spread out for reading
+    forward = sk.roles.forward
+    travels = forward is not None and np.ptp(table[f"q.{forward}"]) > 0.5
+    spread = 0.0 if travels else 0.6  # a motion in place is spread out for reading
     for n, i in enumerate(picks):
         q = np.array([table[f"q.{d}"][i] for d in sk.dof_names])
         dx = n * spread
         kin = sk.kinematics(q)
         color = plt.cm.viridis(n / max(1, count - 1))
-        for joint in sk.joints:
-            if joint.parent == WORLD or sk.bodies[joint.parent].mass == 0:
-                continue
-            a, b = kin.bodies[joint.parent].p, kin.bodies[joint.child].p
-            ax.plot([float(a[0]) + dx, float(b[0]) + dx], [float(a[2]), float(b[2])], color=color, lw=1.6)
-        for point in sk.points.values():  # segments that end in a point rather than a joint (hand, head)
-            if point.kind in ("grip", "marker"):
-                a, b = kin.bodies[point.body].p, sk.point_position(point.name, q)
-                ax.plot([float(a[0]) + dx, b[0] + dx], [float(a[2]), b[2]], color=color, lw=1.6)
-        for side in "rl":
-            pts = [sk.point_position(f"{p}_{side}", q) for p in ("heel", "ball", "toe") if f"{p}_{side}" in sk.points]
-            if pts:
-                ax.plot([p[0] + dx for p in pts], [p[2] for p in pts], color=color, lw=1.2)
+        for a, b in sk.roles.segments:
+            (xa, za), (xb, zb) = _place(sk, kin, q, a), _place(sk, kin, q, b)
+            ax.plot([xa + dx, xb + dx], [za, zb], color=color, lw=1.6)
+        for foot in sk.roles.feet:
+            sole = [_place(sk, kin, q, p) for p in foot.sole]
+            if sole:
+                ax.plot([x + dx for x, _ in sole], [z for _, z in sole], color=color, lw=1.2)
         if load is not None and f"{load.name}.x" in table:
             d, _, h = load.size
             cx, cz = table[f"{load.name}.x"][i] + dx, table[f"{load.name}.z"][i]
             ax.add_patch(Rectangle((cx - d / 2, cz - h / 2), d, h, fill=False, ec=color, lw=1.2))
     if table_geometry is not None:
         edge, top = table_geometry
-        shift = _frame_offset(out, table, labels, table_phase)
+        shift = _frame_offset(out, table, labels, table_phase, forward)
         ax.add_patch(Rectangle((edge + shift, 0), 0.6, top, color="0.85", zorder=0))
     ax.axhline(0, color="0.3", lw=1)
     ax.set_aspect("equal")
@@ -120,16 +126,18 @@ def _snapshots(out: Path, table, labels, count: int = 12):
     return fig
 
 
-def _frame_offset(out: Path, table, labels, phase: str) -> float:
+def _frame_offset(out: Path, table, labels, phase: str, forward: str | None) -> float:
     """How far the stitcher moved ``phase`` along x (its geometry, like a table edge, is in its own frame)."""
     from motionspec.results.trajectory import read_csv
 
-    own = read_csv(out / "phases" / phase / "trajectory.csv")["q.pelvis_tx"]
+    if forward is None:  # nothing walks: the stitcher moves nothing
+        return 0.0
+    own = read_csv(out / "phases" / phase / "trajectory.csv")[f"q.{forward}"]
     rows = [i for i, lab in enumerate(labels) if lab.split("#")[0] == phase]
-    return float(table["q.pelvis_tx"][rows[-1]] - own[-1]) if rows else 0.0
+    return float(table[f"q.{forward}"][rows[-1]] - own[-1]) if rows else 0.0
 
 
-def _ground(table, bounds):
+def _ground(table, bounds, feet):
     import matplotlib.pyplot as plt
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True, constrained_layout=True)
@@ -138,17 +146,25 @@ def _ground(table, bounds):
     a1.set_ylabel("ground reaction (N)")
     a1.legend(fontsize=8)
     a2.plot(table["percent"], table["zmp.x"], color="k", lw=1.6, label="ZMP")
-    for side, color in (("r", "C3"), ("l", "C2")):
-        if f"heel_{side}.x" in table:
-            a2.fill_between(table["percent"], table[f"heel_{side}.x"], table[f"toe_{side}.x"], color=color, alpha=0.15,
-                            label=f"foot {side} (heel to toe)")
+    for n, foot in enumerate(feet):
+        rear, front = (f"{foot.sole[0]}.x", f"{foot.sole[-1]}.x") if foot.sole else (None, None)
+        if rear in table and front in table:
+            a2.fill_between(table["percent"], table[rear], table[front], color=f"C{3 + n}", alpha=0.15,
+                            label=f"foot {foot.name} ({foot.sole[0]} to {foot.sole[-1]})")
     a2.set_ylabel("x (m)")
     a2.set_xlabel("task (%)")
-    a2.legend(fontsize=8)
+    if a2.get_legend_handles_labels()[0]:
+        a2.legend(fontsize=8)
     for ax in (a1, a2):
         ax.grid(alpha=0.3)
         _phase_lines(ax, table, bounds)
     return fig
+
+
+def _shown(declared: tuple[str, ...], sk, prefix: str, table) -> list[str]:
+    """The declared DOFs present in the table (every actuated DOF when the skeleton declares none)."""
+    wanted = declared or tuple(sk.actuated_dofs)
+    return [d for d in wanted if f"{prefix}.{d}" in table]
 
 
 def plot_results(out: Path, formats: tuple[str, ...] = ("png", "svg")) -> list[Path]:
@@ -159,13 +175,16 @@ def plot_results(out: Path, formats: tuple[str, ...] = ("png", "svg")) -> list[P
     import matplotlib.pyplot as plt
 
     table, labels, bounds, _ = _load(out)
+    scene = _skeleton(out)
+    sk = scene[0]
+    roles = sk.roles
     figures = {
-        "joint_angles": _profiles(table, bounds, "q", [d for d in ANGLES if f"q.{d}" in table], "deg",
+        "joint_angles": _profiles(table, bounds, "q", _shown(roles.plot_angles, sk, "q", table), "deg",
                                   180 / np.pi, "joint angles"),
-        "joint_torques": _profiles(table, bounds, "tau", [d for d in TORQUES if f"tau.{d}" in table], "N m", 1.0,
+        "joint_torques": _profiles(table, bounds, "tau", _shown(roles.plot_torques, sk, "tau", table), "N m", 1.0,
                                    "joint torques"),
-        "snapshots": _snapshots(out, table, labels),
-        "ground_reaction": _ground(table, bounds),
+        "snapshots": _snapshots(out, table, labels, scene),
+        "ground_reaction": _ground(table, bounds, roles.feet),
     }
     directory = out / "plots"
     directory.mkdir(exist_ok=True)

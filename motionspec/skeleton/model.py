@@ -99,6 +99,58 @@ class Point:
     radius: float | None = None
 
 
+@dataclass(frozen=True)
+class Foot:
+    """One foot as the framework draws and reports it: its ground-contact bodies and its sole, rear to front.
+
+    ``bodies`` are the body names a phase's ``ground_contact`` may load;
+    ``sole`` names points (heel, ball, toe ...) from the rear to the front —
+    the stick figure draws the sole through them and the ground-reaction plot
+    shades the span from the first to the last.
+    """
+
+    name: str
+    bodies: tuple[str, ...]
+    sole: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class SkeletonRoles:
+    """What the framework needs to know about a model beyond its tree, declared by the model (preset or tree).
+
+    * ``floating_base``: the unactuated DOFs that place the model in the world
+      (empty for a fixed base such as feet fixed on the floor);
+    * ``forward``: the floating-base translation along the walking direction
+      (a prismatic DOF moving a body of the world along a world axis); the
+      stitcher moves each slot along it and a repeated step may advance in it;
+      None for a model that does not walk;
+    * ``mirror_names``: (left, right) pairs of point, body and derived-angle
+      names swapped with the DOF ``mirror_pairs`` of the skeleton when a gait
+      step is mirrored (e.g. ``heel_l``/``heel_r``, ``hindfoot_l``/``hindfoot_r``);
+    * ``mirror_negate``: DOFs whose sign flips under the left/right mirror
+      (lateral translation, roll and yaw of a 3D base; none in the sagittal plane);
+    * ``segments``: the stick figure, as (from, to) pairs of body names (the
+      body frame's origin) or point names;
+    * ``feet``: the feet (contact bodies and soles);
+    * ``plot_angles`` / ``plot_torques``: the DOFs the summary figures show
+      (paper figures usually show a few, not all).
+    """
+
+    floating_base: tuple[str, ...] = ()
+    forward: str | None = None
+    mirror_names: tuple[tuple[str, str], ...] = ()
+    mirror_negate: tuple[str, ...] = ()
+    segments: tuple[tuple[str, str], ...] = ()
+    feet: tuple[Foot, ...] = ()
+    plot_angles: tuple[str, ...] = ()
+    plot_torques: tuple[str, ...] = ()
+
+    @property
+    def contact_bodies(self) -> tuple[str, ...]:
+        """Every foot's contact bodies, in declaration order."""
+        return tuple(b for foot in self.feet for b in foot.bodies)
+
+
 class Skeleton:
     """A validated kinematic tree with inertial data and named points.
 
@@ -118,6 +170,7 @@ class Skeleton:
         description: str = "",
         sources: Sequence[str] = (),
         derived_angles: Mapping[str, "DerivedAngle"] | None = None,
+        roles: SkeletonRoles | None = None,
     ):
         self.name = name
         self.description = description
@@ -146,6 +199,7 @@ class Skeleton:
         self.derived_angles: dict[str, DerivedAngle] = {}
         for angle_name, angle in (derived_angles or {}).items():
             self.add_derived_angle(angle_name, angle)
+        self.roles = _checked_roles(self, roles if roles is not None else default_roles(self))
 
     def add_derived_angle(self, name: str, angle: "DerivedAngle") -> None:
         """Register an angle that is a linear function of the coordinates (e.g. a segment or included angle)."""
@@ -216,6 +270,29 @@ class Skeleton:
             perm[index[left]], perm[index[right]] = index[right], index[left]
         return perm
 
+    def mirror_signs(self) -> np.ndarray:
+        """+1 per DOF, -1 for the DOFs whose sign flips under the mirror: mirrored q_i = sign_i q_perm(i)."""
+        signs = np.ones(self.n_dof)
+        for dof in self.roles.mirror_negate:
+            signs[self.dof_index[dof]] = -1.0
+        return signs
+
+    def mirror_name(self, name: str) -> str:
+        """The left/right counterpart of a DOF, point, body or derived-angle name (itself if it has none)."""
+        for left, right in (*self.mirror_pairs, *self.roles.mirror_names):
+            if name == left:
+                return right
+            if name == right:
+                return left
+        return name
+
+    def forward_axis(self) -> np.ndarray | None:
+        """World direction (unit 3-vector) in which the ``forward`` DOF moves the model; None without one."""
+        if self.roles.forward is None:
+            return None
+        joint = self.joint(self.roles.forward)
+        return np.asarray(joint.placement.rotation, dtype=float) @ np.asarray(joint.axis, dtype=float)
+
     # ------------------------------------------------------------- numerics
     def _coords(self, q, qd=None, qdd=None):
         q = np.asarray(q, dtype=float)
@@ -281,6 +358,49 @@ class Skeleton:
 
     def __repr__(self) -> str:
         return f"Skeleton({self.name!r}, {self.n_dof} DOF, {len(self.bodies)} bodies, {self.total_mass:.3f} kg)"
+
+
+def default_roles(skeleton: Skeleton) -> SkeletonRoles:
+    """Roles of a model that declares none (an inline tree): what can be read off the tree itself.
+
+    Floating base = the unactuated DOFs; no walking direction; the stick
+    figure joins every massive parent body's origin to its children's and to
+    its grip and marker points; one foot per body carrying contact points.
+    """
+    segments = [(j.parent, j.child) for j in skeleton.joints
+                if j.parent != WORLD and skeleton.bodies[j.parent].mass > 0]
+    segments += [(p.body, p.name) for p in skeleton.points.values() if p.kind in ("grip", "marker")]
+    feet = []
+    for body in dict.fromkeys(p.body for p in skeleton.points.values() if p.kind == "contact"):
+        sole = tuple(p.name for p in skeleton.points.values() if p.kind == "contact" and p.body == body)
+        feet.append(Foot(body, (body,), sole))
+    return SkeletonRoles(floating_base=tuple(skeleton.floating_dofs), segments=tuple(segments), feet=tuple(feet),
+                         plot_angles=tuple(skeleton.actuated_dofs), plot_torques=tuple(skeleton.actuated_dofs))
+
+
+def _checked_roles(skeleton: Skeleton, roles: SkeletonRoles) -> SkeletonRoles:
+    """``roles`` if every name it uses exists in ``skeleton`` (a preset's own bug otherwise)."""
+    dofs = skeleton.dof_index
+    places = set(skeleton.bodies) | set(skeleton.points)
+    named = set(dofs) | places | set(skeleton.derived_angles)
+    for dof in (*roles.floating_base, *roles.mirror_negate, *roles.plot_angles, *roles.plot_torques):
+        if dof not in dofs:
+            raise SkeletonError(f"skeleton roles name unknown DOF {dof!r}")
+    for name in (n for pair in roles.mirror_names for n in pair):
+        if name not in named:
+            raise SkeletonError(f"mirror names name unknown point, body or angle {name!r}")
+    for name in (n for pair in roles.segments for n in pair):
+        if name not in places:
+            raise SkeletonError(f"stick-figure segment names unknown body or point {name!r}")
+    for foot in roles.feet:
+        for name in (*foot.bodies, *foot.sole):
+            if name not in places:
+                raise SkeletonError(f"foot {foot.name!r} names unknown body or point {name!r}")
+    if roles.forward is not None:
+        joint = skeleton.joint(roles.forward)
+        if joint.kind is not JointKind.PRISMATIC or joint.parent != WORLD or roles.forward not in roles.floating_base:
+            raise SkeletonError(f"forward DOF {roles.forward!r} must be a floating-base prismatic joint on the world")
+    return roles
 
 
 def stack(values, shape: tuple[int, ...]) -> np.ndarray:

@@ -6,6 +6,7 @@ of the spec are invalid: every problem is reported in one pass.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ValidationError
@@ -18,27 +19,45 @@ if TYPE_CHECKING:
     from motionspec.skeleton.model import Skeleton
 
 
+@dataclass(frozen=True)
+class PluginFailure(Diagnostic):
+    """A problem caused by a plugin's own code, not by the spec: loading the spec then exits 4, not 1."""
+
+
 def semantic_diagnostics(raw: dict, smap: SourceMap, task_model: type[BaseModel]) -> list[Diagnostic]:
     """Every cross-reference problem in the parts of ``raw`` that are valid on their own."""
     out: list[Diagnostic] = []
-    from pathlib import Path
-
-    _CONTEXT["spec_dir"] = str(Path(smap.file).resolve().parent) if Path(smap.file).exists() else None
+    _CONTEXT.update(smap.path_context())  # spec_dir, allow_paths: where files the spec names may be
 
     def add(path: PathKey, message: str, hint: str = "") -> None:
         line, col = smap.locate(path)
         out.append(Diagnostic(smap.file_for(path), line, col, path, message, hint))
 
+    def fail(path: PathKey, message: str, hint: str = "") -> None:
+        line, col = smap.locate(path)
+        out.append(PluginFailure(smap.file_for(path), line, col, path, message, hint))
+
+    def where(path: PathKey) -> str:
+        line, _ = smap.locate(path)
+        return smap.file_for(path) + (f":{line}" if line is not None else "")
+
     skeleton = _skeleton_or_report(raw.get("skeleton"), add)
     if skeleton is not None:
         _check_load(raw.get("load"), skeleton, add)
-        _check_terms(raw.get("phases"), task_model, skeleton, add)
+        _check_terms(raw.get("phases"), task_model, skeleton, add, fail, _phase_infos(raw, skeleton),
+                     has_load=raw.get("load") is not None)
         _check_contacts(raw.get("phases"), skeleton, add)
     _check_graph(raw, add)
+    _check_strategy(raw, add, where)
     return out
 
 
 _CONTEXT: dict = {}
+
+
+def _list(value: Any) -> list:
+    """``value`` if it is a list, else no items: anything else is a schema error the model reports."""
+    return value if isinstance(value, list) else []
 
 
 def _valid(model: type[BaseModel], data: Any) -> Any:
@@ -105,7 +124,55 @@ def _entry_models(task_model: type[BaseModel], key: str) -> dict[str, type[BaseM
     return out
 
 
-def _check_terms(raw_phases: Any, task_model: type[BaseModel], skeleton: "Skeleton", add) -> None:
+def _phase_infos(raw: dict, skeleton: "Skeleton") -> dict[str, Any]:
+    """Phase name -> ``PhaseInfo`` (what a plugin's ``check`` may know about its phase), from the raw spec."""
+    from motionspec.registry.types import PhaseInfo
+    from motionspec.spec.models import EdgeSpec, LoadSpec
+    from motionspec.transcription.base import node_grid
+
+    load = None
+    load_spec = _valid(LoadSpec, raw.get("load")) if raw.get("load") is not None else None
+    if load_spec is not None and load_spec.grip.point in skeleton.points:
+        from motionspec.skeleton.build import build_load
+
+        load = build_load(load_spec, skeleton)
+    graph = raw.get("graph") if isinstance(raw.get("graph"), dict) else {}
+    edges = [e for e in (_valid(EdgeSpec, r) for r in _list(graph.get("edges"))) if e is not None]
+    infos = {}
+    phases = raw.get("phases")
+    for name, phase in (phases.items() if isinstance(phases, dict) else ()):
+        phase = phase if isinstance(phase, dict) else {}
+        contact = phase.get("ground_contact")
+        transcription = phase.get("transcription")
+        nodes = _nodes(phase.get("nodes", 40))
+        infos[name] = PhaseInfo(
+            name=str(name), skeleton=skeleton, load=load,
+            contact=tuple(str(b) for b in contact) if isinstance(contact, dict) else (),
+            transcription=next(iter(transcription), "") if isinstance(transcription, dict) else "",
+            n_nodes=nodes,
+            s=tuple(float(x) for x in node_grid(nodes)) if nodes else (),
+            edges_in=tuple(e.source for e in edges if e.target.rsplit(".", 1)[0] == name),
+            edges_out=tuple(e.target for e in edges if e.source.rsplit(".", 1)[0] == name),
+        )
+    return infos
+
+
+def _nodes(value: Any) -> int:
+    """A phase's node count if it is valid (else 0: the model reports it), e.g. not 2**63."""
+    from typing import Annotated
+
+    from pydantic import TypeAdapter
+
+    from motionspec.spec.models import PhaseSpec
+
+    try:
+        return TypeAdapter(Annotated[int, PhaseSpec.model_fields["nodes"]]).validate_python(value)
+    except ValidationError:
+        return 0
+
+
+def _check_terms(raw_phases: Any, task_model: type[BaseModel], skeleton: "Skeleton", add, fail, infos: dict, *,
+                 has_load: bool) -> None:
     if not isinstance(raw_phases, dict):
         return
     for key in ("costs", "constraints"):
@@ -115,18 +182,29 @@ def _check_terms(raw_phases: Any, task_model: type[BaseModel], skeleton: "Skelet
             if not isinstance(entries, list):
                 continue
             for i, entry in enumerate(entries):
-                model = models.get(entry.get("name")) if isinstance(entry, dict) else None
+                name = entry.get("name") if isinstance(entry, dict) else None
+                model = models.get(name) if isinstance(name, str) else None  # a list or mapping is a schema error
                 term = _valid(model, entry) if model is not None else None
-                if term is not None:
-                    _check_one(term, skeleton, ("phases", phase_name, key, i), add)
+                if term is None:
+                    continue
+                base = ("phases", phase_name, key, i)
+                if term.enabled and not has_load and getattr(term.plugin_class, "needs_load", False):
+                    add(base, f"{term.name} needs a held load, but the spec has no 'load:' section",
+                        "add a top-level 'load:' section (mass, depth, width, height) or remove this term")
+                _check_one(term, infos[phase_name], base, add, fail)
 
 
-def _check_one(term, skeleton: "Skeleton", base: PathKey, add) -> None:
+def _check_one(term, phase, base: PathKey, add, fail) -> None:
+    """The plugin's own ``check``; an exception in it is the plugin's failure (exit 4), not the spec's."""
+    from motionspec.registry.plugin import check_term
+
     try:
-        issues = list(term.plugin().check(skeleton))
+        issues = check_term(term.plugin(), phase)
     except Exception as exc:  # noqa: BLE001 - a plugin's check must not crash 'motionspec check'
-        add(base, f"plugin {term.name!r} failed while checking its parameters: {type(exc).__name__}: {exc}",
-            "this is a bug in the plugin; report it to its authors")
+        fail(base, f"{term.plugin_class.kind} plugin {term.name!r} (term {term.key!r}, phase {phase.name!r}) "
+                   f"raised {type(exc).__name__} in check(): {exc}",
+             "this is a bug in the plugin, not in your spec; report it to its authors (or disable the term: "
+             "'enabled: false')")
         return
     for issue in issues:
         add((*base, "params", *issue.path), issue.message, issue.hint)
@@ -152,7 +230,7 @@ def _check_graph(raw: dict, add) -> None:
     graph = raw.get("graph")
     if phases is None or not isinstance(graph, dict):
         return
-    for i, raw_edge in enumerate(graph.get("edges") or []):
+    for i, raw_edge in enumerate(_list(graph.get("edges"))):
         edge = _valid(EdgeSpec, raw_edge)
         if edge is None:
             continue
@@ -160,7 +238,27 @@ def _check_graph(raw: dict, add) -> None:
             phase = end.rsplit(".", 1)[0]
             if phase not in phases:
                 add(("graph", "edges", i, key), f"edge refers to unknown phase {phase!r}", did_you_mean(phase, phases, "phase"))
-    for i, item in enumerate(graph.get("timeline") or []):
+    for i, item in enumerate(_list(graph.get("timeline"))):
         entry = _valid(TimelineEntry, {"phase": item} if isinstance(item, str) else item)
         if entry is not None and entry.phase not in phases:
             add(("graph", "timeline", i), f"timeline names unknown phase {entry.phase!r}", did_you_mean(entry.phase, phases, "phase"))
+
+
+def _check_strategy(raw: dict, add, where) -> None:
+    """Combinations of the solve strategy and the phases' objectives that are not implemented."""
+    solve, phases = raw.get("solve"), raw.get("phases")
+    if not isinstance(solve, dict) or solve.get("strategy") != "simultaneous" or not isinstance(phases, dict):
+        return
+    for name, phase in phases.items():
+        own = isinstance(phase, dict) and "objective" in phase
+        path = ("phases", name, "objective") if own else ("objective",)
+        objective = phase.get("objective") if own else raw.get("objective")
+        weighted = objective.get("weighted_sum") if isinstance(objective, dict) else None
+        if isinstance(weighted, dict) and weighted.get("normalize") == "anchor":
+            at = where((*path, "weighted_sum", "normalize"))
+            add(("solve", "strategy"),
+                f"the simultaneous strategy does not support anchor normalization, which phase {name!r} uses "
+                f"({at}): the anchors are single-phase solves",
+                "use 'strategy: sequential' (the default), or give the scales yourself: 'normalize: {<term>: "
+                "<scale>, ...}' (max - min of each term in 'anchors' of a sequential run's summary.json: the same "
+                "optimum)")

@@ -151,9 +151,10 @@ def allowed_keys(model: type[BaseModel], loc: PathKey, raw: Any) -> list[str]:
         if isinstance(part, str):
             if _is_model(target):
                 field = _field_by_key(target, part)
-                if field is None:
+                keyed = getattr(target, "model_for_key", None)  # a mapping of registered names (transcription)
+                if field is None and keyed is None:
                     return []
-                target = field.annotation
+                target = field.annotation if field is not None else keyed(part)
             elif _origin(target) is dict:
                 target = typing.get_args(target)[1]
             else:

@@ -10,9 +10,11 @@ plugins a spec uses.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     ConfigDict,
     Discriminator,
@@ -24,7 +26,7 @@ from pydantic import (
 )
 
 from motionspec.skeleton.subject import Subject
-from motionspec.units import Angle, Length, Mass, SpecPath, Time
+from motionspec.units import Angle, AngularAcceleration, Length, Mass, SpecPath, Time
 
 NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
 
@@ -32,7 +34,7 @@ NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
 class Strict(BaseModel):
     """Base of every spec model: unknown keys are errors, fields are documented."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, allow_inf_nan=False)
 
 
 # --------------------------------------------------------------------------- skeleton
@@ -190,15 +192,23 @@ class LoadSpec(Strict):
     """The handled object (a box): a uniform cuboid rigidly held at the grip point."""
 
     name: str = Field("box", pattern=NAME_PATTERN)
-    mass: Mass = Field(gt=0, description="Load mass (kg), e.g. '10.16 kg'.")
-    depth: Length = Field(gt=0, description="Extent along the subject's antero-posterior axis (m).")
-    width: Length = Field(gt=0, description="Extent along the medio-lateral axis (m).")
-    height: Length = Field(gt=0, description="Vertical extent (m).")
+    mass: Mass = Field(gt=0, le=1000, description="Load mass (kg), e.g. '10.16 kg' (at most 1000 kg: more is "
+                       "a unit slip, e.g. grams).")
+    depth: Length = Field(gt=0, le=10, description="Extent along the subject's antero-posterior axis (m, at most 10).")
+    width: Length = Field(gt=0, le=10, description="Extent along the medio-lateral axis (m, at most 10).")
+    height: Length = Field(gt=0, le=10, description="Vertical extent (m, at most 10).")
     grip: GripSpec = Field(default_factory=GripSpec)
 
 
 # ------------------------------------------------------------------------------ phases
-PositiveTime = Annotated[Time, Field(gt=0)]
+def _at_least_a_millisecond(seconds: float) -> float:
+    """A phase time below 1 ms is a typo (1e-300 s divided by zero in the solver: exit 70)."""
+    if seconds < 1e-3:
+        raise ValueError(f"a phase time of {seconds:g} s is too short; it must be at least 1 ms")
+    return seconds
+
+
+PositiveTime = Annotated[Time, Field(gt=0), AfterValidator(_at_least_a_millisecond)]
 
 
 class FreeBounds(Strict):
@@ -231,39 +241,90 @@ Duration = Annotated[
 ]
 
 
-class BSplineSpec(Strict):
-    """Clamped cubic B-spline per DOF; its control points are the design variables."""
-
-    control_points: int = Field(ge=4, le=200, description="Control points per DOF (>= 4 for a cubic).")
-    degree: Literal[3] = 3
-
-
-class Hermite7Spec(Strict):
-    """Seventh-order Hermite polynomial through the joint values at 0, the points and 1, zero end velocities."""
-
-    points: tuple[float, float, float, float] = Field((0.2, 0.4, 0.6, 0.8), description="Interior times (fractions).")
-    fixed_ends: bool = Field(True, description="Start and end values are the 'posture' targets at start and end, "
-                             "not design variables (paper 002: 20 design variables for five joints).")
-
-    @field_validator("points")
-    @classmethod
-    def _increasing(cls, v):
-        if not (0.0 < v[0] < v[1] < v[2] < v[3] < 1.0):
-            raise ValueError("points must increase strictly inside (0, 1)")
-        return v
-
-
 class TranscriptionSpec(Strict):
-    """How joint trajectories are parameterized; exactly one key."""
+    """How joint trajectories are parameterized: one key, a registered transcription (entry-point group
+    ``motionspec.transcriptions``) mapping to its parameters, e.g. ``{bspline: {control_points: 4}}``."""
 
-    bspline: BSplineSpec | None = None
-    hermite7: Hermite7Spec | None = None
+    model_config = ConfigDict(extra="allow", populate_by_name=True)
 
-    @model_validator(mode="after")
-    def _exactly_one(self) -> "TranscriptionSpec":
-        if sum(v is not None for v in (self.bspline, self.hermite7)) != 1:
+    @classmethod
+    def __get_pydantic_json_schema__(cls, core_schema, handler):
+        """One property per installed transcription (its ``Params``, documented like any model), exactly one."""
+        from motionspec.errors import PluginError
+        from motionspec.registry import transcriptions
+
+        from pydantic import create_model
+
+        json_schema = handler(core_schema)
+        schema = handler.resolve_ref_schema(json_schema)
+        fields = {}
+        for entry in transcriptions.entries():
+            try:
+                plugin = transcriptions.get(entry.name)
+            except PluginError:
+                continue
+            fields[entry.name] = (plugin.Params, Field(description=plugin.summary()))
+        wrapper = create_model("TranscriptionChoices", **fields)  # nested models: their own $defs entries
+        choices = handler.resolve_ref_schema(handler(wrapper.__pydantic_core_schema__))
+        schema.update(properties=choices.get("properties", {}), additionalProperties=False, minProperties=1,
+                      maxProperties=1)
+        return json_schema
+
+    @model_validator(mode="before")
+    @classmethod
+    def _one_registered(cls, data: Any) -> Any:
+        if isinstance(data, TranscriptionSpec):
+            return data
+        if not isinstance(data, dict) or len(data) != 1:
             raise ValueError("choose one transcription, e.g. 'bspline: {control_points: 4}' or 'hermite7: {}'")
-        return self
+        ((name, params),) = data.items()
+        wrapper = _transcription_wrapper(str(name))
+        return dict(wrapper.model_validate({name: {} if params is None else params}))
+
+    @classmethod
+    def model_for_key(cls, key: str) -> type[BaseModel] | None:
+        """The parameter model of transcription ``key`` (for error hints), None if it is not registered."""
+        from motionspec.errors import PluginError
+        from motionspec.registry import transcriptions
+
+        try:
+            return transcriptions.get(key).Params if key in transcriptions else None
+        except PluginError:
+            return None
+
+    @property
+    def name(self) -> str:
+        """The selected transcription's registered name."""
+        return next(iter(self.__pydantic_extra__ or {}))
+
+    @property
+    def params(self) -> BaseModel:
+        """Its validated parameters (the plugin's ``Params``)."""
+        return (self.__pydantic_extra__ or {})[self.name]
+
+
+def _transcription_wrapper(name: str) -> type[BaseModel]:
+    """A model with one field ``name`` of the plugin's ``Params`` type, so errors keep their full path."""
+    from motionspec.errors import PluginError
+    from motionspec.registry import transcriptions
+    from motionspec.registry.suggest import did_you_mean
+
+    if name not in transcriptions:
+        hint = did_you_mean(name, transcriptions.names(), "transcription")
+        raise ValueError(f"unknown transcription {name!r}; {hint}")
+    try:
+        plugin = transcriptions.get(name)
+    except PluginError as exc:
+        raise ValueError(str(exc)) from None
+    return _wrapper_model(name, plugin)
+
+
+@lru_cache(maxsize=64)
+def _wrapper_model(name: str, plugin: type) -> type[BaseModel]:
+    from pydantic import create_model
+
+    return create_model(f"Transcription_{name}", __config__=ConfigDict(extra="forbid"),
+                        **{name: (plugin.Params, Field(description=plugin.summary()))})
 
 
 class TermSpec(Strict):
@@ -395,15 +456,23 @@ class EdgeSpec(Strict):
 
     'continuity': q and q-dot equal; 'mirror': equal with left and right legs swapped (the next gait step);
     'auto': mirror exactly when the source end belongs to a mirrored repeat of a gait step in the timeline.
+    A self-edge (``from: step.end, to: step.start``) joins a phase to itself: a gait step that repeats on itself
+    (paper 000, eqs. 19-21); its 'auto' type follows the timeline entry's ``mirror``.
     """
 
     source: str = Field(alias="from", pattern=END_PATTERN, description="'<phase>.start' or '<phase>.end'.")
     target: str = Field(alias="to", pattern=END_PATTERN)
     type: Literal["auto", "continuity", "mirror"] = "auto"
     shift: list[str] = Field(default_factory=list, description="DOFs whose positions may differ by a constant, e.g. "
-                             "[pelvis_tx] when the two phases are solved in different horizontal frames; their "
-                             "velocities still match and the stitcher aligns the positions.")
-    acceleration: bool = Field(False, description="Also match q-ddot (within 1e-3) in the sequential strategy.")
+                             "[pelvis_tx] when the two phases are solved in different horizontal frames, or the "
+                             "step a repeated gait cycle advances; their velocities still match and the stitcher "
+                             "aligns the positions.")
+    acceleration: bool | None = Field(None, description="Also match q-ddot (within qdd_tolerance); default: yes for "
+                                      "a self-edge (eq. 21), no between two phases (sequential strategy; the "
+                                      "simultaneous strategy always matches it).")
+    qdd_tolerance: AngularAcceleration | None = Field(
+        None, ge=0, description="Allowed q-ddot mismatch (rad/s^2, m/s^2); default 1e-3 between phases, 1.0 for a "
+        "self-edge (eq. 21's epsilon).")
 
     @property
     def phases(self) -> tuple[str, str]:
@@ -411,10 +480,17 @@ class EdgeSpec(Strict):
 
 
 class TimelineEntry(Strict):
-    """One slot of the stitched motion: a phase, possibly repeated (carry steps)."""
+    """One slot of the stitched motion: a phase, possibly repeated (carry steps).
+
+    A repeated phase is joined to itself by the graph: each repeat starts where the previous one ended
+    (mirrored with ``mirror: true``), advancing along the skeleton's walking DOF — the same as a self-edge
+    ``{from: <phase>.end, to: <phase>.start}``, which may be given instead to set its shift or tolerance.
+    """
 
     phase: str
     repeat: int = Field(1, ge=1, le=100)
+    mirror: bool = Field(False, description="The odd repeats are this phase with left and right swapped (a "
+                         "walking step: the next one swings the other leg); its end joins its mirrored start.")
 
 
 class SolveSpec(Strict):
@@ -447,12 +523,12 @@ class SweepSpec(Strict):
     @field_validator("set_")
     @classmethod
     def _ranges(cls, v: dict[str, Any]) -> dict[str, Any]:
-        from motionspec.sweep import parse_range
+        from motionspec.sweep import range_count
 
         for key, value in v.items():
             if isinstance(value, str) and ":" in value:
                 try:
-                    parse_range(value)
+                    range_count(value)  # the syntax, without building the values (a typo may mean 10^7)
                 except ValueError as exc:
                     raise ValueError(f"{key}: {exc}; write start:step:stop, e.g. 0:0.1:1") from None
         return v
@@ -488,12 +564,23 @@ class GraphSpec(Strict):
 class SolverSpec(Strict):
     """The NLP solver: IPOPT with exact derivatives (default) or scipy SLSQP with finite differences."""
 
-    name: Literal["ipopt", "scipy-slsqp"] = Field("ipopt", description="'ipopt' (exact derivatives) or 'scipy-slsqp'.")
+    name: str = Field("ipopt", description="A registered solver (entry-point group 'motionspec.solvers'): "
+                      "'ipopt' (exact derivatives) or 'scipy-slsqp' (finite differences), or a plugin's.")
     options: dict[str, str | int | float | bool] = Field(
         default_factory=dict, description="Passed to the solver (IPOPT option names, e.g. max_iter, tol). "
         "scipy-slsqp takes max_iter and its own names (maxiter, ftol, eps); other IPOPT names are ignored "
         "and listed in the solver message."
     )
+
+    @field_validator("name")
+    @classmethod
+    def _registered(cls, name: str) -> str:
+        from motionspec.registry import solvers
+        from motionspec.registry.suggest import did_you_mean
+
+        if name not in solvers:
+            raise ValueError(f"unknown solver {name!r}; {did_you_mean(name, solvers.names(), 'solver')}")
+        return name
 
 
 # -------------------------------------------------------------------------------- task
@@ -501,7 +588,8 @@ class TaskSpec(Strict):
     """A complete task: who moves (skeleton), what they hold (load), the phases and how they chain."""
 
     version: Literal[1] = Field(1, description="Spec language version.")
-    name: str = Field(pattern=NAME_PATTERN, description="Identifier of the task (used in result files).")
+    name: str = Field(pattern=NAME_PATTERN, max_length=100,
+                      description="Identifier of the task (used in result files).")
     description: str = Field("", description="Free text: the task, its sources and assumptions.")
     skeleton: SkeletonSpec = Field(description="Who moves: a preset scaled to a subject, or an inline tree.")
     load: LoadSpec | None = Field(None, description="What the hands hold; omit for no load.")
@@ -527,9 +615,11 @@ class TaskSpec(Strict):
     def _phase_names(cls, v: dict[str, Any]) -> dict[str, Any]:
         import re
 
-        bad = [name for name in v if not re.match(NAME_PATTERN, name)]
+        # fullmatch: re.match with '$' accepted "lift\n" (phase names become folder names)
+        bad = [repr(name) for name in v if not re.fullmatch(NAME_PATTERN.strip("^$"), name) or len(name) > 100]
         if bad:
-            raise ValueError(f"phase names must be identifiers (letters, digits, '_', '-'): {', '.join(bad)}")
+            raise ValueError("phase names must be identifiers (letters, digits, '_', '-') of at most 100 "
+                             f"characters: {', '.join(bad)}")
         return v
 
     @property

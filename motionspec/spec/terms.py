@@ -75,7 +75,7 @@ def _union(base: type, kind: str, plugins: Mapping[str, type], accept_unknown: b
         name = value.get("name") if isinstance(value, dict) else getattr(value, "name", None)
         if name is None:
             return None
-        return name if name in known else UNKNOWN
+        return name if isinstance(name, str) and name in known else UNKNOWN  # a list is not a name
 
     union = members[0]
     for m in members[1:]:

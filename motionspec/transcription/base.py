@@ -49,13 +49,8 @@ def trapezoid_weights(n_nodes: int) -> np.ndarray:
 
 
 def transcription_for(spec) -> Transcription:
-    """The transcription a ``TranscriptionSpec`` selects."""
-    if spec.bspline is not None:
-        from motionspec.transcription.bspline import ClampedBSpline
+    """The transcription a ``TranscriptionSpec`` selects: its registered plugin (``motionspec.transcriptions``)."""
+    from motionspec.registry import transcriptions
 
-        return ClampedBSpline(spec.bspline.control_points, spec.bspline.degree)
-    if spec.hermite7 is not None:
-        from motionspec.transcription.hermite import Hermite7
-
-        return Hermite7(tuple(spec.hermite7.points), spec.hermite7.fixed_ends)
-    raise ValueError("no transcription selected")
+    plugin = transcriptions.get(spec.name)
+    return plugin(spec.params).build()  # type: ignore[attr-defined]

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
-import numpy as np
-from scipy.interpolate import BSpline
+from typing import Literal
 
+import numpy as np
+from pydantic import Field
+
+from motionspec.registry.plugin import PluginParams
+from motionspec.registry.routes import TranscriptionPlugin
 from motionspec.transcription.base import Transcription
 
 
@@ -25,6 +29,8 @@ class ClampedBSpline(Transcription):
         self.knots = np.r_[[0.0] * degree, interior, [1.0] * degree]
 
     def basis(self, s: np.ndarray, derivative: int = 0) -> np.ndarray:
+        from scipy.interpolate import BSpline
+
         s = np.atleast_1d(np.asarray(s, dtype=float))
         eye = np.eye(self.n_params)
         spline = BSpline(self.knots, eye, self.degree, extrapolate=False)
@@ -46,3 +52,19 @@ class ClampedBSpline(Transcription):
     @property
     def describe(self) -> str:
         return f"clamped B-spline, degree {self.degree}, {self.n_params} control points"
+
+
+class BSplineParams(PluginParams):
+    """Parameters of transcription 'bspline'."""
+
+    control_points: int = Field(ge=4, le=200, description="Control points per DOF (>= 4 for a cubic).")
+    degree: Literal[3] = 3
+
+
+class BSplineTranscription(TranscriptionPlugin):
+    """Clamped cubic B-spline per DOF; its control points are the design variables."""
+
+    Params = BSplineParams
+
+    def build(self) -> ClampedBSpline:
+        return ClampedBSpline(self.params.control_points, self.params.degree)

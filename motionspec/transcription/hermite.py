@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+from pydantic import Field, field_validator
 
+from motionspec.registry.plugin import PluginParams
+from motionspec.registry.routes import TranscriptionPlugin
 from motionspec.transcription.base import Transcription
 
 
@@ -52,3 +55,27 @@ class Hermite7(Transcription):
     @property
     def describe(self) -> str:
         return f"7th-order Hermite through {list(self.points)} with zero end velocities"
+
+
+class Hermite7Params(PluginParams):
+    """Parameters of transcription 'hermite7'."""
+
+    points: tuple[float, float, float, float] = Field((0.2, 0.4, 0.6, 0.8), description="Interior times (fractions).")
+    fixed_ends: bool = Field(True, description="Start and end values are the 'posture' targets at start and end, "
+                             "not design variables (paper 002: 20 design variables for five joints).")
+
+    @field_validator("points")
+    @classmethod
+    def _increasing(cls, v):
+        if not (0.0 < v[0] < v[1] < v[2] < v[3] < 1.0):
+            raise ValueError("points must increase strictly inside (0, 1)")
+        return v
+
+
+class Hermite7Transcription(TranscriptionPlugin):
+    """Seventh-order Hermite polynomial through the joint values at 0, the points and 1, zero end velocities."""
+
+    Params = Hermite7Params
+
+    def build(self) -> Hermite7:
+        return Hermite7(tuple(self.params.points), self.params.fixed_ends)

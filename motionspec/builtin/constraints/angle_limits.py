@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import Window, check_window, nodes_in
-from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row, unknown_names
+from motionspec.plugin import (
+    ConstraintTerm, Issue, PluginParams, Row, Window, check_window, nodes_in, unknown_names,
+)
 from motionspec.units import to_si
 
 

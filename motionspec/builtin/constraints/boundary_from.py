@@ -6,8 +6,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from motionspec.builtin.common import check_dofs
-from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, PluginParams, Row, check_dofs
 
 
 class BoundaryFrom(ConstraintTerm):

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import check_points
-from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, Issue, PluginParams, Row, check_points
 from motionspec.units import Length
 
 
@@ -18,6 +17,8 @@ class BoxBodyClearance(ConstraintTerm):
     box depth, its sagittal extent).  Written on squared distances, so it is
     smooth everywhere.
     """
+
+    needs_load = True
 
     class Params(PluginParams):
         circles: list[str] | None = Field(None, description="Collision points to keep clear; default: all.")

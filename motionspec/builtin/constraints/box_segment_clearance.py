@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row, unknown_names
+from motionspec.plugin import ConstraintTerm, PluginParams, Row, unknown_names
 from motionspec.units import Length
 
 
@@ -24,6 +24,8 @@ class BoxSegmentClearance(ConstraintTerm):
     smooth squared-distance row.
     """
 
+    needs_load = True
+
     class Params(PluginParams):
         segments: list[Segment] = Field(min_length=1)
         box_diameter: Length | None = Field(None, gt=0, description="Default: the box height (m).")
@@ -33,8 +35,6 @@ class BoxSegmentClearance(ConstraintTerm):
         return unknown_names([s.body for s in self.params.segments], list(skeleton.bodies), "segments", "body")
 
     def rows(self, ctx):
-        from motionspec.dynamics.kinematics import point_position
-
         d_box = self.params.box_diameter if self.params.box_diameter is not None else ctx.load.size[2]
         n = self.params.samples
         for j, seg in enumerate(self.params.segments):
@@ -43,7 +43,7 @@ class BoxSegmentClearance(ConstraintTerm):
                 u = i / (n - 1)
                 local = tuple(a + u * (b - a) for a, b in zip(seg.start, seg.end))
                 for k in range(ctx.n_nodes):
-                    p = ctx._pick_vec(point_position(ctx._dynamics(k).kinematics, seg.body, local), k)
+                    p = ctx.body_point(k, seg.body, local).p
                     b = ctx.load_state(k).p
                     dx, dz = b[0] - p[0], b[2] - p[2]
                     yield Row(f"{seg.body}{j}.{i}@{k}", dx * dx + dz * dz, r * r, None, s=ctx.s[k])

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import Window, check_window, nodes_in
-from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, PluginParams, Row, Window, check_window, nodes_in
 from motionspec.units import Length
 
 
@@ -18,6 +17,8 @@ class BoxTableClearance(ConstraintTerm):
     Resting on the table top (z_c = z_top) satisfies it; so does any approach
     from above or from the near side.
     """
+
+    needs_load = True
 
     class Params(PluginParams):
         edge_x: Length = Field(description="Antero-posterior position of the table's near edge (m).")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, Issue, PluginParams, Row
 from motionspec.units import Length
 
 

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import Window, check_points, check_window, nodes_in
-from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, PluginParams, Row, Window, check_points, check_window, nodes_in
 from motionspec.units import Length
 
 

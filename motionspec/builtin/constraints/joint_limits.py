@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import check_dofs, dof_quantity
-from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, Issue, PluginParams, Row, check_dofs, dof_quantity
 
 
 class JointLimits(ConstraintTerm):

@@ -6,8 +6,7 @@ import math
 
 from pydantic import Field
 
-from motionspec.builtin.common import PhaseTime, check_dofs, fraction
-from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, PhaseTime, PluginParams, Row, check_dofs, fraction
 from motionspec.units import Angle
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, PluginParams, Row
 from motionspec.units import Length
 
 
@@ -15,6 +15,8 @@ class LoadClearance(ConstraintTerm):
     shelf's edge, tangent to it; the box (a circle of diameter H_box) must pass
     around it.  Written on squared distances.
     """
+
+    needs_load = True
 
     class Params(PluginParams):
         x: Length = Field(description="Circle centre, antero-posterior (m).")

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import PhaseTime, fraction
-from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, Issue, PhaseInfo, PhaseTime, PluginParams, Row, Skeleton, fraction
 from motionspec.units import Length
 
 
@@ -17,11 +16,24 @@ class LoadPosition(ConstraintTerm):
     their tolerance, which would lift the box off the floor before the lift.
     """
 
+    needs_load = True
+
     class Params(PluginParams):
         at: PhaseTime = Field(description="'start', 'end', or a fraction of the phase duration.")
         x: Length = Field(description="Antero-posterior position of the load centre (m).")
         z: Length = Field(description="Height of the load centre (m).")
         tolerance: Length = Field(0.01, gt=0, description="Allowed distance per axis (m).")
+
+    def check(self, skeleton: Skeleton, phase: PhaseInfo) -> list[Issue]:  # noqa: ARG002
+        """The load kinematics are evaluated at nodes, so ``at`` must be one of the phase's node times."""
+        s = fraction(self.params.at)
+        if not phase.s or min(abs(node - s) for node in phase.s) <= 1e-9:
+            return []
+        below = max(node for node in phase.s if node < s)
+        above = min(node for node in phase.s if node > s)
+        return [Issue(("at",), f"at = {s:g} is not a node time of phase {phase.name!r} ({phase.n_nodes} nodes)",
+                      f"use 'start', 'end' or a node time such as {below:.6g} or {above:.6g}, "
+                      "or change the phase's 'nodes'")]
 
     def rows(self, ctx):
         s = fraction(self.params.at)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import PhaseTime, check_dofs, dof_quantity, fraction
-from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row
+from motionspec.plugin import (
+    ConstraintTerm, Issue, JointKind, PhaseTime, PluginParams, Row, check_dofs, dof_quantity, fraction,
+)
 from motionspec.units import Angle, Length
 
 
@@ -35,8 +36,6 @@ class Posture(ConstraintTerm):
 
     def targets(self, skeleton) -> dict[str, tuple[float, float]]:
         """DOF -> (target, tolerance) in SI."""
-        from motionspec.skeleton.model import JointKind
-
         out = {}
         for name, value in self.params.values.items():
             joint = skeleton.joint(name)

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import PhaseTime, check_dofs, fraction
-from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
+from motionspec.plugin import ConstraintTerm, PhaseTime, PluginParams, Row, check_dofs, fraction
 
 
 class Rest(ConstraintTerm):

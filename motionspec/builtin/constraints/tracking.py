@@ -6,8 +6,10 @@ from typing import Literal
 
 from pydantic import Field
 
-from motionspec.builtin.common import Window, check_dofs, check_window, dof_quantity, nodes_in
-from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row
+from motionspec.plugin import (
+    ConstraintTerm, Issue, JointKind, PluginParams, Row, Window, check_dofs, check_window, dof_quantity,
+    nodes_in,
+)
 
 
 class Tracking(ConstraintTerm):
@@ -26,7 +28,6 @@ class Tracking(ConstraintTerm):
         during: Window | None = Field(None, description="Normalized-time window; default: the whole phase.")
 
     def _si(self, value, joint) -> float:
-        from motionspec.skeleton.model import JointKind
         from motionspec.units import to_si
 
         if self.params.quantity == "q":
@@ -36,13 +37,21 @@ class Tracking(ConstraintTerm):
     def check(self, skeleton):
         issues = check_dofs(list(self.params.values), skeleton, field="values") + check_window(self.params.during)
         for name, value in self.params.values.items():
-            if name in skeleton.dof_index:
-                try:
-                    self._si(value, skeleton.joint(name))
-                    self._si(self.params.tolerance, skeleton.joint(name))
-                except ValueError as exc:
-                    issues.append(Issue(("values", name), str(exc)))
-        return issues
+            if name not in skeleton.dof_index:
+                continue
+            try:
+                self._si(value, skeleton.joint(name))
+            except ValueError as exc:  # includes NaN, inf and absurd magnitudes (motionspec.units.to_si)
+                issues.append(Issue(("values", name), str(exc)))
+            try:
+                tolerance = self._si(self.params.tolerance, skeleton.joint(name))
+            except ValueError as exc:
+                issues.append(Issue(("tolerance",), str(exc)))
+                continue
+            if tolerance < 0:
+                issues.append(Issue(("tolerance",), f"the tolerance must not be negative, got {self.params.tolerance!r}",
+                                    "write a positive band, e.g. '10 deg'"))
+        return list({(i.path, i.message): i for i in issues}.values())  # one tolerance problem, not one per DOF
 
     def guess(self, skeleton):
         if self.params.quantity != "q":

@@ -2,30 +2,87 @@
 
 from __future__ import annotations
 
+import math
+import re
 from functools import lru_cache
 
 import numpy as np
 from pydantic import Field
 
-from motionspec.registry.plugin import ConstraintTerm, Issue, PluginParams, Row, unknown_names
-from motionspec.units import SpecPath
+from motionspec.plugin import ConstraintTerm, Issue, PluginParams, Row, unknown_names
+from motionspec.units import SpecPath, excerpt, read_data_file
 
 PREDICTORS = ("W", "H", "A")
 TERMS = ("0", "W", "H", "A", "W2", "H2")
 
 
+ANGLE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]{0,63}")
+
+
+class CorridorFileError(ValueError):
+    """A corridor file that is not in the format ``motionspec corridors fit`` writes."""
+
+
 @lru_cache(maxsize=16)
 def read_corridor_model(path: str) -> dict[str, dict[str, np.ndarray]]:
-    """A corridor file as {angle: {'tau': ..., 'beta_0': ..., ..., 'sd': ...}} (see corridors.fit)."""
-    lines = [line for line in open(path, encoding="utf-8").read().splitlines() if line and not line.startswith("#")]
-    header = lines[0].split(",")
-    rows = [line.split(",") for line in lines[1:]]
+    """A corridor file as {angle: {'tau': ..., 'beta_0': ..., ..., 'sd': ...}} (see corridors.fit).
+
+    The file is read through ``read_data_file`` (a regular file of bounded
+    size) and checked line by line; a message quotes at most a short, escaped
+    excerpt of the offending line, so a file that is not a corridor is never
+    shown.
+    """
+    text = read_data_file(path)
+    numbered = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
+                if line.strip() and not line.lstrip().startswith("#")]
+    if not numbered:
+        raise CorridorFileError(f"{path}: no header line; expected 'angle,tau,mean,sd' or the columns "
+                                "'motionspec corridors fit' writes")
+    header_line, header_text = numbered[0]
+    header = [h.strip() for h in header_text.split(",")]
+    _check_header(path, header_line, header_text, header)
     out: dict[str, dict[str, list[float]]] = {}
-    for row in rows:
-        record = out.setdefault(row[0], {h: [] for h in header[1:]})
-        for h, v in zip(header[1:], row[1:]):
-            record[h].append(float(v))
-    return {a: {k: np.array(v) for k, v in cols.items()} for a, cols in out.items()}
+    for number, line in numbered[1:]:
+        fields = [f.strip() for f in line.split(",")]
+        if len(fields) != len(header):
+            raise CorridorFileError(f"{path}:{number}: {len(fields)} values for {len(header)} columns: {excerpt(line)}")
+        if not ANGLE_NAME.fullmatch(fields[0]):
+            raise CorridorFileError(f"{path}:{number}: the angle name must be an identifier: {excerpt(line)}")
+        record = out.setdefault(fields[0], {h: [] for h in header[1:]})
+        for column, value in zip(header[1:], fields[1:]):
+            record[column].append(_number(path, number, line, value))
+    if not out:
+        raise CorridorFileError(f"{path}: a header but no rows of numbers")
+    model = {a: {k: np.array(v) for k, v in cols.items()} for a, cols in out.items()}
+    for angle, cols in model.items():
+        tau = cols["tau"]
+        if np.any(np.diff(tau) <= 0) or tau[0] < 0 or tau[-1] > 1:
+            raise CorridorFileError(f"{path}: the tau values of angle {angle!r} must increase within [0, 1]")
+        if np.any(cols["sd"] < 0):
+            raise CorridorFileError(f"{path}: angle {angle!r} has a negative sd")
+    return model
+
+
+def _check_header(path: str, number: int, line: str, header: list[str]) -> None:
+    """The columns of a corridor file: angle, tau, then mean and sd, or the regression betas and sd."""
+    direct = {"mean", "sd"}
+    regression = {f"beta_{t}" for t in TERMS} | {"sd"}
+    columns = set(header[2:])
+    if header[:2] != ["angle", "tau"] or len(columns) != len(header) - 2 or columns not in (direct, regression):
+        raise CorridorFileError(
+            f"{path}:{number}: not a corridor header: {excerpt(line)}; expected 'angle,tau,mean,sd' or "
+            f"'angle,tau,{','.join(f'beta_{t}' for t in TERMS)},sd' (what 'motionspec corridors fit' writes)")
+
+
+def _number(path: str, number: int, line: str, value: str) -> float:
+    try:
+        x = float(value)
+    except ValueError:
+        x = math.nan
+    if not math.isfinite(x):
+        raise CorridorFileError(f"{path}:{number}: every value after the angle must be a finite number: "
+                                f"{excerpt(line)}")
+    return x
 
 
 def corridor_mean_sd(model: dict[str, np.ndarray], predictors: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
@@ -60,11 +117,22 @@ class VelocityCorridor(ConstraintTerm):
     def check(self, skeleton):
         try:
             model = self.model()
-        except (OSError, ValueError, IndexError) as exc:
-            return [Issue(("file",), f"cannot read the corridor file {self.params.file}: {exc}",
+        except OSError as exc:
+            return [Issue(("file",), f"cannot read the corridor file {self.params.file}: {exc.strerror or exc}",
+                          "check the path (relative to the spec file); write one with 'motionspec corridors fit'")]
+        except ValueError as exc:
+            return [Issue(("file",), f"cannot use the corridor file: {exc}",
                           "write one with 'motionspec corridors fit'")]
-        names = self.params.angles if self.params.angles is not None else list(model)
-        issues = unknown_names(list(names), list(skeleton.derived_angles), "angles", "derived angle")
+        if self.params.angles is not None:
+            issues = unknown_names(self.params.angles, list(skeleton.derived_angles), "angles", "derived angle")
+            issues += [Issue(("angles", i), f"the corridor file has no angle {name!r}",
+                             f"it has {', '.join(sorted(model))}") for i, name in enumerate(self.params.angles)
+                       if name in skeleton.derived_angles and name not in model]
+        else:
+            unknown = [name for name in model if name not in skeleton.derived_angles]
+            issues = [Issue(("file",), f"the corridor file's angle {name!r} is not a derived angle of the skeleton",
+                            "list the angles to bound under 'angles:' (see 'motionspec skeleton show')")
+                      for name in unknown[:5]]
         if any("beta_0" in m for m in model.values()):
             missing = [p for p in PREDICTORS if p not in self.params.predictors]
             if missing:

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.builtin.common import check_dofs
-from motionspec.registry.plugin import CostTerm, Issue, PluginParams
+from motionspec.plugin import CostTerm, Issue, PluginParams, check_dofs
 
 
 class Discomfort(CostTerm):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.registry.plugin import CostTerm, PluginParams
+from motionspec.plugin import CostTerm, PluginParams
 
 
 class LoadJerk(CostTerm):
@@ -14,6 +14,8 @@ class LoadJerk(CostTerm):
     (analytic) acceleration at the neighbouring nodes — one-sided at the ends —
     so the term is second-order accurate in the node spacing.
     """
+
+    needs_load = True
 
     class Params(PluginParams):
         scale: float = Field(1.0, gt=0, description="Divides the jerk (m/s^3) before squaring, for units.")

@@ -16,7 +16,8 @@ import numpy as np
 
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
-from motionspec.skeleton.model import WORLD, Body, Joint, JointKind, Point, Skeleton
+from motionspec.skeleton.model import (WORLD, Body, Foot, Joint, JointKind, Point, Skeleton,
+                                       SkeletonRoles)
 from motionspec.skeleton.segments import Part, as_body, compose
 from motionspec.skeleton.spatial import Placement
 from motionspec.skeleton.subject import Subject
@@ -128,12 +129,36 @@ def _build(stature: float, mass: float, sex: str) -> Skeleton:
         joints,
         points,
         mirror_pairs=mirror,
+        roles=_roles(),
         description=f"sagittal-14dof scaled to {H:.4g} m, {mass:.4g} kg, {sex}",
         sources=(
             "de Leva P (1996) J Biomech 29:1223-1230, Table 4 (segment inertia parameters)",
             "Winter DA (2009) Biomechanics and Motor Control of Human Movement, Fig. 4.1 (segment lengths)",
             "Millard M et al., RBDL GymnastWholeBody torque set (peak isometric torques)",
         ),
+    )
+
+
+LEG_BODIES = ("thigh", "shank", "hindfoot", "forefoot")
+LEG_POINTS = ("heel", "ball", "toe", "c_thigh", "c_knee", "c_shank", "c_ankle")
+
+
+def _roles() -> SkeletonRoles:
+    """Floating base (pelvis x, z, tilt; walking along pelvis_tx), left/right names, stick figure, feet."""
+    sides = [(f"{name}_l", f"{name}_r") for name in LEG_BODIES + LEG_POINTS]
+    segments = [("trunk", "upper_arm"), ("upper_arm", "forearm_hand"), ("forearm_hand", "grip"),
+                ("upper_arm", "vertex")]
+    feet = []
+    for side, label in (("r", "right"), ("l", "left")):
+        segments += [(f"thigh_{side}", f"shank_{side}"), (f"shank_{side}", f"hindfoot_{side}"),
+                     (f"hindfoot_{side}", f"forefoot_{side}")]
+        feet.append(Foot(label, (f"hindfoot_{side}", f"forefoot_{side}"),
+                         (f"heel_{side}", f"ball_{side}", f"toe_{side}")))
+    return SkeletonRoles(
+        floating_base=("pelvis_tx", "pelvis_tz", "pelvis_tilt"), forward="pelvis_tx", mirror_names=tuple(sides),
+        segments=tuple(segments), feet=tuple(feet),
+        plot_angles=("spine", "shoulder", "elbow", "hip_r", "knee_r"),  # paper 000, Fig. 5
+        plot_torques=("spine", "shoulder", "hip_r"),  # paper 000, Fig. 6
     )
 
 

@@ -12,7 +12,7 @@ from dataclasses import replace
 
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
-from motionspec.skeleton.model import WORLD, DerivedAngle, Joint, JointKind, Point, Skeleton
+from motionspec.skeleton.model import WORLD, DerivedAngle, Joint, JointKind, Point, Skeleton, SkeletonRoles
 from motionspec.skeleton.presets.sagittal14 import CIRCLE_RADIUS
 from motionspec.skeleton.segments import Part, as_body, compose
 from motionspec.skeleton.spatial import Placement
@@ -88,7 +88,16 @@ def _build(H: float, mass: float, sex: str) -> Skeleton:
                     sources=("de Leva P (1996) J Biomech 29:1223-1230, Table 4",
                              "Winter DA (2009) Biomechanics and Motor Control of Human Movement, Fig. 4.1",
                              "Millard M et al., RBDL GymnastWholeBody torque set"),
-                    derived_angles=_paper_angles())
+                    derived_angles=_paper_angles(), roles=ROLES)
+
+
+# Fixed base (no floating DOFs, nothing walks), feet not modelled; the stick figure from the ankle up.
+ROLES = SkeletonRoles(
+    segments=(("shank", "thigh"), ("thigh", "trunk"), ("trunk", "upper_arm"), ("upper_arm", "forearm_hand"),
+              ("forearm_hand", "grip"), ("upper_arm", "vertex")),
+    plot_angles=("ankle", "knee", "hip", "shoulder", "elbow"),
+    plot_torques=("ankle", "knee", "hip", "shoulder", "elbow"),
+)
 
 
 def _effort(name: str, cap, count: int) -> tuple[float, float]:

@@ -116,7 +116,7 @@ phases:
 
 graph:
   edges:
-    - {from: lift.end, to: lift.start}
+    - {from: lift.end, to: lift.end}
     - {from: lift.end, to: hold.start}
     - {from: lift.start, to: hold.start}
 solver:

@@ -2,8 +2,8 @@
 
 from pydantic import Field
 
-from motionspec import CostTerm, PluginParams
-from motionspec.registry.plugin import unknown_names
+from motionspec.plugin import Context, CostTerm, Issue, PluginParams, Scalar, Skeleton, check_dofs
+from motionspec.units import AngularVelocity
 
 
 class VelocitySquared(CostTerm):
@@ -15,10 +15,10 @@ class VelocitySquared(CostTerm):
 
     class Params(PluginParams):
         joints: list[str] = Field(min_length=1, description="DOFs whose velocities are penalized.")
-        scale: float = Field(1.0, gt=0, description="Reference angular velocity (rad/s).")
+        scale: AngularVelocity = Field(1.0, gt=0, description="Reference angular velocity (rad/s).")
 
-    def check(self, skeleton):
-        return unknown_names(self.params.joints, skeleton.dof_names, "joints")
+    def check(self, skeleton: Skeleton) -> list[Issue]:
+        return check_dofs(self.params.joints, skeleton, field="joints")
 
-    def integrand(self, ctx, k):
+    def integrand(self, ctx: Context, k: int) -> Scalar:
         return sum((ctx.qd(k, name) / self.params.scale) ** 2 for name in self.params.joints)

@@ -117,7 +117,8 @@ phases:
 graph:
   edges:
     - {from: lift.end, to: hold.start}
-  timeline: [lift, {phase: hold, repeat: 2}]
+    - {from: hold.end, to: hold.start, type: continuity, shift: [pelvis_txx]}
+  timeline: [lift, {phase: hold, repeat: 2, mirror: true}]
 solver:
   name: ipopt
   options:

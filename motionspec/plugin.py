@@ -1,0 +1,104 @@
+"""The public plugin API: everything a cost, constraint or skeleton plugin needs, in one module.
+
+Third-party plugins and motionspec's own built-ins (``motionspec.builtin``)
+import from here and from :mod:`motionspec.units` only; every other module of
+motionspec is internal and may change without notice.  See ``docs/plugins.md``.
+
+Contents:
+
+* base classes: ``CostTerm``, ``ConstraintTerm``, ``SkeletonPreset``,
+  ``PluginParams`` (a plugin's ``Params`` model), ``Row`` (a constraint row),
+  ``Issue`` (a problem ``check`` reports);
+* the typed views a plugin receives: ``Context`` (``ctx`` of ``integrand``,
+  ``value``, ``rows``) and ``PhaseInfo`` (the ``phase`` of ``check``), with
+  ``Scalar`` (a number or a symbolic expression of the backend), ``Vec3``,
+  ``PointState``, ``HeldLoad``, ``MathOps``;
+* the skeleton types: ``Skeleton``, ``Joint``, ``JointKind``, ``Body``, ``Point``;
+* parameter pieces and helpers the built-ins use: ``PhaseTime``/``fraction``,
+  ``Window``/``nodes_in``/``check_window``, ``check_dofs``, ``check_points``,
+  ``unknown_names``, ``dof_quantity``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Annotated, Literal
+
+from pydantic import Field
+
+from motionspec.dynamics.kinematics import PointState
+from motionspec.registry.plugin import (
+    ConstraintTerm,
+    CostTerm,
+    Issue,
+    Plugin,
+    PluginParams,
+    Row,
+    SkeletonPreset,
+    unknown_names,
+)
+from motionspec.registry.types import Context, Expression, HeldLoad, MathOps, PhaseInfo, Scalar, Vec3
+from motionspec.skeleton.model import Body, Joint, JointKind, Point, Skeleton
+
+__all__ = [
+    "Body", "ConstraintTerm", "Context", "CostTerm", "Expression", "HeldLoad", "Issue", "Joint", "JointKind",
+    "MathOps", "PhaseInfo", "PhaseTime", "Plugin", "PluginParams", "Point", "PointState", "Row", "Scalar",
+    "Skeleton", "SkeletonPreset", "Vec3", "Window", "check_dofs", "check_points", "check_window",
+    "dof_quantity", "fraction", "nodes_in", "unknown_names",
+]
+
+# ------------------------------------------------------------------ times
+PhaseTime = Literal["start", "end"] | Annotated[float, Field(ge=0.0, le=1.0)]
+"""A time within a phase: 'start', 'end', or a fraction of the phase duration in [0, 1]."""
+
+
+def fraction(at: str | float) -> float:
+    """Normalized time in [0, 1] of a ``PhaseTime``."""
+    if at == "start":
+        return 0.0
+    if at == "end":
+        return 1.0
+    return float(at)
+
+
+Window = tuple[Annotated[float, Field(ge=0.0, le=1.0)], Annotated[float, Field(ge=0.0, le=1.0)]]
+"""A window of a phase in normalized time, e.g. [0, 0.2] for the double-support part of a step."""
+
+
+def nodes_in(ctx: Context, window: Window | None) -> list[int]:
+    """Indices of the nodes inside a normalized-time window (all nodes when None)."""
+    if window is None:
+        return list(range(ctx.n_nodes))
+    lo, hi = window
+    return [k for k in range(ctx.n_nodes) if lo - 1e-9 <= ctx.s[k] <= hi + 1e-9]
+
+
+def check_window(window: Window | None, field: str = "during") -> list[Issue]:
+    """An issue when a window's start is after its end."""
+    if window is not None and window[0] > window[1]:
+        return [Issue((field,), f"window start {window[0]} is after its end {window[1]}", "swap the two values")]
+    return []
+
+
+# ------------------------------------------------------------------ names
+def check_dofs(names: Sequence[str] | None, skeleton: Skeleton, field: str = "joints",
+               actuated: bool = False) -> list[Issue]:
+    """Issues for names in ``names`` that are not DOFs (``actuated``: not actuated DOFs) of the skeleton."""
+    if names is None:
+        return []
+    known = skeleton.actuated_dofs if actuated else skeleton.dof_names
+    return unknown_names(list(names), known, field, "actuated DOF" if actuated else "DOF")
+
+
+def check_points(names: Sequence[str], skeleton: Skeleton, field: str, kind: str | None = None) -> list[Issue]:
+    """Issues for names that are not points of the skeleton (of ``kind``: contact, grip, collision, marker)."""
+    known = [p.name for p in skeleton.points.values() if kind is None or p.kind == kind]
+    return unknown_names(list(names), known, field, f"{kind} point" if kind else "point")
+
+
+# ------------------------------------------------------------------ values
+def dof_quantity(value: str | float, joint: Joint) -> float:
+    """A joint value in SI: radians for revolute DOFs ('35 deg'), metres for prismatic ones ('0.93 m')."""
+    from motionspec.units import to_si
+
+    return to_si(value, "radian" if joint.kind is JointKind.REVOLUTE else "meter")
