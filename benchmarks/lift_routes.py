@@ -8,8 +8,11 @@ memory is per route) at 20, 40 and 80 nodes:
 * slsqp        — same compiled NLP, values only, scipy SLSQP with finite differences
 
 "e2e" is everything ``solve_phase`` does for the phase (initial guess, build,
-derivatives, solve, evaluation of the result), after the libraries are
-imported; import time is reported apart ("imports") since both routes pay it.
+derivatives, solve, evaluation of the result, the oracle check), after the
+libraries are imported and the spec is loaded; "imports" (heavy libraries,
+motionspec and ``load_spec``) is reported apart since both routes pay it, and
+"process CPU" is the child's whole user + system CPU time — interpreter start,
+imports, spec loading and the solve (result files are not written here).
 
 Prints build / derivative-setup / solve seconds, iterations, objective, peak
 RSS, and the speed-up of each IPOPT route over SLSQP; checks that the
@@ -61,7 +64,13 @@ def run_route(route: str, nodes: int, cache_dir: str) -> dict:
         "solve_s": t["solve_s"], "end_to_end_s": end_to_end, "cache": outcome.cache, "imports_s": imports_s,
         "n_variables": outcome.problem.n_x, "n_constraints": len(outcome.rows.labels),
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "process_cpu_s": _process_cpu(resource),
     }
+
+
+def _process_cpu(resource) -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _child(route: str, nodes: int, cache_dir: str) -> dict:
@@ -91,12 +100,13 @@ def main(argv=None) -> int:
         print(f"nodes {nodes}: objectives ipopt {cold['objective']:.6g} slsqp {slsqp['objective']:.6g} "
               f"({'agree' if agree else 'DISAGREE'} within {args.tolerance:.0%})", flush=True)
     header = f"{'route':<11} {'nodes':>5} {'vars':>4} {'rows':>5} {'imports':>7} {'build':>6} {'deriv':>6} " \
-             f"{'solve':>6} {'e2e s':>6} {'iter':>4} {'RSS MB':>7} {'x slsqp':>7}"
+             f"{'solve':>6} {'e2e s':>6} {'cpu s':>6} {'iter':>4} {'RSS MB':>7} {'x slsqp':>7}"
     print(header)
     for r in rows:
         print(f"{r['route']:<11} {r['nodes']:>5} {r['n_variables']:>4} {r['n_constraints']:>5} {r['imports_s']:7.2f} "
               f"{r['build_s']:6.2f} "
-              f"{r['derivative_setup_s']:6.2f} {r['solve_s']:6.2f} {r['end_to_end_s']:6.2f} {r['iterations']:>4} "
+              f"{r['derivative_setup_s']:6.2f} {r['solve_s']:6.2f} {r['end_to_end_s']:6.2f} "
+              f"{r['process_cpu_s']:6.2f} {r['iterations']:>4} "
               f"{r['peak_rss_mb']:7.0f} {r['speedup_vs_slsqp']:7.1f}")
     print(json.dumps(rows))
     return 0 if ok else 1

@@ -8,15 +8,15 @@ maps them to documented exit codes (see ``docs/cli.md``):
 * 3 - the solver did not converge (results are still written)
 * 4 - a plugin failed to load or misbehaved: ``PluginError``
 * 70 - an internal error: a bug in motionspec, please report it
+* 130 - interrupted by Ctrl-C (SIGINT), 143 - by SIGTERM: ``Interrupted`` (128 + the signal number, the
+  shell's convention); the phases solved so far and the interrupted one's current iterate are written
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:
-    from motionspec.spec.diagnostics import Diagnostic
+from motionspec.diagnostics import Diagnostic, render_plain
 
 
 class MotionspecError(Exception):
@@ -30,14 +30,12 @@ class SpecError(MotionspecError, ValueError):
 
     exit_code = 1
 
-    def __init__(self, diagnostics: Sequence["Diagnostic"], source: str | None = None):
+    def __init__(self, diagnostics: Sequence[Diagnostic], source: str | None = None):
         self.diagnostics = list(diagnostics)
         self.source = source
         super().__init__(self.render())
 
     def render(self) -> str:
-        from motionspec.spec.diagnostics import render_plain
-
         return render_plain(self.diagnostics)
 
 
@@ -60,3 +58,30 @@ class InternalError(MotionspecError, RuntimeError):
         super().__init__(
             f"{message}\nThis is a bug in motionspec, not in your input; please report it with the command you ran."
         )
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT (Ctrl-C) or SIGTERM asked a run to stop; carries what was solved before it stopped.
+
+    A ``KeyboardInterrupt`` (so neither ``except Exception`` in a sweep case or a plugin guard nor anything
+    else meant for errors swallows it, and code that cleans up on Ctrl-C does so on SIGTERM too).
+    ``result`` is the solver's ``SolverResult`` at the iterate where it stopped (None if no solver was
+    running); ``outcomes`` the phase outcomes kept, in solve order, the interrupted phase's last.
+    """
+
+    def __init__(self, signum: int, result=None, outcomes=()):
+        import signal
+
+        self.signum = int(signum)
+        self.result = result
+        self.outcomes = list(outcomes)
+        try:
+            self.signal_name = signal.Signals(self.signum).name
+        except ValueError:
+            self.signal_name = f"signal {self.signum}"
+        super().__init__(f"interrupted by {self.signal_name}")
+
+    @property
+    def exit_code(self) -> int:
+        """128 + the signal number: 130 for SIGINT, 143 for SIGTERM."""
+        return 128 + self.signum

@@ -7,40 +7,22 @@ are the numbers a user tuning nodes or control points needs.
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from motionspec.compile.problem import PhaseProblem, build_problem
 from motionspec.compile.rows import RowTable, evaluate_costs, evaluate_rows
-from motionspec.errors import InternalError
-from motionspec.nlp.solvers import NLP, SOLVERS, SolverResult, solver_capabilities
+from motionspec.errors import InternalError, Interrupted
+from motionspec.nlp.solvers import NLP, SOLVERS, solver_capabilities
+from motionspec.nlp.cache import oracle_key
+from motionspec.nlp.oracle import single_threaded_blas
+from motionspec.nlp.outcome import PhaseOutcome
 from motionspec.nlp.status import Status
 from motionspec.nlp.verify import judge_written_solution, verify_phase
 
 PhaseProgress = Callable[[str, str, dict], None]  # (phase, event, data)
-
-
-@dataclass
-class PhaseOutcome:
-    problem: PhaseProblem
-    result: SolverResult
-    rows: RowTable
-    costs: dict[str, dict[str, float]]
-    timings: dict[str, float]
-    cache: str = "off"  # off | miss | hit
-    n_classes: int = 0
-    extra: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def name(self) -> str:
-        return self.problem.name
-
-    @property
-    def status(self) -> Status:
-        return self.result.status
 
 
 def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None, cache=None,
@@ -63,24 +45,30 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
                                     extra_constraints=extra_constraints)
         scales = anchors.scales()
     derivatives = solver_capabilities(solver).derivatives  # generated derivatives are what the cache stores
-    key = cache.key(task, phase_name, extra_constraints) if cache is not None and derivatives else None
+    memo_key = (oracle_key(task, phase_name, extra_constraints), derivatives)
+    recent = _RECENT.get(memo_key)
+    key = memo_key[0] if cache is not None and derivatives and recent is None else None
     cached = cache.load(key) if key is not None else None
+    source = "memory" if recent is not None else "hit"
+    if recent is None and cached is not None:
+        recent = (cached.oracle, cached.x0, cached.load_s)
     t = time.perf_counter()
-    problem = build_problem(task, phase_name, initial_guess=cached.x0 if cached is not None else None,
-                            scales=cached.scales if cached is not None else scales,
-                            extra_constraints=list(extra_constraints))
+    problem = build_problem(task, phase_name, initial_guess=recent[1] if recent is not None else None,
+                            scales=scales, extra_constraints=list(extra_constraints))
     guess_s = time.perf_counter() - t
     bounds = evaluate_rows(problem, problem.x0)
-    if cached is not None:
-        say(phase_name, "cache", {"hit": True})
-        oracle, cache_state = cached.oracle, "hit"
-        timings = {"build_s": 0.0, "derivative_setup_s": cached.load_s}
+    if recent is not None:
+        say(phase_name, "cache", {"hit": True, "source": source})
+        oracle, cache_state = recent[0], source
+        timings = {"build_s": 0.0, "derivative_setup_s": recent[2] if cached is not None else 0.0}
     else:
         oracle, timings = _oracle(problem, bounds, solver, say)
         cache_state = "off"
         if key is not None:
             cache.store(key, oracle, problem.x0, {t.key: t.scale for t in problem.costs})
             cache_state = "miss"
+    _remember(memo_key, oracle, problem.x0)
+    oracle.set_weights({t.key: t.factor for t in problem.costs})  # weights are inputs of the oracle
     timings["initial_guess_s"] = guess_s
     verify_phase(oracle, problem, problem.x0, bounds, evaluate_costs(problem, problem.x0), "initial guess")
     n_classes = len(oracle.classes)
@@ -90,7 +78,12 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
     def on_iteration(it: int, obj: float, inf_pr: float) -> None:
         say(phase_name, "iteration", {"iteration": it, "objective": obj, "infeasibility": inf_pr})
 
-    result = SOLVERS[solver](nlp, dict(task.solver.options), on_iteration)
+    interrupted = None
+    with single_threaded_blas():
+        try:
+            result = SOLVERS[solver](nlp, dict(task.solver.options), on_iteration)
+        except Interrupted as exc:  # issue 9: keep the current iterate, then stop (re-raised below)
+            interrupted, result = exc, exc.result
     timings["solve_s"] = result.solve_time_s
     rows = evaluate_rows(problem, result.x)
     costs = evaluate_costs(problem, result.x)
@@ -105,7 +98,24 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
     timings["total_s"] = time.perf_counter() - start
     outcome = PhaseOutcome(problem, result, rows, costs, timings, cache_state, n_classes, extra)
     say(phase_name, "done", {"outcome": outcome})
+    if interrupted is not None:
+        interrupted.outcomes.append(outcome)
+        raise interrupted
     return outcome
+
+
+# The oracles of the last few phases solved in this process, by structure key: the anchors of a weighted
+# sum, the weighted solve and the cases of a sweep worker differ only in weights, which the oracle takes
+# as inputs, so they share one build.  Small: a delivery phase's oracle holds tens of MB of SX.
+_RECENT: "OrderedDict[tuple[str, bool], tuple]" = OrderedDict()
+RECENT_ORACLES = 2
+
+
+def _remember(key: tuple[str, bool], oracle, x0: np.ndarray) -> None:
+    _RECENT[key] = (oracle, np.array(x0, dtype=float), 0.0)
+    _RECENT.move_to_end(key)
+    while len(_RECENT) > RECENT_ORACLES:
+        _RECENT.popitem(last=False)
 
 
 def _oracle(problem: PhaseProblem, bounds: RowTable, solver: str, say):
@@ -129,10 +139,15 @@ def _oracle(problem: PhaseProblem, bounds: RowTable, solver: str, say):
 
 def solve_task(task, *, progress: PhaseProgress | None = None, cache=None, phases: list[str] | None = None
                ) -> list[PhaseOutcome]:
-    """Solve a task: its phase graph in dependency order (or the named phases alone, without edges)."""
+    """Solve a task: its phase graph in dependency order (or the named phases alone: no edges between
+    phases, but each keeps the graph's conditions inside it, such as a repeated step's periodicity)."""
+    from motionspec.graph.model import PhaseGraph, phase_conditions
+
     if phases:
-        return [solve_phase(task, name, progress=progress, cache=cache) for name in phases]
-    from motionspec.graph.model import PhaseGraph
+        from motionspec.graph.sequential import solve_in_order  # keeps solved phases when interrupted
+
+        return list(solve_in_order(phases, lambda name, _solved: solve_phase(
+            task, name, progress=progress, cache=cache, extra_constraints=phase_conditions(task, name))).values())
 
     graph = PhaseGraph.from_task(task)
     if task.solve.strategy == "simultaneous":
@@ -151,7 +166,7 @@ def converged(outcomes: list[PhaseOutcome]) -> bool:
 
 
 def overall_status(outcomes: list[PhaseOutcome]) -> Status:
-    for status in (Status.ERROR, Status.CONSTRAINTS_VIOLATED, Status.INFEASIBLE, Status.ITERATION_LIMIT,
+    for status in (Status.INTERRUPTED, Status.ERROR, Status.CONSTRAINTS_VIOLATED, Status.INFEASIBLE, Status.ITERATION_LIMIT,
                    Status.ACCEPTABLE):
         if any(o.status is status for o in outcomes):
             return status

@@ -16,12 +16,13 @@ Contents:
 * the skeleton types: ``Skeleton``, ``Joint``, ``JointKind``, ``Body``, ``Point``;
 * parameter pieces and helpers the built-ins use: ``PhaseTime``/``fraction``,
   ``Window``/``nodes_in``/``check_window``, ``check_dofs``, ``check_points``,
-  ``unknown_names``, ``dof_quantity``.
+  ``unknown_names``, ``dof_quantity``, ``BetweenNodes``/``limit_rows`` (bounds that
+  hold between the nodes too).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Annotated, Literal
 
 from pydantic import Field
@@ -41,10 +42,10 @@ from motionspec.registry.types import Context, Expression, HeldLoad, MathOps, Ph
 from motionspec.skeleton.model import Body, Joint, JointKind, Point, Skeleton
 
 __all__ = [
-    "Body", "ConstraintTerm", "Context", "CostTerm", "Expression", "HeldLoad", "Issue", "Joint", "JointKind",
+    "BetweenNodes", "Body", "ConstraintTerm", "Context", "CostTerm", "Expression", "HeldLoad", "Issue", "Joint", "JointKind",
     "MathOps", "PhaseInfo", "PhaseTime", "Plugin", "PluginParams", "Point", "PointState", "Row", "Scalar",
     "Skeleton", "SkeletonPreset", "Vec3", "Window", "check_dofs", "check_points", "check_window",
-    "dof_quantity", "fraction", "nodes_in", "unknown_names",
+    "dof_quantity", "fraction", "limit_rows", "nodes_in", "unknown_names",
 ]
 
 # ------------------------------------------------------------------ times
@@ -102,3 +103,42 @@ def dof_quantity(value: str | float, joint: Joint) -> float:
     from motionspec.units import to_si
 
     return to_si(value, "radian" if joint.kind is JointKind.REVOLUTE else "meter")
+
+
+# ------------------------------------------------------------------ bounds between the nodes
+BetweenNodes = Literal["hull", "grid", "nodes"]
+"""Where a bound on a coordinate holds: ``hull`` everywhere (rows on the control points of a
+transcription with the convex-hull property, B-splines; others fall back to ``grid``), ``grid``
+at the nodes and at ``grid_points`` extra uniform times, ``nodes`` at the nodes only."""
+
+
+def limit_rows(ctx: Context, name: str, value: Callable[[Callable[[str], Scalar]], Scalar], lower: float,
+               upper: float, between_nodes: BetweenNodes = "hull", grid_points: int = 101,
+               window: Window | None = None) -> Iterator[Row]:
+    """Rows ``lower <= value(q) <= upper`` for a quantity *linear* in the joint coordinates.
+
+    ``value(q_of)`` computes the quantity from a reader ``q_of(dof)`` (for a joint: ``lambda q: q(dof)``;
+    for a derived angle: ``angle.value``).  Because it is linear (with a constant offset) and a
+    B-spline's basis sums to 1, the quantity's own control points are ``value`` of the DOFs'
+    control points, and bounding those (``hull``) bounds the curve at every s: conservative, cheap
+    and linear.  ``grid`` uses ``ctx.q_at`` at ``grid_points`` uniform times in the window plus the
+    nodes.  A ``window`` other than the whole phase uses ``grid`` for ``hull`` (a control point also
+    shapes the curve outside the window).
+    """
+    if between_nodes == "hull" and ctx.convex_hull and window is None:
+        points = {dof: ctx.control_points(dof) for dof in ctx.skeleton.dof_names}
+        count = len(next(iter(points.values())))
+        for j in range(count):
+            s = 0.0 if j == 0 else (1.0 if j == count - 1 else None)  # clamped ends: P_0 = q(0), P_n = q(1)
+            yield Row(f"{name}@P{j}", value(lambda dof, j=j: points[dof][j]), lower, upper, s=s)
+        return
+    nodes = nodes_in(ctx, window)
+    for k in nodes:
+        yield Row(f"{name}@{k}", value(lambda dof, k=k: ctx.q(k, dof)), lower, upper, s=float(ctx.s[k]))
+    if between_nodes == "nodes":
+        return
+    lo, hi = window if window is not None else (0.0, 1.0)
+    taken = [float(ctx.s[k]) for k in nodes]
+    for s in (lo + (hi - lo) * i / (grid_points - 1) for i in range(grid_points)):
+        if min((abs(s - t) for t in taken), default=1.0) > 1e-9:
+            yield Row(f"{name}@s={s:.6g}", value(lambda dof, s=s: ctx.q_at(s, dof)), lower, upper, s=s)

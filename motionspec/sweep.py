@@ -5,8 +5,12 @@ value; ``--couple NAME=EXPR`` sets a sibling key from the swept ones
 (``load_jerk=1-effort``: the key next to the swept ``...terms.effort``).  Every
 case is solved in a worker process and written to ``OUT/cases/<id>/``; a failed
 case is recorded and the others continue; a re-run skips finished cases
-(resume).  With anchor normalization the anchors are solved once for all
-cases and passed as fixed scales.  ``OUT/sweep.csv`` tabulates every case.
+(resume).  Each case has its own process: a worker that is killed (or runs
+out of memory) fails its case only.  Ctrl-C or SIGTERM stops the sweep: the
+workers are sent SIGTERM (their solves stop within about a second), the
+finished cases are kept and tabulated, and a re-run resumes the others.
+With anchor normalization the anchors are solved once for all cases and
+passed as fixed scales.  ``OUT/sweep.csv`` tabulates every case.
 
 The number of cases is bounded (``max_cases``, the CLI's ``--max-cases``,
 default 10 000) and counted from the ranges before any case is built, so a
@@ -18,25 +22,22 @@ or infinite value is written as null / an empty cell.
 from __future__ import annotations
 
 import ast
-import csv
-import io
 import itertools
 import json
 import math
 import operator
 import os
-import secrets
 import time
 import traceback
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from motionspec.errors import SpecError
+from motionspec.errors import Interrupted, SpecError
 from motionspec.spec.diagnostics import Diagnostic
+from motionspec.spec.ranges import range_count
 
 
 @dataclass
@@ -47,25 +48,6 @@ class Case:
 
 
 DEFAULT_MAX_CASES = 10_000
-
-
-def range_count(text: str) -> int:
-    """How many values 'start:step:stop' stands for (inclusive), without building them; ValueError if invalid."""
-    parts = text.split(":")
-    if len(parts) != 3:
-        raise ValueError(f"{text!r} is not start:step:stop")
-    try:
-        start, step, stop = (float(v) for v in parts)
-    except ValueError:
-        raise ValueError(f"{text!r} is not start:step:stop (three numbers)") from None
-    if not all(math.isfinite(v) for v in (start, step, stop)):
-        raise ValueError(f"{text!r}: start, step and stop must be finite numbers")
-    if step <= 0:
-        raise ValueError(f"the step of {text!r} must be positive")
-    if stop < start:
-        raise ValueError(f"the stop of {text!r} is below its start")
-    count = math.floor((stop - start) / step + 1e-9) + 1 if (stop - start) / step < 1e18 else 10**18
-    return int(count)
 
 
 def parse_range(text: str, max_count: int | None = None) -> list[float]:
@@ -318,20 +300,21 @@ def run_sweep(spec_path: str, cases: list[Case], out: Path, workers: int, extra:
     args = [(spec_path, c, str(out / "cases" / c.id), list(extra) + fixed, list(measured), list(allow_paths))
             for c in todo]
     workers = min(workers, len(args), 4 * (os.cpu_count() or 1))  # never more processes than cases
-    if workers <= 1:
-        for a in args:
-            row = run_case(*a)
-            rows[row["case"]] = row
-            if report:
-                report(row, len(rows), total)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(run_case, *a) for a in args]
-            for future in as_completed(futures):
-                row = future.result()
-                rows[row["case"]] = row
-                if report:
-                    report(row, len(rows), total)
+
+    def finished(row: dict) -> None:
+        rows[row["case"]] = row
+        if report:
+            report(row, len(rows), total)
+
+    try:
+        if workers <= 1:
+            for a in args:
+                finished(run_case(*a))
+        else:
+            run_in_workers(args, workers, finished)
+    except Interrupted:  # SIGINT/SIGTERM: the table of the finished cases; a re-run resumes the others
+        write_table(out / "sweep.csv", [rows[c.id] for c in cases if c.id in rows])
+        raise
     ordered = [rows[c.id] for c in cases]
     if anchors:
         for row in ordered:  # normalized values (eq. 6) from the shared anchors
@@ -342,6 +325,119 @@ def run_sweep(spec_path: str, cases: list[Case], out: Path, workers: int, extra:
                         row[f"{term}.normalized"] = (row[term] - low) / span
     write_table(out / "sweep.csv", ordered)
     return ordered
+
+
+GRACE_S = 5.0  # how long stopped workers get to finish their solver iteration before they are killed
+
+
+def run_in_workers(args: list[tuple], workers: int, finished: Callable[[dict], None]) -> None:
+    """Run ``run_case(*a)`` for each ``a`` in its own process, at most ``workers`` at once; ``finished(row)`` each.
+
+    A case's row is what its worker wrote to ``case.json``.  A worker that dies without one (killed,
+    out of memory) makes its case a failed row, and the sweep goes on.  On SIGINT/SIGTERM in this
+    process (``Interrupted``) or any other exception, every running worker is sent SIGTERM (its solve
+    stops within about a second), killed after ``GRACE_S``, and the exception is re-raised.  Workers
+    ignore SIGINT (Ctrl-C reaches the whole process group; this process decides) and, on Linux, get
+    SIGTERM if this process dies, even by SIGKILL.
+    """
+    import multiprocessing
+    from multiprocessing.connection import wait
+
+    _preload()  # imported once here, not in every forked worker
+    context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else None)
+    pending = list(args)
+    running: dict = {}  # sentinel -> (process, args, start time)
+    try:
+        while pending or running:
+            while pending and len(running) < workers:
+                a = pending.pop(0)
+                (Path(a[2]) / "case.json").unlink(missing_ok=True)  # a stale row must not stand for this run
+                process = context.Process(target=_worker, args=(os.getpid(), *a), name=f"motionspec-{a[1].id}",
+                                          daemon=True)
+                process.start()
+                running[process.sentinel] = (process, a, time.perf_counter())
+            for sentinel in wait(list(running)):
+                process, a, started = running.pop(sentinel)
+                process.join()
+                finished(_worker_row(process.exitcode, a, time.perf_counter() - started))
+    except BaseException:
+        stop_workers([process for process, _, _ in running.values()])
+        raise
+
+
+def _preload() -> None:
+    import motionspec.compile.pyomo_model  # noqa: F401 - Pyomo
+    import motionspec.nlp.build  # noqa: F401 - CasADi
+    import motionspec.pipeline  # noqa: F401
+    import motionspec.results.files  # noqa: F401
+
+
+def _worker(parent: int, *args) -> None:
+    """A worker process: one case; Ctrl-C is the parent's to handle; SIGTERM stops it (exit 143)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent)
+    try:
+        run_case(*args)
+    except Interrupted as exc:
+        os._exit(exc.exit_code)
+
+
+def _die_with_parent(parent: int) -> None:
+    """Linux: SIGTERM this process when its parent dies (prctl PR_SET_PDEATHSIG); elsewhere nothing."""
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(143)
+
+
+def _worker_row(exitcode: int | None, args: tuple, elapsed: float) -> dict:
+    """The row a finished worker wrote, or a failed row naming how its process ended (written to case.json)."""
+    import signal
+
+    _, case, directory, *_ = args
+    path = Path(directory) / "case.json"
+    try:
+        row = json.loads(path.read_text(encoding="utf-8"))
+        if isinstance(row, dict) and row.get("case") == case.id:
+            return row
+    except (OSError, UnicodeDecodeError, ValueError):
+        pass
+    if exitcode is not None and exitcode < 0:
+        try:
+            how = f"was killed by {signal.Signals(-exitcode).name}"
+        except ValueError:
+            how = f"was killed by signal {-exitcode}"
+    else:
+        how = f"exited with code {exitcode} without a result"
+    row = {"case": case.id, **case.values, "status": "failed", "error": f"the worker process {how}",
+           "wall_time_s": elapsed}
+    write_json(path, row)
+    return row
+
+
+def stop_workers(processes: list, grace_s: float = GRACE_S) -> None:
+    """SIGTERM each live worker, wait up to ``grace_s`` for all, SIGKILL the rest."""
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    deadline = time.monotonic() + grace_s
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+        if process.is_alive():
+            process.kill()
+            process.join()
 
 
 def _finished(path: Path) -> dict | None:
@@ -356,27 +452,11 @@ def _finished(path: Path) -> dict | None:
 
 
 def write_json(path: Path, value) -> None:
-    """Strict JSON (NaN and infinities as null), written atomically."""
-    from motionspec.results.files import dumps
+    """Strict JSON (NaN and infinities as null), written atomically (``results.io``); creates the folder."""
+    from motionspec.results.io import write_json as write
 
-    _write_atomic(path, dumps(value, indent=1))
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary sibling, then rename it over ``path`` (never a half-written file)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{secrets.token_hex(6)}.tmp")
-    try:
-        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
-        with os.fdopen(os.open(tmp, flags, 0o644), "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    write(path, value, indent=1)
 
 
 def _cell(value):
@@ -388,9 +468,8 @@ def _cell(value):
 
 def write_table(path: Path, rows: list[dict]) -> None:
     """sweep.csv: one row per case, the union of every case's keys as columns (tracebacks stay in case.json)."""
+    from motionspec.results.io import write_csv
+
     columns = list(dict.fromkeys(k for r in rows for k in r if k != "traceback"))
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, columns, restval="", extrasaction="ignore", lineterminator="\n")
-    writer.writeheader()
-    writer.writerows({k: _cell(v) for k, v in r.items()} for r in rows)
-    _write_atomic(path, buffer.getvalue())
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(path, columns, ([_cell(r.get(c)) for c in columns] for r in rows))

@@ -8,7 +8,10 @@
 #   step time 0.50 s    (0.96 m/s, a typical loaded walking speed)
 #   double support 10 % of a carrying step (25 % in the transitions), mid-swing at 60 % of the step
 #   (knee flexion, eq. 17: 60 +- 10 deg)
-#   carrying posture: the upper body at the lift's end posture (spine 8, shoulder 4, elbow 67 deg)
+#   carrying posture: the upper body at the lift's end posture (lumbar 8, shoulder 5, elbow 67 deg)
+#   boundary postures (lift start/end, unload start/end): inverse kinematics of this skeleton for the box
+#         and foot targets below, nearest to the postures of the earlier hip-centred spine joint, box clear
+#         of the body, static COM of body + box 2 cm inside the foot; `python specs/boundary_postures.py`
 #   feet: heel 0.23 and ball 0.50 foot lengths behind/in front of the ankle (foot = 0.152 x stature);
 #         with this subject heel -0.0613 m, ball +0.1334 m, toe tip +0.2054 m from the ankle
 version: 1
@@ -57,17 +60,17 @@ phases:
       - name: load_position
         label: box_at_waist
         params: {at: end, x: 0.35 m, z: 0.95 m, tolerance: 2 cm}
-      - name: posture                                     # eq. 16; inverse kinematics of this skeleton
+      - name: posture                                     # eq. 16; specs/boundary_postures.py (trunk 89 deg)
         params:
           at: start
-          values: {pelvis_tilt: 43 deg, spine: 35 deg, shoulder: 78 deg, elbow: 12 deg, hip_r: 100 deg,
-                   knee_r: 86 deg, ankle_r: 26 deg, mtp_r: 0 deg, hip_l: 100 deg, knee_l: 86 deg,
-                   ankle_l: 26 deg, mtp_l: 0 deg}
+          values: {pelvis_tilt: 47 deg, lumbar: 42 deg, shoulder: 88 deg, elbow: 15 deg, hip_r: 104 deg,
+                   knee_r: 87 deg, ankle_r: 30 deg, mtp_r: 0 deg, hip_l: 104 deg, knee_l: 87 deg,
+                   ankle_l: 30 deg, mtp_l: 0 deg}
       - name: posture
         label: posture_end
         params:
           at: end
-          values: {pelvis_tilt: 0 deg, spine: 8 deg, shoulder: 4 deg, elbow: 67 deg, hip_r: 2 deg,
+          values: {pelvis_tilt: 1 deg, lumbar: 8 deg, shoulder: 5 deg, elbow: 67 deg, hip_r: 2 deg,
                    knee_r: 4 deg, ankle_r: 3 deg, mtp_r: 0 deg, hip_l: 2 deg, knee_l: 4 deg,
                    ankle_l: 3 deg, mtp_l: 0 deg}
 
@@ -172,7 +175,7 @@ phases:
       - {name: box_body_clearance}                        # eq. 15
       - {name: knee_flexion, params: {joint: knee_r, at: 0.6}}      # eq. 17
       - name: tracking                                    # eq. 18: upper body at the carrying posture
-        params: {values: {spine: 8 deg, shoulder: 4 deg, elbow: 67 deg}}
+        params: {values: {lumbar: 8 deg, shoulder: 5 deg, elbow: 67 deg}}
       - name: tracking                                    # the measured walking speed (assumed 0.96 m/s) +- 25 %
         label: walking_speed
         params: {values: {pelvis_tx: 0.96 m/s}, tolerance: 0.24 m/s, quantity: qd}
@@ -249,16 +252,16 @@ phases:
       - name: posture                                     # eq. 16: standing, as at the end of the lift
         params:
           at: start
-          values: {pelvis_tilt: 0 deg, spine: 8 deg, shoulder: 4 deg, elbow: 67 deg, hip_r: 2 deg,
+          values: {pelvis_tilt: 1 deg, lumbar: 8 deg, shoulder: 5 deg, elbow: 67 deg, hip_r: 2 deg,
                    knee_r: 4 deg, ankle_r: 3 deg, mtp_r: 0 deg, hip_l: 2 deg, knee_l: 4 deg,
                    ankle_l: 3 deg, mtp_l: 0 deg}
       - name: posture                                     # inverse kinematics for the box on the table
         label: posture_end
         params:
           at: end
-          values: {pelvis_tilt: 27 deg, spine: 21 deg, shoulder: 43 deg, elbow: 42 deg, hip_r: 50 deg,
-                   knee_r: 39 deg, ankle_r: 15 deg, mtp_r: 0 deg, hip_l: 50 deg, knee_l: 39 deg,
-                   ankle_l: 15 deg, mtp_l: 0 deg}
+          values: {pelvis_tilt: 29 deg, lumbar: 25 deg, shoulder: 50 deg, elbow: 42 deg, hip_r: 52 deg,
+                   knee_r: 39 deg, ankle_r: 16 deg, mtp_r: 0 deg, hip_l: 52 deg, knee_l: 39 deg,
+                   ankle_l: 16 deg, mtp_l: 0 deg}
 
 graph:
   edges:

@@ -31,9 +31,11 @@ phases:
     description: From a squat-stoop at the box on the floor to upright standing holding it at waist height.
     # Lift duration: not given in the paper's text; 1.2 s assumed (typical self-paced floor-to-waist lifts).
     duration: 1.2 s
-    # Table 2: 4 control points per DOF -> 14 x 4 = 56 design variables.
+    # Table 2: 4 control points per DOF -> 14 x 4 = 56 design variables.  Here 6 (84 variables): with 4,
+    # 'rest' at both ends leaves every DOF the same smoothstep profile and the feet cannot stay on their
+    # marks (locally infeasible, measured); see docs/lift.md, "Rest at the ends".
     transcription:
-      bspline: {control_points: 4}
+      bspline: {control_points: 6}
     nodes: 21
     # Both feet on the floor; in the symmetric sagittal model they coincide, so each carries half of
     # the ground reaction, applied at the zero-moment point (the paper's two-step inverse procedure).
@@ -44,7 +46,7 @@ phases:
       - name: torque_squared          # eq. 9, sum over the 11 body joints (i = 4..n)
         weight: 1.0
     constraints:
-      - name: joint_limits            # eq. 10
+      - name: joint_limits            # eq. 10, on the control points: the limits hold between the nodes too
       - name: torque_limits           # eq. 11
       - name: foot_contact            # eq. 12: both feet flat, ankles at x = 0 (the paper's measured footprint)
         params:
@@ -68,35 +70,37 @@ phases:
         params: {at: end, x: 0.35 m, z: 0.95 m, tolerance: 2 cm}
       - name: posture                 # eq. 16 at t = 0, epsilon = 10 deg
         # Start posture: not tabulated in the paper; computed by inverse kinematics of this skeleton for
-        # the box centre 0.40 m in front of the ankles and 0.13 m high (box on the floor), feet flat,
-        # knee flexion ~85 deg and ankle dorsiflexion ~25 deg (a squat-stoop).
+        # the box centre 0.40 m in front of the ankles and 0.13 m high (box on the floor), feet flat, box
+        # clear of the body, static COM of body + box 2 cm inside the foot, nearest to a squat-stoop with
+        # knee flexion ~85 deg and ankle dorsiflexion ~25 deg: `python specs/boundary_postures.py`.
+        # The trunk pitches 89 deg forward in the world (pelvis_tilt + lumbar).
         params:
           at: start
           tolerance: 10 deg
           values:
-            pelvis_tilt: 43 deg
-            spine: 35 deg
-            shoulder: 78 deg
-            elbow: 12 deg
-            hip_r: 100 deg
-            knee_r: 86 deg
-            ankle_r: 26 deg
+            pelvis_tilt: 47 deg
+            lumbar: 42 deg
+            shoulder: 88 deg
+            elbow: 15 deg
+            hip_r: 104 deg
+            knee_r: 87 deg
+            ankle_r: 30 deg
             mtp_r: 0 deg
-            hip_l: 100 deg
-            knee_l: 86 deg
-            ankle_l: 26 deg
+            hip_l: 104 deg
+            knee_l: 87 deg
+            ankle_l: 30 deg
             mtp_l: 0 deg
       - name: posture                 # eq. 16 at t = T
         label: posture_end
         # End posture: upright, box centre 0.35 m in front of the ankles at 0.95 m (waist height),
-        # again from inverse kinematics of this skeleton.
+        # again from inverse kinematics of this skeleton (specs/boundary_postures.py).
         params:
           at: end
           tolerance: 10 deg
           values:
-            pelvis_tilt: 0 deg
-            spine: 8 deg
-            shoulder: 4 deg
+            pelvis_tilt: 1 deg
+            lumbar: 8 deg
+            shoulder: 5 deg
             elbow: 67 deg
             hip_r: 2 deg
             knee_r: 4 deg
@@ -106,6 +110,8 @@ phases:
             knee_l: 4 deg
             ankle_l: 3 deg
             mtp_l: 0 deg
+      - name: rest                    # the box rests on the floor at the grip and is held still at the end:
+        params: {at: [start, end]}    # every q-dot = 0 (not in the paper's Table 1; see docs/lift.md)
 
 solver:
   name: ipopt

@@ -9,10 +9,8 @@
 
 from __future__ import annotations
 
-import io
 import json
 import re
-import tokenize
 from pathlib import Path
 
 import numpy as np
@@ -36,11 +34,25 @@ def _preset_names() -> set[str]:
 
 
 def _code_strings_and_names(path: Path) -> list[tuple[int, str]]:
-    """(line, text) of every string literal and identifier (comments excluded) in a source file."""
+    """(line, text) of every string literal and identifier in a source file; comments and docstrings (prose
+    about the domain, e.g. "the lumbar moment") are excluded, f-string text and every name are kept."""
+    import ast
+
+    tree = ast.parse(path.read_text())
+    docstrings = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and node.body:
+            first = node.body[0]
+            if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant):
+                docstrings.add(id(first.value))
     out = []
-    for tok in tokenize.generate_tokens(io.StringIO(path.read_text()).readline):
-        if tok.type in (tokenize.STRING, tokenize.NAME):
-            out.append((tok.start[0], tok.string))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in docstrings:
+            out.append((node.lineno, node.value))
+        elif isinstance(node, ast.Name):
+            out.append((node.lineno, node.id))
+        elif isinstance(node, ast.Attribute):
+            out.append((node.lineno, node.attr))
     return out
 
 
@@ -79,7 +91,7 @@ def test_presets_declare_their_roles(preset):
         assert [f.name for f in roles.feet] == ["right", "left"]
         assert {"hindfoot_r", "hindfoot_l"} <= set(roles.contact_bodies)
         assert sk.mirror_name("heel_l") == "heel_r" and sk.mirror_name("hip_r") == "hip_l"
-        assert sk.mirror_name("spine") == "spine"
+        assert sk.mirror_name("lumbar") == "lumbar"
     else:  # feet fixed: no floating base, nothing walks, no feet modelled
         assert roles.forward is None and roles.floating_base == () and roles.feet == ()
         assert sk.forward_axis() is None

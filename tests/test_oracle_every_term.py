@@ -24,7 +24,7 @@ NODES = 6
 # Builtins no bundled spec uses: (spec, phase, params).
 EXPLICIT = {
     "rest": ("lift_2d.yaml", "lift", {"at": ["start", "end"]}),
-    "boundary_from": ("lift_2d.yaml", "lift", {"at": "start", "q": {"knee_r": 0.3, "spine": -0.2},
+    "boundary_from": ("lift_2d.yaml", "lift", {"at": "start", "q": {"knee_r": 0.3, "lumbar": -0.2},
                                                "qd": {"knee_r": 0.1}, "qdd": {"hip_r": 0.5}}),
     "periodic": ("box_delivery_2d.yaml", "carry", {}),
     "velocity_corridor": ("lift_2d_moo.yaml", "lift", lambda: {"file": _corridor_file(), "z": 1.5}),

@@ -23,7 +23,7 @@ from conftest import SPECS
 from derivative_checks import check_derivatives
 
 N_NODES = 6
-DOFS = ("spine", "knee_r", "hip_r", "pelvis_tz")
+DOFS = ("lumbar", "knee_r", "hip_r", "pelvis_tz")
 FUNCTIONS = ("id", "sin", "cos", "square")
 
 
@@ -137,13 +137,13 @@ def test_rows_relative_to_a_middle_node_keep_their_sign(base_problem):
     from motionspec.registry.plugin import ConstraintTerm, Row
 
     class FromMiddle(ConstraintTerm):
-        """Every node's spine angle within 0.1 rad of the middle node's."""
+        """Every node's lumbar angle within 0.1 rad of the middle node's."""
 
         def rows(self, ctx):
             mid = ctx.n_nodes // 2
             for k in range(ctx.n_nodes):
                 if k != mid:
-                    yield Row(f"d{k}", ctx.q(k, "spine") - ctx.q(mid, "spine"), -0.1, 0.1)
+                    yield Row(f"d{k}", ctx.q(k, "lumbar") - ctx.q(mid, "lumbar"), -0.1, 0.1)
 
     problem, _, oracle = _compile(base_problem, [], [Term("from_middle", "from_middle", "constraint", FromMiddle())])
     x = _point(problem, np.random.default_rng(0))
@@ -174,7 +174,7 @@ def test_a_wrong_oracle_is_an_internal_error_naming_the_term(base_problem, monke
     from motionspec.compile.rows import evaluate_costs, evaluate_rows
     from motionspec.nlp.verify import OracleMismatch, verify_phase
 
-    costs, constraints = _terms([Piece(1.0, "sin", (Leaf(True, 0, "spine", 0), Leaf(True, 1, "knee_r", 0)))],
+    costs, constraints = _terms([Piece(1.0, "sin", (Leaf(True, 0, "lumbar", 0), Leaf(True, 1, "knee_r", 0)))],
                                 [Piece(0.5, "square", (Leaf(True, 0, "hip_r", 1),))])
     problem, _, oracle = _compile(base_problem, costs, constraints)
     x = _point(problem, np.random.default_rng(3))
@@ -184,3 +184,32 @@ def test_a_wrong_oracle_is_an_internal_error_naming_the_term(base_problem, monke
     with pytest.raises(OracleMismatch, match="random_rows") as info:
         verify_phase(oracle, problem, x, evaluate_rows(problem, x), evaluate_costs(problem, x), "solution")
     assert info.value.exit_code == 70 and info.value.terms == ["random_rows"]
+
+
+def test_cost_weights_are_inputs_of_one_oracle():
+    """An oracle built for one set of weights, re-weighted, equals the oracle built for the other weights."""
+    from motionspec.compile.problem import build_problem
+    from motionspec.compile.pyomo_model import compile_phase
+    from motionspec.nlp.build import build_oracle
+    from motionspec.nlp.cache import oracle_key
+    from motionspec.spec.loader import load_spec
+
+    def oracle_for(effort: float, jerk: float):
+        task = load_spec(SPECS / "lift_2d_moo.yaml", ["phases.lift.nodes=9", "objective.weighted_sum.normalize=none",
+                                                     f"objective.weighted_sum.terms={{effort: {effort}, "
+                                                     f"load_jerk: {jerk}}}"])
+        problem = build_problem(task, "lift")
+        return task, problem, build_oracle(compile_phase(problem))
+
+    task_a, problem, reused = oracle_for(1.0, 0.0)
+    task_b, _, fresh = oracle_for(0.3, 0.7)
+    assert oracle_key(task_a, "lift") == oracle_key(task_b, "lift"), "weights must not change the structure key"
+    reused.set_weights({"effort": 0.3, "load_jerk": 0.7})
+    rng = np.random.default_rng(5)
+    x = problem.x0 + rng.normal(scale=0.05, size=problem.n_x)
+    lam = rng.normal(size=fresh.n_g)
+    assert reused.objective(x) == pytest.approx(fresh.objective(x), rel=1e-12)
+    np.testing.assert_allclose(reused.gradient(x), fresh.gradient(x), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(reused.hessian(x, lam, 0.6), fresh.hessian(x, lam, 0.6), rtol=1e-10, atol=1e-12)
+    with pytest.raises(ValueError, match="cost terms"):
+        reused.set_weights({"effort": 1.0})

@@ -98,7 +98,7 @@ def test_every_context_implements_the_protocol():
     members = [n for n in dir(api.Context) if not n.startswith("_")]
     assert {"q", "tau", "point", "body_point", "ground_wrench", "zmp", "com", "load_state", "s"} <= set(members)
     methods = [n for n in members if inspect.isfunction(getattr(api.Context, n))]
-    assert len(methods) == 16  # the attributes (skeleton, s, load, ...) are checked on an instance below
+    assert len(methods) == 17  # the attributes (skeleton, s, load, ...) are checked on an instance below
     for cls in (NumericPhaseContext, PyomoPhaseContext):
         for name in methods:
             ours, theirs = getattr(api.Context, name), getattr(cls, name, None)
@@ -288,7 +288,7 @@ def test_docs_examples_are_the_shipped_example_and_compile_in_a_phase():
                 duration: 1 s
                 nodes: 6
                 transcription: {bspline: {control_points: 5}}
-                costs: [{name: docs.velocity_squared, params: {joints: [spine, elbow], scale: 90 deg/s}}]
+                costs: [{name: docs.velocity_squared, params: {joints: [lumbar, elbow], scale: 90 deg/s}}]
                 constraints:
                   - name: docs.points_above
                     params: {points: [grip, vertex], height: 5 cm, max_speed: 2 m/s, during: [0.2, 0.8]}

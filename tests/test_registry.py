@@ -66,7 +66,7 @@ def test_example_plugin_validates_in_a_spec():
             transcription: {bspline: {control_points: 4}}
             costs:
               - name: example.velocity_squared
-                params: {joints: [spine, elbw], scale: 2}
+                params: {joints: [lumbar, elbw], scale: 2}
     """)
     with pytest.raises(SpecError) as info:
         load_spec_text(text)

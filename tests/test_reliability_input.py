@@ -306,7 +306,7 @@ def test_non_finite_or_absurd_mass_and_duration_are_rejected_by_check(old, new):
     assert old in text
     with pytest.raises(SpecError) as info:
         load_spec_text(text.replace(old, new, 1), "lift.yaml")
-    (d,) = info.value.diagnostics
+    (d,) = [d for d in info.value.diagnostics if d.path and d.path[-1] == old.split(":")[0]]
     assert d.line is not None and any(w in d.message for w in ("finite", "out of range", "too short"))
 
 
@@ -346,6 +346,7 @@ def test_no_number_of_a_bundled_spec_may_be_nan_or_infinite(spec, bad):
     from motionspec.spec.yamlio import read_yaml_file
 
     data, smap = read_yaml_file(SPECS / spec)
+    validate_data(data, smap)  # valid as bundled: each failure below is the replaced number's
     numbers = [(path, unit) for path, unit in _numbers(data) if path[:2] != ("sweep", "couple")]  # expressions
     assert len(numbers) > 40
     passed = []

@@ -83,6 +83,7 @@ def test_an_exception_during_the_write_leaves_no_summary(tmp_path, solved, monke
 
 def test_a_failed_overwrite_leaves_the_previous_results_complete(tmp_path, solved, monkeypatch):
     import motionspec.results.files as files
+    import motionspec.results.io as io
     from motionspec.results.manifest import verify_results
 
     out = tmp_path / "out"
@@ -92,7 +93,7 @@ def test_a_failed_overwrite_leaves_the_previous_results_complete(tmp_path, solve
     def full(path, text):
         raise OSError(28, "No space left on device", str(path))
 
-    monkeypatch.setattr(files, "_write_text", full)
+    monkeypatch.setattr(io, "write_text", full)  # every CSV and JSON file is written through it
     with pytest.raises(files.OutputError, match="No space left") as err:
         _write(out, solved, overwrite=True)
     assert err.value.exit_code == 2

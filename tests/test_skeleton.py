@@ -12,7 +12,7 @@ from motionspec import Skeleton
 from motionspec.errors import SkeletonError
 from motionspec.skeleton.model import WORLD, Body, Joint, JointKind
 
-PAPER_ORDER = ["pelvis_tx", "pelvis_tz", "pelvis_tilt", "spine", "shoulder", "elbow",
+PAPER_ORDER = ["pelvis_tx", "pelvis_tz", "pelvis_tilt", "lumbar", "shoulder", "elbow",  # paper 000: "spine"
                "hip_r", "knee_r", "ankle_r", "mtp_r", "hip_l", "knee_l", "ankle_l", "mtp_l"]
 
 
@@ -53,8 +53,41 @@ def test_flexion_is_positive(lift_skeleton):
     q[sk.dof_index["knee_r"]] = math.radians(30)
     assert sk.point_position("c_ankle_r", q)[0] < -0.1
     q = np.zeros(sk.n_dof)
-    q[sk.dof_index["spine"]] = math.radians(30)
+    q[sk.dof_index["lumbar"]] = math.radians(30)
     assert sk.point_position("c_high_spine", q)[0] > 0.1
+
+
+@pytest.mark.parametrize("sex", ["male", "female"])
+def test_lumbar_joint_tops_de_levas_lower_trunk(sex):
+    """The lumbar joint sits at OMPH, one lower-trunk length above the hip centre; the pelvis is that segment."""
+    from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table
+
+    H, m = 1.7546, 71.77
+    sk = Skeleton.from_preset("sagittal-14dof", stature=H, mass=m, sex=sex)
+    g, row = SegmentLengths(H, sex), de_leva_table(sex)["lower_trunk"]
+    lumbar = sk.joint("lumbar")
+    assert (lumbar.parent, lumbar.child) == ("pelvis", "trunk")
+    assert lumbar.placement.translation == pytest.approx((0.0, 0.0, g.lower_trunk), abs=1e-15)
+    assert 0.07 * H < g.lower_trunk < 0.11 * H  # a segment, not a point: 12-19 cm for this subject
+    pelvis = sk.bodies["pelvis"]
+    assert pelvis.mass == pytest.approx(row.mass * m, rel=1e-3)  # renormalized table: within 1e-4 of de Leva
+    assert pelvis.com[2] == pytest.approx((1.0 - row.com) * g.lower_trunk, rel=1e-12)  # COM from OMPH
+    assert pelvis.inertia[1][1] == pytest.approx(pelvis.mass * (row.r_transverse * g.lower_trunk) ** 2, rel=1e-12)
+    # standing, the trunk landmarks are where they were: the trunk frame moved to the joint, the points with it
+    q = np.zeros(sk.n_dof)
+    assert sk.point_position("c_low_spine", q)[2] == pytest.approx(g.lower_trunk + 0.5 * g.middle_trunk, rel=1e-12)
+    assert sk.point_position("vertex", q)[2] == pytest.approx(g.trunk + g.above_shoulder, rel=1e-12)
+    assert sk.kinematics(q).bodies["upper_arm"].p[2] == pytest.approx(g.trunk, rel=1e-12)
+
+
+def test_pelvis_tilt_carries_the_trunk(lift_skeleton):
+    """Tilting the pelvis forward with the trunk kept upright (lumbar = -tilt) moves the shoulder forward."""
+    sk = lift_skeleton
+    q = np.zeros(sk.n_dof)
+    q[sk.dof_index["pelvis_tilt"]], q[sk.dof_index["lumbar"]] = math.radians(20), math.radians(-20)
+    shoulder = sk.kinematics(q).bodies["upper_arm"].p
+    lever = sk.joint("lumbar").placement.translation[2]
+    assert float(shoulder[0]) == pytest.approx(lever * math.sin(math.radians(20)), rel=1e-12)
 
 
 def test_torque_limits_bracket_zero_and_arms_are_doubled(lift_skeleton):
@@ -135,3 +168,45 @@ def test_modified_dh_matches_explicit_transform():
     tz = np.eye(4)
     tz[2, 3] = d
     np.testing.assert_allclose(p, rx @ tx @ rz @ tz, atol=1e-15)
+
+
+def _boundary_postures():
+    """(spec, phase, at) of every posture entry of the bundled sagittal-14dof specs with a box target there."""
+    from conftest import SPECS
+    from motionspec.spec.loader import load_spec
+
+    cases = []
+    for name in ("lift_2d.yaml", "box_delivery_2d.yaml"):
+        task = load_spec(SPECS / name)
+        for phase_name, phase in task.phases.items():
+            box = {c.params.at: c.params for c in phase.constraints if c.name == "load_position"}
+            for c in phase.constraints:
+                if c.name == "posture" and c.params.at in box:
+                    where = f"{name}:{phase_name}:{c.params.at}"
+                    cases.append(pytest.param(task, c.params, box[c.params.at], id=where))
+    return cases
+
+
+@pytest.mark.parametrize("task, posture, box", _boundary_postures())
+def test_bundled_boundary_postures_hold_the_box_with_the_feet_on_their_marks(task, posture, box):
+    """The spec's posture angles, feet placed on their marks, put the grip within 1.5 cm of the box target.
+
+    Guards the degrees typed in the specs against a change of the skeleton: with the lumbar joint
+    moved from the hip centre to the top of the lower trunk, the earlier angles missed the box on the
+    floor by 8 cm (re-derived by specs/boundary_postures.py).
+    """
+    from motionspec.plugin import dof_quantity
+
+    s = task.skeleton
+    sk = Skeleton.from_preset(s.preset, stature=s.subject.stature, mass=s.subject.mass, sex=s.subject.sex)
+    q = np.zeros(sk.n_dof)
+    for dof, value in posture.values.items():
+        q[sk.dof_index[dof]] = dof_quantity(value, sk.joint(dof))
+    heel = sk.point_position("heel_r", q)
+    q[sk.dof_index["pelvis_tx"]] += -0.0613 - heel[0]  # the specs' heel mark (ankles at x = 0)
+    q[sk.dof_index["pelvis_tz"]] -= heel[2]
+    for side in "rl":
+        for point in (f"heel_{side}", f"ball_{side}", f"toe_{side}"):
+            assert abs(sk.point_position(point, q)[2]) < 5e-3, point  # feet flat
+    grip = sk.point_position("grip", q)
+    assert math.hypot(grip[0] - box.x, grip[2] - box.z) < 0.015

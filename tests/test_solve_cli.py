@@ -75,7 +75,7 @@ def test_third_party_cost_in_a_solved_spec(run_cli, tmp_path):
         "      - name: torque_squared          # eq. 9, sum over the 11 body joints (i = 4..n)\n        weight: 1.0\n",
         "      - name: torque_squared\n        weight: 1.0\n"
         "      - name: example.velocity_squared\n        weight: 0.001\n"
-        "        params: {joints: [spine, shoulder, elbow], scale: 2.0}\n")
+        "        params: {joints: [lumbar, shoulder, elbow], scale: 2.0}\n")
     assert "example.velocity_squared" in text
     spec.write_text(text)
     out = tmp_path / "out"

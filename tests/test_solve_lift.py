@@ -29,7 +29,7 @@ def test_summary_reports_an_optimal_solve(solved):
     assert summary["status"] == "optimal"
     (phase,) = summary["phases"]
     assert phase["name"] == "lift" and phase["status"] == "optimal"
-    assert phase["n_variables"] == 56  # 14 DOF x 4 control points, as in the paper's Table 2
+    assert phase["n_variables"] == 84  # 14 DOF x 6 control points (the paper's 4 cannot rest at both ends)
     assert phase["iterations"] > 0 and phase["objective"] > 0
     assert set(phase["wall_time_s"]) == {"build", "derivative_setup", "solve", "total"}
     assert phase["costs"]["torque_squared"]["value"] == pytest.approx(phase["objective"], rel=1e-9)
@@ -98,8 +98,8 @@ def test_feet_stay_on_the_floor_and_the_zmp_under_them(solved):
 
 def test_start_and_end_postures_within_tolerance(solved):
     _, _, table, _ = solved
-    start = {"spine": 35, "hip_r": 100, "knee_r": 86, "elbow": 12}
-    end = {"spine": 8, "hip_r": 2, "knee_r": 4, "elbow": 67}
+    start = {"lumbar": 42, "hip_r": 104, "knee_r": 87, "elbow": 15}  # specs/lift_2d.yaml
+    end = {"lumbar": 8, "hip_r": 2, "knee_r": 4, "elbow": 67}
     for values, i in ((start, 0), (end, -1)):
         for dof, deg in values.items():
             assert abs(math.degrees(table[f"q.{dof}"][i]) - deg) <= 10.0 + 1e-6

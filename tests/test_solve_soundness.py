@@ -26,7 +26,7 @@ def from_middle():
     from motionspec.registry.plugin import ConstraintTerm, PluginParams, Row
 
     class FromMiddle(ConstraintTerm):
-        """lower <= q(k, spine) - q(mid, spine) <= upper at every node k (asymmetric: a sign flip matters)."""
+        """lower <= q(k, lumbar) - q(mid, lumbar) <= upper at every node k (asymmetric: a sign flip matters)."""
 
         class Params(PluginParams):
             lower: float = -0.08
@@ -36,7 +36,7 @@ def from_middle():
             mid = ctx.n_nodes // 2
             for k in range(ctx.n_nodes):
                 if k != mid:
-                    yield Row(f"spine@{k}", ctx.q(k, "spine") - ctx.q(mid, "spine"),
+                    yield Row(f"lumbar@{k}", ctx.q(k, "lumbar") - ctx.q(mid, "lumbar"),
                               self.params.lower, self.params.upper, s=None)
 
     registry.constraints.register(MIDDLE_TERM, FromMiddle)
@@ -83,7 +83,10 @@ def test_a_corrupted_oracle_stops_the_solve_naming_the_term(tmp_path, from_middl
                 cls.C[-1, : cls.n_z // 2] += 0.1  # a translation error: the first node of one member shifted
         return oracle
 
+    from motionspec import pipeline
+
     monkeypatch.setattr(build, "build_oracle", corrupted)
+    monkeypatch.setattr(pipeline, "_RECENT", type(pipeline._RECENT)())  # no oracle of an earlier test
     task = load_spec(_spec_with_middle_term(tmp_path), ["phases.lift.nodes=11"])
     with pytest.raises(OracleMismatch, match=MIDDLE_TERM) as info:
         solve_task(task)
@@ -110,3 +113,45 @@ def test_exit_code_follows_the_written_rows_not_the_solver(run_cli, tmp_path):
     assert "reported 'acceptable'" in phase["solver_message"]
     assert phase["max_constraint_violation"] > 1e-4
     assert np.isfinite(phase["max_constraint_violation"])
+
+
+def test_a_phase_solved_alone_keeps_the_graphs_conditions_inside_it(monkeypatch):
+    """`solve --phase carry`: the repeated step's periodicity comes from the graph, so it must come along."""
+    from motionspec import pipeline
+    from motionspec.spec.loader import load_spec
+
+    seen = {}
+
+    def capture(task, name, **kwargs):
+        seen[name] = [t.key for t in kwargs.get("extra_constraints", ())]
+        return name
+
+    monkeypatch.setattr(pipeline, "solve_phase", capture)
+    task = load_spec(SPECS / "box_delivery_2d.yaml")
+    pipeline.solve_task(task, phases=["carry", "lift"])
+    assert seen["carry"], "the carry step lost its periodicity"
+    assert seen["lift"] == []
+
+
+def test_simultaneous_route_checks_its_oracle(monkeypatch):
+    """The one-NLP route compares its oracle (phase rows and edge rows) with the numeric rows too."""
+    from motionspec.graph.model import PhaseGraph
+    from motionspec.graph.simultaneous import solve_simultaneous
+    from motionspec.nlp import build
+    from motionspec.nlp.verify import OracleMismatch
+    from motionspec.spec.loader import load_spec
+
+    original = build.build_oracle
+
+    def corrupted(compiled, *args, **kwargs):
+        oracle = original(compiled, *args, **kwargs)
+        edge_rows = {i for i, r in enumerate(compiled.rows) if r.term.startswith("edge_")}
+        cls = next(c for c in oracle.classes if c.n_rows and edge_rows & set(c.rows.ravel().tolist()))
+        cls.C[0, 0] += 0.1
+        return oracle
+
+    monkeypatch.setattr(build, "build_oracle", corrupted)
+    task = load_spec(SPECS / "box_delivery_2d.yaml",
+                     [f"phases.{p}.nodes=5" for p in ("lift", "transition_1", "carry", "transition_2", "unload")])
+    with pytest.raises(OracleMismatch, match="edge_"):
+        solve_simultaneous(task, PhaseGraph.from_task(task))

@@ -113,7 +113,7 @@ def test_a_misspelled_plugin_kind_is_a_usage_error_with_a_suggestion():
 
 
 # --------------------------------------------------------------------- compare
-DOFS = ("pelvis_tx", "pelvis_tz", "pelvis_tilt", "spine", "knee_r")
+DOFS = ("pelvis_tx", "pelvis_tz", "pelvis_tilt", "lumbar", "knee_r")
 
 
 def _results(tmp_path: Path, stitched: bool = False) -> tuple[Path, dict[str, np.ndarray]]:
@@ -145,7 +145,7 @@ def test_compare_accepts_motionspec_trajectories_in_radians(tmp_path, stitched):
     assert code == 0, text
     assert "read as motionspec trajectory" in text and "radians" in text
     report = json.loads((out / "comparison.json").read_text())["trials"][0]
-    assert set(report["rmse_deg"]) == {"pelvis_tilt", "spine", "knee_r"}  # translations are not angles
+    assert set(report["rmse_deg"]) == {"pelvis_tilt", "lumbar", "knee_r"}  # translations are not angles
     assert all(v == pytest.approx(0.0, abs=1e-9) for v in report["rmse_deg"].values())
     assert "radians" in report["assumed"]
 
@@ -350,5 +350,5 @@ def test_empty_and_missing_specs_point_to_real_examples(tmp_path):
 def test_docs_list_the_exit_codes_that_happen():
     text = (ROOT / "docs" / "cli.md").read_text()
     table = dict(re.findall(r"^\| (\d+) \| (.+) \|$", text, flags=re.M))
-    assert set(table) == {"0", "1", "2", "3", "4", "70"}
+    assert set(table) == {"0", "1", "2", "3", "4", "70", "130", "143"}
     assert "--phase" in table["2"] and "exception" in table["4"]

@@ -31,14 +31,16 @@ class CorridorModel:
     n_trials: int
 
     def write(self, path: Path) -> None:
-        lines = ["# motionspec corridor model: included-angle velocity (rad/s) over normalized time tau (eq. 8)",
-                 "# velocity = beta_0 + beta_W W + beta_H H + beta_A A + beta_W2 W^2 + beta_H2 H^2; sd = residual SD",
-                 f"# fitted from {self.n_trials} trials",
-                 "angle,tau," + ",".join(f"beta_{t}" for t in TERMS) + ",sd"]
-        for angle, beta in self.coefficients.items():
-            for i, tau in enumerate(self.tau):
-                lines.append(",".join([angle, f"{tau:.6g}", *(f"{b:.10g}" for b in beta[i]), f"{self.sd[angle][i]:.10g}"]))
-        Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+        """The corridor file (CSV with ``#`` comment lines), atomically through ``results.io``."""
+        from motionspec.results.io import write_csv
+
+        comments = ["motionspec corridor model: included-angle velocity (rad/s) over normalized time tau (eq. 8)",
+                    "velocity = beta_0 + beta_W W + beta_H H + beta_A A + beta_W2 W^2 + beta_H2 H^2; sd = residual SD",
+                    f"fitted from {self.n_trials} trials"]
+        header = ["angle", "tau", *(f"beta_{t}" for t in TERMS), "sd"]
+        rows = ([angle, f"{tau:.6g}", *(f"{b:.10g}" for b in beta[i]), f"{self.sd[angle][i]:.10g}"]
+                for angle, beta in self.coefficients.items() for i, tau in enumerate(self.tau))
+        write_csv(Path(path), header, rows, comments)
 
 
 def design_row(W: float, H: float, A: float) -> np.ndarray:

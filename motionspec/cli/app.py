@@ -12,7 +12,8 @@ from motionspec.cli.output import console, handle_errors
 app = typer.Typer(
     name="motionspec",
     help="Predict how a person moves when handling a load, from a declarative task spec.\n\n"
-    "Exit codes: 0 ok, 1 invalid spec, 2 usage error, 3 solver did not converge, 4 plugin error, 70 internal error.",
+    "Exit codes: 0 ok, 1 invalid spec, 2 usage error, 3 solver did not converge, 4 plugin error, 70 internal error, "
+    "130/143 interrupted (Ctrl-C/SIGTERM; what was solved is written).",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -109,7 +110,9 @@ def schema(
     if output is None:
         typer.echo(text)
     else:
-        output.write_text(text + "\n", encoding="utf-8")
+        from motionspec.results.io import write_text
+
+        write_text(output, text + "\n")
         console().print(f"wrote {output}")
 
 
@@ -141,6 +144,8 @@ def solve(
 
     from motionspec.cli.output import EXIT_NOT_CONVERGED
     from motionspec.cli.progress import ConsoleProgress
+    from motionspec.errors import Interrupted
+    from motionspec.nlp.interrupts import raise_on_signal
     from motionspec.nlp.cache import default_cache
     from motionspec.pipeline import converged, solve_task
     from motionspec.results.files import default_output, prepare_output, write_results
@@ -153,17 +158,41 @@ def solve(
     out = prepare_output(output if output is not None else default_output(task.name), overwrite,
                          phases=phase or list(task.phases))  # writable, names fit, locked: before solving
     progress = ConsoleProgress(quiet=quiet)
-    outcomes = solve_task(task, progress=progress, cache=None if no_cache else default_cache(), phases=phase)
+    interrupted = None
+    try:
+        with raise_on_signal():  # Ctrl-C and SIGTERM stop the solve; what was solved is written below
+            outcomes = solve_task(task, progress=progress, cache=None if no_cache else default_cache(), phases=phase)
+    except Interrupted as exc:
+        interrupted, outcomes = exc, exc.outcomes
+        if not outcomes:
+            raise
     stitched = None
-    if task.graph.timeline and not phase:
+    if task.graph.timeline and not phase and interrupted is None:
         from motionspec.graph.model import PhaseGraph
         from motionspec.graph.stitch import stitch
 
         stitched = stitch(PhaseGraph.from_task(task), {o.name: o for o in outcomes})
     write_results(out, task, outcomes, time.perf_counter() - start, str(spec_path), stitched)
+    progress.report_checks(Path(out) / "summary.json")
     console().print(f"results written to {out}/ (summary.json, phases/*/trajectory.csv)")
+    if interrupted is not None:
+        _report_interrupt(interrupted, phase or list(task.phases))
     if not converged(outcomes):
         raise typer.Exit(EXIT_NOT_CONVERGED)
+
+
+def _report_interrupt(exc, requested: list[str]) -> None:
+    """Which phases were kept after SIGINT/SIGTERM; exit 130 / 143."""
+    kept = [o.name for o in exc.outcomes if o.status.value != "interrupted"]
+    stopped = [o.name for o in exc.outcomes if o.status.value == "interrupted"]
+    written = {o.name for o in exc.outcomes}
+    missing = [name for name in requested if name not in written]
+    console(True).print(
+        f"interrupted by {exc.signal_name}: kept {len(kept)} solved phase(s)"
+        + (f" ({', '.join(kept)})" if kept else "")
+        + (f" and the current iterate of {', '.join(stopped)} (status 'interrupted')" if stopped else "")
+        + (f"; not solved: {', '.join(missing)}" if missing else ""), style="yellow", markup=False)
+    raise typer.Exit(exc.exit_code)
 
 
 def _known_phases(names: list[str], task) -> None:
@@ -194,7 +223,9 @@ def compile_(
     task = load_spec(spec, set_ or ())
     name = phase or next(iter(task.phases))
     _known_phases([name], task)
-    compiled = compile_phase(build_problem(task, name))
+    from motionspec.graph.model import phase_conditions
+
+    compiled = compile_phase(build_problem(task, name, extra_constraints=phase_conditions(task, name)))
     m = compiled.model
     if pprint:
         import sys
@@ -271,8 +302,17 @@ def sweep(
         extra = f" rmse {row['rmse_deg']:.2f} deg" if "rmse_deg" in row else ""
         out.print(f"[{done}/{total}] {row['case']} {values}: {row['status']}{extra}", markup=False)
 
-    rows = run_sweep(str(spec), cases, output, n_workers, measured=[str(m) for m in measured or []], report=report,
-                     allow_paths=allowed)
+    from motionspec.errors import Interrupted
+    from motionspec.nlp.interrupts import raise_on_signal
+
+    try:
+        with raise_on_signal():  # Ctrl-C and SIGTERM stop the workers; finished cases are kept
+            rows = run_sweep(str(spec), cases, output, n_workers, measured=[str(m) for m in measured or []],
+                             report=report, allow_paths=allowed)
+    except Interrupted:
+        out.print(f"stopped; the finished cases are in {output}/ ({output / 'sweep.csv'}); run the same command "
+                  "again to resume the others", markup=False)
+        raise
     failed = [r for r in rows if r["status"] == "failed"]
     out.print(f"{len(rows)} cases, {len(failed)} failed; table: {output / 'sweep.csv'}")
     ranked = [r for r in rows if "rmse_deg" in r]
@@ -292,11 +332,10 @@ def compare_cmd(
                                           "(motionspec's own 'q.<dof>' columns always are).")] = False,
 ) -> None:
     """RMSE (degrees) and Pearson r of predicted against measured joint angles, per joint and overall."""
-    import json
-
     from rich.table import Table
 
     from motionspec.analysis.compare import compare, load_prediction, read_table, summarize
+    from motionspec.results.io import write_json
 
     predicted = load_prediction(output)  # refuses a directory without complete results
     results = [compare(predicted, read_table(m), str(m), degrees=not radians) for m in measured]
@@ -315,7 +354,7 @@ def compare_cmd(
     report = {"trials": [{"source": r.source, "assumed": r.assumed, "rmse_deg": r.rmse_deg, "pearson_r": r.pearson_r,
                           "overall_rmse_deg": r.overall_rmse_deg, "overall_r": r.overall_r} for r in results],
               "summary": stats}
-    (output / "comparison.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    write_json(output / "comparison.json", report)  # strict JSON: an undefined r is null, not NaN
     console().print(f"wrote {output / 'comparison.json'}")
 
 
@@ -457,13 +496,14 @@ def skeleton_mjcf(
     set_: SetOpt = None,
 ) -> None:
     """Export the skeleton of a spec (with its load) as MuJoCo MJCF."""
+    from motionspec.results.io import write_text
     from motionspec.skeleton.build import build_load, build_skeleton
     from motionspec.spec.loader import load_spec
 
     task = load_spec(spec, set_ or ())
     sk = build_skeleton(task.skeleton)
     loads = [build_load(task.load, sk)] if task.load is not None else []
-    output.write_text(sk.to_mjcf(loads), encoding="utf-8")
+    write_text(output, sk.to_mjcf(loads))
     console().print(f"wrote {output} ({sk.n_dof} DOF)")
 
 

@@ -15,6 +15,7 @@ EXIT_USAGE = 2
 EXIT_NOT_CONVERGED = 3
 EXIT_PLUGIN = 4
 EXIT_INTERNAL = 70
+EXIT_INTERRUPTED = 130  # 128 + SIGINT; SIGTERM is 143 (motionspec.errors.Interrupted.exit_code)
 
 
 def console(stderr: bool = False):
@@ -72,7 +73,7 @@ def handle_errors(fn: Callable) -> Callable:
         import typer
         from typer.exceptions import TyperException
 
-        from motionspec.errors import MotionspecError, SpecError
+        from motionspec.errors import Interrupted, MotionspecError, SpecError
 
         try:
             return fn(*args, **kwargs)
@@ -86,9 +87,13 @@ def handle_errors(fn: Callable) -> Callable:
                 raise
             console(True).print(f"error: {exc}", style="red", markup=False)
             raise typer.Exit(getattr(exc, "exit_code", EXIT_SPEC)) from None
+        except Interrupted as exc:  # SIGINT/SIGTERM (nlp.interrupts): 128 + the signal number
+            console(True).print(f"interrupted by {exc.signal_name}", style="yellow",
+                                markup=False)
+            raise typer.Exit(exc.exit_code) from None
         except KeyboardInterrupt:
             console(True).print("interrupted", style="yellow")
-            raise typer.Exit(130) from None
+            raise typer.Exit(EXIT_INTERRUPTED) from None
         except Exception as exc:  # noqa: BLE001 - the last line of defence
             if os.environ.get("MOTIONSPEC_DEBUG"):
                 raise

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from motionspec.cli.output import console
 
@@ -34,7 +35,9 @@ class ConsoleProgress:
         self.out.print(f"[bold]{phase}[/bold]: solving each objective alone for the anchor normalization")
 
     def _on_cache(self, phase, data):
-        self.out.print(f"[bold]{phase}[/bold]: derivatives loaded from the cache")
+        where = ("reused from an earlier solve of the same structure in this run" if data.get("source") == "memory"
+                 else "loaded from the cache")
+        self.out.print(f"[bold]{phase}[/bold]: derivatives {where}")
 
     def _on_solve(self, phase, data):
         self.out.print(f"[bold]{phase}[/bold]: solving with {data['solver']} "
@@ -62,3 +65,24 @@ class ConsoleProgress:
             for w in o.rows.worst(5):
                 self.out.print(f"    violated: {w['term']} {w['row']}: {w['value']:.4g} outside "
                                f"[{w['lower']}, {w['upper']}] by {w['violation']:.3g}", style="red", markup=False)
+
+    def report_checks(self, summary_path) -> None:
+        """The plausibility warnings of the written ``summary.json`` (``checks.warnings``), one line each."""
+        import json
+
+        if self.quiet:
+            return
+        try:
+            lines = json.loads(Path(summary_path).read_text(encoding="utf-8"))["checks"]["warnings"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return
+        if not lines:
+            self.out.print("plausibility: no warnings (summary.json, 'checks')", style="green")
+            return
+        self.out.print(f"plausibility: {len(lines)} warning{'s' if len(lines) > 1 else ''} (details in summary.json, "
+                       "'checks'; see docs/plausibility.md)", style="yellow")
+        shown = 12  # a short list: the rest is in summary.json
+        for line in lines[:shown]:
+            self.out.print(f"  ! {line}", style="yellow", markup=False, highlight=False)
+        if len(lines) > shown:
+            self.out.print(f"  ... and {len(lines) - shown} more in summary.json", style="yellow")

@@ -95,6 +95,15 @@ class PhaseContext(ABC):
     def qdd_at(self, s: float, dof: str) -> Scalar:
         return self._at(2, s, self._dofs[dof])
 
+    @property
+    def convex_hull(self) -> bool:
+        """Whether q(s) lies in the convex hull of ``control_points(dof)`` (the transcription's property)."""
+        return bool(getattr(self.transcription, "convex_hull", False))
+
+    def control_points(self, dof: str) -> list[Scalar]:
+        """The transcription's parameters of ``dof`` (design variables, or numbers on a numeric context)."""
+        return self._parameters(self._dofs[dof])
+
     # ------------------------------------------------------------- dynamics
     def tau(self, k: int, dof: str) -> Scalar:
         """Generalized force of ``dof`` at node k (floating-base DOFs: the ground's residual)."""
@@ -168,6 +177,10 @@ class PhaseContext(ABC):
     def _dynamics(self, k: int) -> DynamicsResult:
         """Inverse dynamics (with kinematics) at node k."""
 
+    @abstractmethod
+    def _parameters(self, i: int) -> list:
+        """The transcription parameters of DOF i, in order."""
+
     def _node_key(self, k: int):
         return k
 
@@ -210,6 +223,9 @@ class NumericPhaseContext(PhaseContext):
     def _at(self, order, s, i):
         row = self.transcription.basis(np.array([s]), order)[0]
         return float(row @ self.params[i]) / self.duration**order
+
+    def _parameters(self, i):
+        return [float(v) for v in self.params[i]]
 
     @cached_property
     def _all(self) -> DynamicsResult:

@@ -106,6 +106,9 @@ class PyomoPhaseContext(PhaseContext):
         value = m.sample[key]
         return value if order == 0 else value / m.T_expr**order
 
+    def _parameters(self, i):
+        return [self.model.P[i, j] for j in range(self.transcription.n_params)]
+
     def _dynamics(self, k):
         if k not in self._dyn:
             m, n = self.model, self.skeleton.n_dof

@@ -37,6 +37,7 @@ from motionspec.dynamics.algebra import (
     vscale,
     vsub,
 )
+from motionspec.dynamics.joints import WORLD, JointKind
 from motionspec.dynamics.kinematics import KinematicState, forward_kinematics
 
 if TYPE_CHECKING:
@@ -62,8 +63,6 @@ def inverse_dynamics(
     kinematics: KinematicState | None = None,
 ) -> DynamicsResult:
     """Generalized forces for q, qd, qdd with external loads (see module docstring)."""
-    from motionspec.skeleton.model import WORLD, JointKind
-
     kin = kinematics or forward_kinematics(skeleton, q, qd, qdd, ops)
     force: dict[str, Vec3] = {}
     moment: dict[str, Vec3] = {}
@@ -163,8 +162,6 @@ def distribute_ground_reaction(
     With shares summing to one the floating-base residual vanishes and the
     leg joints carry the ground reaction, as in a stance leg.
     """
-    from motionspec.skeleton.model import JointKind
-
     kin = result.kinematics
     force, moment = result.ground_force, result.ground_moment
     zx, zy = zero_moment_point(force, moment, height)
@@ -189,8 +186,6 @@ def distribute_ground_reaction(
 
 def _path_to(skeleton: "Skeleton", body: str):
     """Joints from the root to ``body``."""
-    from motionspec.skeleton.model import WORLD
-
     path = []
     while body != WORLD:
         joint = skeleton.parent_joint_of(body)

@@ -28,6 +28,7 @@ from motionspec.dynamics.algebra import (
     vscale,
     vsub,
 )
+from motionspec.dynamics.joints import WORLD, JointKind
 
 if TYPE_CHECKING:
     from motionspec.skeleton.model import Joint, Skeleton
@@ -65,8 +66,6 @@ def forward_kinematics(
     skeleton: "Skeleton", q: Sequence[Scalar], qd: Sequence[Scalar], qdd: Sequence[Scalar], ops: Ops
 ) -> KinematicState:
     """Positions, velocities and accelerations of every body for coordinates q, qd, qdd."""
-    from motionspec.skeleton.model import WORLD
-
     bodies: dict[str, BodyState] = {WORLD: WORLD_STATE}
     axes: dict[str, Vec3] = {}
     for i, joint in enumerate(skeleton.joints):
@@ -80,8 +79,6 @@ def forward_kinematics(
 
 def _propagate(joint: "Joint", parent: BodyState, q, qd, qdd, ops: Ops) -> tuple[BodyState, Vec3]:
     """State of the child body from the parent state across one joint."""
-    from motionspec.skeleton.model import JointKind
-
     place = joint.placement
     R_J = matmul(parent.R, place.rotation)
     p_J = vadd(parent.p, matvec(parent.R, place.translation))

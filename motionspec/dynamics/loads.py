@@ -27,7 +27,7 @@ from motionspec.dynamics.algebra import (
     vsub,
 )
 from motionspec.dynamics.kinematics import KinematicState, PointState, point_kinematics
-from motionspec.skeleton.spatial import Placement
+from motionspec.dynamics.spatial import Placement
 
 
 @dataclass(frozen=True)

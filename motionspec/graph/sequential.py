@@ -33,9 +33,29 @@ def solve_sequential(task, graph: PhaseGraph, solve_phase, **kwargs) -> dict:
     from motionspec.skeleton.build import build_skeleton
 
     skeleton = build_skeleton(task.skeleton)
-    outcomes: dict = {}
-    for name in graph.order:
+
+    def solve_one(name: str, solved: dict):
         extra = graph.conditions(name, skeleton)
-        extra += [boundary_term(e, outcomes[e.source], skeleton) for e in graph.edges_into(name)]
-        outcomes[name] = solve_phase(task, name, extra_constraints=extra, **kwargs)
+        extra += [boundary_term(e, solved[e.source], skeleton) for e in graph.edges_into(name)]
+        return solve_phase(task, name, extra_constraints=extra, **kwargs)
+
+    return solve_in_order(graph.order, solve_one)
+
+
+def solve_in_order(names, solve_one) -> dict:
+    """``{name: solve_one(name, solved so far)}`` in order; an interrupt keeps the phases already solved.
+
+    On ``Interrupted`` (SIGINT/SIGTERM) the outcomes solved before are put in front of the exception's
+    ``outcomes`` (which end with the interrupted phase's current iterate, if a solver was running) and
+    it is re-raised: the caller writes what was solved.
+    """
+    from motionspec.errors import Interrupted
+
+    outcomes: dict = {}
+    for name in names:
+        try:
+            outcomes[name] = solve_one(name, outcomes)
+        except Interrupted as exc:
+            exc.outcomes[:0] = list(outcomes.values())
+            raise
     return outcomes

@@ -22,8 +22,11 @@ import pyomo.environ as pyo
 from motionspec.compile.problem import PhaseProblem, build_problem
 from motionspec.compile.pyomo_model import CompiledPhase, RowInfo, compile_phase
 from motionspec.compile.rows import evaluate_costs, evaluate_rows
+from motionspec.errors import Interrupted
 from motionspec.graph.model import PhaseGraph
+from motionspec.nlp.oracle import single_threaded_blas
 from motionspec.nlp.solvers import NLP, SOLVERS, solver_capabilities
+from motionspec.nlp.verify import judge_written_solution
 
 
 @dataclass
@@ -38,6 +41,11 @@ class CompiledTask:
     @property
     def objective_expr(self):
         return self.model.objective_expr
+
+    @property
+    def cost_terms(self) -> list:
+        """Every phase's cost terms, keyed ``phase.term`` (the oracle's weight inputs)."""
+        return [(f"{c.problem.name}.{key}", factor, expr) for c in self.phases for key, factor, expr in c.cost_terms]
 
     def leaf_sites(self) -> dict:
         sites = {}
@@ -94,27 +102,67 @@ def compile_task(task, graph: PhaseGraph) -> tuple[CompiledTask, dict[str, Phase
 
 def _links(m, graph: PhaseGraph, compiled: dict[str, CompiledPhase], skeleton):
     """Edge rows: target end = (mirrored) source end in q (except shifted DOFs), q-dot and q-ddot (equalities)."""
+
+    def coordinate(phase: str, kind: str, node: int, dof: int):
+        return getattr(compiled[phase].model, kind)[node, dof]
+
+    nodes = {name: len(c.problem.s_nodes) for name, c in compiled.items()}
+    rows, bodies = link_rows(graph, nodes, skeleton, coordinate)
+    m.links = pyo.Constraint(range(len(bodies)), rule=lambda _m, i: (rows[i].lower, bodies[i], rows[i].upper))
+    return rows, [m.links[i] for i in range(len(bodies))]
+
+
+def link_rows(graph: PhaseGraph, nodes: dict[str, int], skeleton, coordinate):
+    """(RowInfo, body) of every edge; ``coordinate(phase, 'q'|'qd'|'qdd', node, dof index)`` gives the values
+    (Pyomo expressions for the model, numbers for the per-solve check of the oracle)."""
     from motionspec.graph.conditions import matches
 
     index = skeleton.dof_index
     rows, bodies = [], []
     for edge in graph.edges:
-        a, b = compiled[edge.source], compiled[edge.target]
-        ka = 0 if edge.source_end == "start" else len(a.problem.s_nodes) - 1
-        kb = 0 if edge.target_end == "start" else len(b.problem.s_nodes) - 1
+        ka = 0 if edge.source_end == "start" else nodes[edge.source] - 1
+        kb = 0 if edge.target_end == "start" else nodes[edge.target] - 1
         for match in matches(edge, skeleton, acceleration=True, qdd_tolerance=0.0):
-            here = getattr(b.model, match.kind)[kb, index[match.dof]]
-            there = getattr(a.model, match.kind)[ka, index[match.source_dof]]
+            here = coordinate(edge.target, match.kind, kb, index[match.dof])
+            there = coordinate(edge.source, match.kind, ka, index[match.source_dof])
             bodies.append(here - there if match.sign > 0 else here + there)
             rows.append(RowInfo(f"edge_{edge.index}", match.label, match.lower, match.upper))
-    m.links = pyo.Constraint(range(len(bodies)), rule=lambda _m, i: (rows[i].lower, bodies[i], rows[i].upper))
-    return rows, [m.links[i] for i in range(len(bodies))]
+    return rows, bodies
+
+
+def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: str):
+    """The one-NLP oracle against the plugins' numeric rows of every phase plus the numeric edge rows.
+
+    Returns the numeric edge rows as a ``RowTable`` (for judging the seams)."""
+    from motionspec.compile.rows import RowTable
+    from motionspec.nlp.verify import check_constraints, check_objective
+    from motionspec.skeleton.build import build_skeleton
+
+    tables = {name: evaluate_rows(problems[name], xs[name]) for name in graph.order}
+    contexts = {name: problems[name].numeric_context(xs[name]) for name in graph.order}
+
+    def coordinate(phase: str, kind: str, node: int, dof: int) -> float:
+        return float(contexts[phase].coords[("q", "qd", "qdd").index(kind)][dof, node])
+
+    nodes = {name: len(problems[name].s_nodes) for name in graph.order}
+    infos, values = link_rows(graph, nodes, build_skeleton(task.skeleton), coordinate)
+    links = RowTable([r.term for r in infos], [r.label for r in infos],
+                     np.array([-np.inf if r.lower is None else r.lower for r in infos]),
+                     np.array([np.inf if r.upper is None else r.upper for r in infos]), np.array(values, dtype=float))
+    terms = [t for name in graph.order for t in tables[name].terms] + links.terms
+    labels = [f"{name}: {label}" for name in graph.order for label in tables[name].labels] + links.labels
+    numeric = np.concatenate([tables[name].values for name in graph.order] + [links.values])
+    x = np.concatenate([xs[name] for name in graph.order])
+    check_constraints(oracle.constraints(x), numeric, terms, labels, where, task.name)
+    costs = {f"{name}.{key}": c for name in graph.order for key, c in evaluate_costs(problems[name], xs[name]).items()}
+    check_objective(oracle.objective(x), costs, where, task.name)
+    return links
 
 
 def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
     """One NLP for the whole graph; per-phase outcomes sharing the solver's result."""
     from motionspec.nlp.build import build_oracle
-    from motionspec.pipeline import PhaseOutcome
+    from motionspec.nlp.outcome import PhaseOutcome
 
     say = progress or (lambda *_: None)
     start = time.perf_counter()
@@ -131,13 +179,24 @@ def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
     upper = np.concatenate([problems[n].x_upper for n in graph.order])
     g_lower = np.array([-np.inf if r.lower is None else r.lower for r in compiled.rows])
     g_upper = np.array([np.inf if r.upper is None else r.upper for r in compiled.rows])
-    say(task.name, "solve", {"solver": task.solver.name, "n_x": len(x0), "n_g": len(g_lower)})
-    result = SOLVERS[task.solver.name](NLP(oracle, x0, lower, upper, g_lower, g_upper), dict(task.solver.options),
-                                       lambda it, f, v: say(task.name, "iteration",
-                                                            {"iteration": it, "objective": f, "infeasibility": v}))
-    total = time.perf_counter() - start
-    outcomes = {}
     ends = compiled.offsets[1:] + [len(x0)]
+    _verify(oracle, task, graph, problems, {n: problems[n].x0 for n in graph.order}, "initial guess")
+    say(task.name, "solve", {"solver": task.solver.name, "n_x": len(x0), "n_g": len(g_lower)})
+    interrupted = None
+    with single_threaded_blas():
+        try:
+            result = SOLVERS[task.solver.name](NLP(oracle, x0, lower, upper, g_lower, g_upper),
+                                               dict(task.solver.options),
+                                               lambda it, f, v: say(task.name, "iteration",
+                                                                    {"iteration": it, "objective": f,
+                                                                     "infeasibility": v}))
+        except Interrupted as exc:  # issue 9: every phase keeps its part of the current iterate (re-raised below)
+            interrupted, result = exc, exc.result
+    total = time.perf_counter() - start
+    links = _verify(oracle, task, graph, problems,
+                    {n: result.x[lo:hi] for n, lo, hi in zip(graph.order, compiled.offsets, ends)}, "solution")
+    judge_written_solution(result, links, dict(task.solver.options))  # the seams hold, or no phase is optimal
+    outcomes = {}
     for name, lo, hi in zip(graph.order, compiled.offsets, ends):
         problem = problems[name]
         x = result.x[lo:hi]
@@ -145,9 +204,14 @@ def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
                                     float(evaluate_costs_total(problem, x)), result.solve_time_s, result.solver,
                                     result.history)
         timings = {"build_s": build_s, "derivative_setup_s": deriv_s, "solve_s": result.solve_time_s, "total_s": total}
-        outcomes[name] = PhaseOutcome(problem, phase_result, evaluate_rows(problem, x), evaluate_costs(problem, x),
+        rows = evaluate_rows(problem, x)
+        judge_written_solution(phase_result, rows, dict(task.solver.options))
+        outcomes[name] = PhaseOutcome(problem, phase_result, rows, evaluate_costs(problem, x),
                                       timings, "off", len(oracle.classes), {"shared_nlp": True})
     say(task.name, "done", {"outcome": next(iter(outcomes.values()))})
+    if interrupted is not None:
+        interrupted.outcomes.extend(outcomes.values())
+        raise interrupted
     return outcomes
 
 

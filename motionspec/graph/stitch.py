@@ -7,7 +7,7 @@ slot ended: in time, and along the skeleton's walking direction (its declared
 origin accordingly).  Mirroring swaps the columns of the skeleton's left/right
 DOF, point and body names and reflects the lateral world axis.  Seams report
 the jumps left in q, q-dot, q-ddot and tau.  Nothing here knows a preset's names:
-they come from ``Skeleton.roles``.
+they come from ``Skeleton.roles``.  ``results.files`` writes the stitched table.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from motionspec.compile.sampling import trajectory_table
 from motionspec.graph.model import PhaseGraph, Slot
-from motionspec.results.trajectory import trajectory_table
 
 COORDINATES = ("q", "qd", "qdd", "tau")  # per-DOF column kinds
 AXES = {"x": 0, "y": 1, "z": 2}
@@ -124,12 +124,3 @@ def _seam(before: str, after: str, a: dict, b: dict, dofs: list[str]) -> dict:
 
     return {"between": [before, after], "time_s": float(a["time"][-1]),
             "max_jump": {k: jump(k) for k in ("q", "qd", "qdd", "tau")}}
-
-
-def write_stitched(path, stitched: Stitched) -> None:
-    names = ["time", "percent"] + [n for n in stitched.columns if n not in ("time", "percent")]
-    lines = [",".join(["phase"] + names)]
-    data = np.column_stack([stitched.columns[n] for n in names])
-    for label, row in zip(stitched.slots, data):
-        lines.append(label + "," + ",".join(f"{v:.17g}" for v in row))
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -28,12 +28,12 @@ from motionspec.nlp.translate import PyomoToCasadi
 class _Group:
     sites: tuple
     var_ids: set = field(default_factory=set)
-    pieces: list = field(default_factory=list)  # (coefficient, Pyomo expression, hash)
+    pieces: list = field(default_factory=list)  # (cost term index, coefficient, Pyomo expression, hash)
     rows: list = field(default_factory=list)  # (global row index, Pyomo expression, hash)
 
     def signature(self) -> tuple:
         return (len(self.sites), tuple(sorted(self.var_ids)),
-                tuple((c, h) for c, _, h in self.pieces), tuple(h for _, _, h in self.rows))
+                tuple((t, c, h) for t, c, _, h in self.pieces), tuple(h for _, _, h in self.rows))
 
 
 def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
@@ -55,17 +55,22 @@ def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
         group.var_ids |= var_ids
         return group, digest
 
-    for coefficient, piece in _objective_pieces(compiled.objective_expr):
-        group, digest = group_of(piece)
-        group.pieces.append((coefficient, piece, digest))
+    term_keys = [key for key, _, _ in compiled.cost_terms]
+    for index, (_, _, cost) in enumerate(compiled.cost_terms):  # every term, whatever its weight today
+        for coefficient, piece in _objective_pieces(cost):
+            group, digest = group_of(piece)
+            group.pieces.append((index, coefficient, piece, digest))
     for row, data in enumerate(compiled.constraints):
         group, digest = group_of(data.body)
         group.rows.append((row, data.body, digest))
     classes: dict[tuple, list[_Group]] = defaultdict(list)
     for group in groups.values():
         classes[group.signature()].append(group)
-    built = [_make_class(members, sites, leaf_maps, variables, derivatives) for members in classes.values()]
-    return Oracle(n_x, len(compiled.constraints), built)
+    n_terms = len(term_keys)
+    built = [_make_class(members, sites, leaf_maps, variables, derivatives, n_terms) for members in classes.values()]
+    oracle = Oracle(n_x, len(compiled.constraints), built, term_keys)
+    oracle.set_weights({key: factor for key, factor, _ in compiled.cost_terms})
+    return oracle
 
 
 def _site_order(site) -> tuple:
@@ -113,37 +118,43 @@ def _objective_pieces(expr, coefficient: float = 1.0):
     yield coefficient, expr
 
 
-def _representative_function(group: _Group, sites: dict, variables: list) -> tuple[ca.Function, int]:
-    """Translate one group into F(z) -> (f, g) with positional input symbols."""
+def _representative_function(group: _Group, sites: dict, variables: list, n_terms: int) -> tuple[ca.Function, int]:
+    """Translate one group into F(z) -> (f, g) with positional input symbols; f has one entry per cost term."""
     leaf_data = [d for site in group.sites for d in sites[site]]
     var_ids = sorted(group.var_ids)
     z = ca.SX.sym("z", len(leaf_data) + len(var_ids))
     symbols = {id(d): z[i] for i, d in enumerate(leaf_data)}
     symbols.update({id(variables[v]): z[len(leaf_data) + j] for j, v in enumerate(var_ids)})
     translate = PyomoToCasadi(symbols)
-    f = sum((c * translate(e) for c, e, _ in group.pieces), ca.SX(0.0))
+    per_term = [ca.SX(0.0) for _ in range(n_terms)]
+    for term, c, e, _ in group.pieces:
+        per_term[term] = per_term[term] + c * translate(e)
+    f = ca.vertcat(*per_term) if n_terms else ca.SX(0, 1)
     g = ca.vertcat(*[translate(e) for _, e, _ in group.rows]) if group.rows else ca.SX(0, 1)
     return ca.Function("F", [z], [f, g]), z.shape[0]
 
 
-def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives: bool) -> GroupClass:
-    fn, n_z = _representative_function(members[0], sites, variables)
+def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives: bool, n_terms: int) -> GroupClass:
+    """One class's functions of (z, w): the cost terms' weights w are inputs, not constants (see Oracle)."""
+    fn, n_z = _representative_function(members[0], sites, variables, n_terms)
     z = ca.SX.sym("z", n_z)
-    f, g = fn(z)
+    w = ca.SX.sym("w", n_terms)
+    f_terms, g = fn(z)
+    f = ca.dot(w, f_terms) if n_terms else ca.SX(0.0)
     n_rows = g.shape[0]
     n = len(members)
-    value = ca.Function("value", [z], [ca.densify(f), ca.densify(g)])
+    value = ca.Function("value", [z, w], [ca.densify(f), ca.densify(g)])
     first = second = None
     jac = ca.SX(ca.jacobian_sparsity(g, z)) if n_rows else ca.SX(0, n_z)  # structure, for any route
     hess = ca.SX(n_z, n_z)
     if derivatives:
         lam = ca.SX.sym("lam", n_rows)
-        sigma = ca.SX.sym("sigma")
         grad = ca.gradient(f, z)
         jac = ca.jacobian(g, z)
-        hess, _ = ca.hessian(sigma * f + (ca.dot(lam, g) if n_rows else 0), z)
-        first = ca.Function("first", [z], [ca.densify(grad), jac])
-        second = ca.Function("second", [z, sigma, lam], [hess])
+        # IPOPT's sigma folds into the weights: sigma * w . f is w' . f with w' = sigma * w.
+        hess, _ = ca.hessian(f + (ca.dot(lam, g) if n_rows else 0), z)
+        first = ca.Function("first", [z, w], [ca.densify(grad), jac])
+        second = ca.Function("second", [z, w, lam], [hess])
     maps = [_linear_map(grp, leaf_maps) for grp in members]
     n_cols = max(1, max(len(cols) for cols, _, _ in maps))
     A = np.zeros((n, n_z, n_cols))

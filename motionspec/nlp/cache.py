@@ -54,7 +54,7 @@ import numpy as np
 
 from motionspec.nlp.oracle import GroupClass, Oracle
 
-FORMAT = 2
+FORMAT = 3  # 3: cost-term weights are function inputs (the "terms" list)
 MAGIC = b"motionspec-cache 2\n"
 TAG_LENGTH = 64  # hex digits of an HMAC-SHA256
 SUFFIX = ".msc"
@@ -201,7 +201,8 @@ def encode_entry(key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, flo
                        f"c{i}.cols": np.asarray(c.cols), f"c{i}.rows": np.asarray(c.rows)})
         classes.append({"n_z": int(c.n_z), "n_rows": int(c.n_rows), "functions": encodings})
     header = {"format": FORMAT, "key": key, "n_x": int(oracle.n_x), "n_g": int(oracle.n_g),
-              "scales": {k: float(v) for k, v in scales.items()}, "classes": classes}
+              "terms": list(oracle.term_keys), "scales": {k: float(v) for k, v in scales.items()},
+              "classes": classes}
     arrays["header"] = np.frombuffer(json.dumps(header, allow_nan=False).encode(), dtype=np.uint8)
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
@@ -222,7 +223,7 @@ def decode_entry(key: str, payload: bytes) -> tuple[Oracle, np.ndarray, dict[str
                                       (npz[f"c{i}.jac_rows"], npz[f"c{i}.jac_cols"]),
                                       (npz[f"c{i}.hess_rows"], npz[f"c{i}.hess_cols"]),
                                       npz[f"c{i}.A"], npz[f"c{i}.C"], npz[f"c{i}.cols"], npz[f"c{i}.rows"]))
-        oracle = Oracle(int(header["n_x"]), int(header["n_g"]), classes)
+        oracle = Oracle(int(header["n_x"]), int(header["n_g"]), classes, [str(t) for t in header["terms"]])
         return oracle, np.array(npz["x0"], dtype=float), {k: float(v) for k, v in header["scales"].items()}
 
 
@@ -332,19 +333,7 @@ class OracleCache:
 
     # -------------------------------------------------------------- key
     def key(self, task, phase_name: str, extra_constraints=()) -> str:
-        phase = task.phases[phase_name]
-        sections = {
-            "skeleton": task.skeleton.model_dump(mode="json"),
-            "load": task.load.model_dump(mode="json") if task.load else None,
-            "phase": phase.model_dump(mode="json", exclude={"description", "reference"}),
-            "objective": task.objective_of(phase_name).model_dump(mode="json"),
-            "extra": [(t.key, t.name, t.plugin.params.model_dump(mode="json")) for t in extra_constraints],
-        }
-        classes = [e.plugin_class for e in (*phase.costs, *phase.constraints) if e.enabled]
-        classes += [type(t.plugin) for t in extra_constraints]
-        plugins = sorted({_plugin_source_hash(c) for c in classes if c is not None})
-        material = json.dumps([FORMAT, sections, plugins, _motionspec_source_hash(), _versions()], sort_keys=True)
-        return hashlib.sha256(material.encode()).hexdigest()
+        return oracle_key(task, phase_name, extra_constraints)
 
     def _path(self, key: str) -> Path:
         if len(key) != 64 or any(ch not in "0123456789abcdef" for ch in key):
@@ -558,6 +547,30 @@ def _unlink_quietly(path: Path) -> None:
         os.unlink(path)
     except OSError:
         pass
+
+
+def oracle_key(task, phase_name: str, extra_constraints=()) -> str:
+    """What determines a phase's oracle: its spec sections, plugin sources, motionspec and library versions.
+
+    Cost weights and the objective's normalization are left out: they are
+    inputs of the oracle's functions (``Oracle.set_weights``), so the anchors,
+    the weighted solve and every weight of a sweep share one entry.
+    """
+    phase = task.phases[phase_name]
+    dumped = phase.model_dump(mode="json", exclude={"description", "reference", "objective"})
+    for cost in dumped.get("costs", []):
+        cost.pop("weight", None)
+    sections = {
+        "skeleton": task.skeleton.model_dump(mode="json"),
+        "load": task.load.model_dump(mode="json") if task.load else None,
+        "phase": dumped,
+        "extra": [(t.key, t.name, t.plugin.params.model_dump(mode="json")) for t in extra_constraints],
+    }
+    classes = [e.plugin_class for e in (*phase.costs, *phase.constraints) if e.enabled]
+    classes += [type(t.plugin) for t in extra_constraints]
+    plugins = sorted({_plugin_source_hash(c) for c in classes if c is not None})
+    material = json.dumps([FORMAT, sections, plugins, _motionspec_source_hash(), _versions()], sort_keys=True)
+    return hashlib.sha256(material.encode()).hexdigest()
 
 
 def default_directory() -> Path:

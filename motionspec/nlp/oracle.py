@@ -20,10 +20,28 @@ own evaluation and against finite differences.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+
+
+@contextmanager
+def single_threaded_blas() -> Iterator[None]:
+    """Run the enclosed solve with one BLAS thread.
+
+    The oracle's chain rule multiplies many small matrices (A^T H A per
+    class).  With OpenBLAS's default threads on a loaded 2-core machine two
+    threads fight over each product: 455 ms instead of 6 ms per Hessian on
+    the delivery's transitions (issue 11).  Products this small gain nothing
+    from threads, so the limit holds for the whole solve and is restored after.
+    """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
 
 
 class Buffered:
@@ -50,9 +68,9 @@ class GroupClass:
 
     n_z: int
     n_rows: int
-    value: ca.Function  # one member: z -> (f, g), dense outputs
-    first: ca.Function | None  # one member: z -> (grad f dense, J sparse); None for a value-only oracle
-    second: ca.Function | None  # one member: (z, sigma, lam) -> H sparse
+    value: ca.Function  # one member: (z, w) -> (f = w . f_terms, g), dense outputs
+    first: ca.Function | None  # one member: (z, w) -> (grad f dense, J sparse); None for a value-only oracle
+    second: ca.Function | None  # one member: (z, sigma w, lam) -> H sparse
     jac_nz: tuple[np.ndarray, np.ndarray]  # (rows, z-columns) of J's nonzeros in one member
     hess_nz: tuple[np.ndarray, np.ndarray]  # (rows, columns) of H's nonzeros in one member
     A: np.ndarray  # (members, n_z, n_cols)
@@ -66,10 +84,22 @@ class GroupClass:
         self._first = Buffered(self.first.map(n)) if self.first is not None else None
         self._second = Buffered(self.second.map(n)) if self.second is not None else None
         self._first_at: tuple[bytes, tuple] | None = None
+        self.set_weights(np.ones(self.n_terms))
 
     @property
     def n_members(self) -> int:
         return self.A.shape[0]
+
+    @property
+    def n_terms(self) -> int:
+        """Cost terms of the phase (every class sees all of them; most contribute zero pieces)."""
+        return int(self.value.size1_in(1))
+
+    def set_weights(self, weights: np.ndarray) -> None:
+        """The cost terms' factors (weight / scale), the same for every member."""
+        self._weights = np.asarray(weights, dtype=float)
+        self._w = np.tile(self._weights[:, None], (1, self.n_members))
+        self._first_at = None
 
     def jac_mask(self) -> np.ndarray:
         """(members, n_rows, n_cols) structural nonzeros of the chain-ruled Jacobian."""
@@ -82,7 +112,7 @@ class GroupClass:
         return (np.einsum("mzc,mc->mz", self.A, x[self.cols]) + self.C).T
 
     def eval_value(self, z):
-        f, g = self._value(z)
+        f, g = self._value(z, self._w)
         return f, g.reshape(self.n_members, self.n_rows)
 
     def eval_first(self, z):
@@ -90,7 +120,7 @@ class GroupClass:
         key = z.tobytes()
         if self._first_at is not None and self._first_at[0] == key:
             return self._first_at[1]
-        grad, jnz = self._first(z)
+        grad, jnz = self._first(z, self._w)
         Jz = np.zeros((self.n_members, self.n_rows, self.n_z))
         Jz[:, self.jac_nz[0], self.jac_nz[1]] = jnz.reshape(self.n_members, -1)
         result = (grad.reshape(self.n_members, self.n_z).copy(), Jz)
@@ -98,20 +128,35 @@ class GroupClass:
         return result
 
     def eval_second(self, z, sigma: float, lam: np.ndarray):
-        (hnz,) = self._second(z, np.full((1, self.n_members), sigma), lam)
+        (hnz,) = self._second(z, sigma * self._w, lam)
         Hz = np.zeros((self.n_members, self.n_z, self.n_z))
         Hz[:, self.hess_nz[0], self.hess_nz[1]] = hnz.reshape(self.n_members, -1)
         return Hz
 
 
 class Oracle:
-    """f, grad f, g, sparse J and sparse lower-triangular Hessian of the Lagrangian for x in R^n."""
+    """f, grad f, g, sparse J and sparse lower-triangular Hessian of the Lagrangian for x in R^n.
 
-    def __init__(self, n_x: int, n_g: int, classes: list[GroupClass]):
+    The objective is sum_t w_t J_t over the cost terms ``term_keys``; the
+    weights w (weight / scale of each term) are inputs of the generated
+    functions, not constants in them, so anchors, weighted solves and weight
+    sweeps of one phase share one oracle (``set_weights`` between solves).
+    """
+
+    def __init__(self, n_x: int, n_g: int, classes: list[GroupClass], term_keys: list[str] = ()):
         self.n_x, self.n_g = n_x, n_g
         self.classes = classes
+        self.term_keys = list(term_keys)
         self._jac_pattern()
         self._hess_pattern()
+
+    def set_weights(self, factors: dict[str, float]) -> None:
+        """Set every cost term's factor; a term missing from ``factors`` (or an unknown one) is an error."""
+        if set(factors) != set(self.term_keys):
+            raise ValueError(f"weights for {sorted(factors)} given, the oracle's cost terms are {self.term_keys}")
+        weights = np.array([float(factors[k]) for k in self.term_keys])
+        for cls in self.classes:
+            cls.set_weights(weights)
 
     # ------------------------------------------------------------ patterns
     def _jac_pattern(self) -> None:

@@ -4,6 +4,9 @@
 
 Both take an ``Oracle`` (``objective``, ``constraints`` and, for IPOPT,
 ``gradient``, ``jacobian``, ``hessian``) and report a ``SolverResult``.
+SIGINT/SIGTERM during a solve stop it at the next iteration; the route then
+raises ``Interrupted`` carrying the result at that iterate (status
+``interrupted``; see ``motionspec.nlp.interrupts`` for why not by raising in a callback).
 They are registered solver plugins (entry-point group ``motionspec.solvers``,
 ``Ipopt`` and ``ScipySlsqp`` below) declaring their ``capabilities``; the
 pipeline looks a spec's ``solver.name`` up with ``SOLVERS[name]`` and asks
@@ -20,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from motionspec.errors import MotionspecError
+from motionspec.nlp.interrupts import StopRequest, stop_on_signal
 from motionspec.nlp.status import Status, from_ipopt
 from motionspec.registry.plugin import PluginParams
 from motionspec.registry.routes import SolverCapabilities, SolverPlugin
@@ -71,44 +75,80 @@ class NLP:
 
 
 class _IpoptAdapter:
-    def __init__(self, nlp: NLP, progress: Progress | None):
+    """The oracle as cyipopt's problem object; it keeps any exception of a callback itself.
+
+    cyipopt loses exceptions raised in its Hessian callback (and then uses unfilled values; see
+    ``motionspec.nlp.interrupts``), so no exception is left to cyipopt: the first one is stored in
+    ``error``, IPOPT is told the evaluation failed (``CyIpoptEvaluationError``), ``intermediate``
+    returns False (IPOPT stops) and ``solve_ipopt`` re-raises it after the solve.  ``intermediate``
+    also returns False once ``stop`` is requested by SIGINT/SIGTERM.
+    """
+
+    def __init__(self, nlp: NLP, progress: Progress | None, stop: StopRequest | None = None):
         self.o = nlp.oracle
         self.progress = progress
+        self.stop = stop or StopRequest()
+        self.error: BaseException | None = None
         self.history: list[tuple[int, float, float]] = []
 
+    def _call(self, fn, *args):
+        from cyipopt import CyIpoptEvaluationError
+
+        if self.error is not None:
+            raise CyIpoptEvaluationError("an earlier callback failed")
+        try:
+            return fn(*args)
+        except CyIpoptEvaluationError:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - kept and re-raised after the solve, never left to cyipopt
+            self.error = exc
+            raise CyIpoptEvaluationError(f"{type(exc).__name__} in a callback") from None
+
     def objective(self, x):
-        return self.o.objective(x)
+        return self._call(self.o.objective, x)
 
     def gradient(self, x):
-        return self.o.gradient(x)
+        return self._call(self.o.gradient, x)
 
     def constraints(self, x):
-        return self.o.constraints(x)
+        return self._call(self.o.constraints, x)
 
     def jacobian(self, x):
-        return self.o.jacobian(x)
+        return self._call(self.o.jacobian, x)
 
     def jacobianstructure(self):
         return self.o.jacobian_structure()
 
     def hessian(self, x, lagrange, obj_factor):
-        return self.o.hessian(x, np.asarray(lagrange), float(obj_factor))
+        return self._call(self.o.hessian, x, np.asarray(lagrange), float(obj_factor))
 
     def hessianstructure(self):
         return self.o.hessian_structure()
 
     def intermediate(self, alg_mod, iter_count, obj_value, inf_pr, inf_du, mu, d_norm, regularization_size,
                      alpha_du, alpha_pr, ls_trials):
+        if self.error is not None or self.stop.requested:
+            return False  # IPOPT stops: User_Requested_Stop, with the current iterate
         self.history.append((int(iter_count), float(obj_value), float(inf_pr)))
         if self.progress is not None:
-            self.progress(int(iter_count), float(obj_value), float(inf_pr))
-        return True
+            try:
+                self.progress(int(iter_count), float(obj_value), float(inf_pr))
+            except BaseException as exc:  # noqa: BLE001 - re-raised after the solve (cyipopt would replace it)
+                self.error = exc
+                return False
+        return not self.stop.requested
 
 
 def solve_ipopt(nlp: NLP, options: dict[str, Any] | None = None, progress: Progress | None = None) -> SolverResult:
+    """IPOPT from ``nlp.x0``; ``Interrupted`` (with the result at the last iterate) on SIGINT/SIGTERM."""
     import cyipopt
 
-    adapter = _IpoptAdapter(nlp, progress)
+    with stop_on_signal() as stop:
+        return _solve_ipopt(cyipopt, nlp, options, progress, stop)
+
+
+def _solve_ipopt(cyipopt, nlp: NLP, options, progress, stop: StopRequest) -> SolverResult:
+    adapter = _IpoptAdapter(nlp, progress, stop)
     infinite = 1e20  # IPOPT's nlp_upper_bound_inf
     problem = cyipopt.Problem(
         n=len(nlp.x0), m=len(nlp.g_lower), problem_obj=adapter,
@@ -122,10 +162,33 @@ def solve_ipopt(nlp: NLP, options: dict[str, Any] | None = None, progress: Progr
     start = time.perf_counter()
     x, info = problem.solve(np.asarray(nlp.x0, dtype=float))
     elapsed = time.perf_counter() - start
+    if adapter.error is not None and not isinstance(adapter.error, KeyboardInterrupt):
+        raise adapter.error
     message = info["status_msg"].decode() if isinstance(info["status_msg"], bytes) else str(info["status_msg"])
     iterations = adapter.history[-1][0] if adapter.history else 0
-    return SolverResult(np.asarray(x), from_ipopt(info["status"]), message, iterations, float(info["obj_val"]),
-                        elapsed, "ipopt", adapter.history)
+    status = from_ipopt(info["status"])
+    if stop.requested or isinstance(adapter.error, KeyboardInterrupt):
+        status, message = Status.INTERRUPTED, f"interrupted by {_signal_name(stop)} after {iterations} iterations"
+    result = SolverResult(np.asarray(x), status, message, iterations, float(info["obj_val"]), elapsed, "ipopt",
+                          adapter.history)
+    if status is Status.INTERRUPTED:
+        raise _interrupted(stop, result)
+    return result
+
+
+def _signal_name(stop: StopRequest) -> str:
+    import signal
+
+    return signal.Signals(stop.signum).name if stop.requested else "SIGINT"
+
+
+def _interrupted(stop: StopRequest, result: SolverResult):
+    """The ``Interrupted`` a route raises (a KeyboardInterrupt from a callback counts as SIGINT)."""
+    import signal
+
+    from motionspec.errors import Interrupted
+
+    return Interrupted(stop.signum if stop.requested else signal.SIGINT, result)
 
 
 class SolverOptionError(MotionspecError, ValueError):
@@ -157,7 +220,20 @@ def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progr
     decision vector, and rows that structurally depend on none of the remaining variables are
     left out: SLSQP's least-squares subproblem turns singular ("Singular matrix C in LSQ
     subproblem") on such constant rows. They are still evaluated and reported with the result.
+
+    SIGINT/SIGTERM: every function evaluation and the per-iteration callback check the stop flag (one
+    finite-difference gradient costs many evaluations); the route raises ``Interrupted`` with the last
+    accepted iterate.
     """
+    with stop_on_signal() as stop:
+        return _solve_slsqp(nlp, options, progress, stop)
+
+
+class _Stopped(Exception):
+    """Raised from SLSQP's function evaluations to leave ``minimize`` once a stop is requested."""
+
+
+def _solve_slsqp(nlp: NLP, options, progress, stop: StopRequest) -> SolverResult:
     from scipy.optimize import Bounds, minimize
 
     o = nlp.oracle
@@ -179,6 +255,8 @@ def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progr
     cache: dict[bytes, np.ndarray] = {}
 
     def g(z):
+        if stop.requested:
+            raise _Stopped
         key = z.tobytes()
         if key not in cache:
             cache.clear()
@@ -194,20 +272,34 @@ def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progr
     history: list[tuple[int, float, float]] = []
 
     def objective(z):
+        if stop.requested:
+            raise _Stopped
         return o.objective(expand(z))
+
+    last = {"z": x_full[free].copy()}  # the last accepted iterate (kept when interrupted)
 
     def callback(zk):
         gk = g(zk)
         gaps = np.concatenate([[0.0], nlp.g_lower - gk, gk - nlp.g_upper])
         history.append((len(history) + 1, float(objective(zk)), float(np.max(gaps[np.isfinite(gaps)]))))
+        last["z"] = np.array(zk, dtype=float)
         if progress is not None:
             progress(*history[-1])
 
     bounds = Bounds(nlp.x_lower[free], nlp.x_upper[free])
     start = time.perf_counter()
-    res = minimize(objective, x_full[free], method="SLSQP", bounds=bounds,
-                   constraints=constraints, options=opts, callback=callback)
+    try:
+        res = minimize(objective, x_full[free], method="SLSQP", bounds=bounds,
+                       constraints=constraints, options=opts, callback=callback)
+    except _Stopped:
+        res = None
     elapsed = time.perf_counter() - start
+    if stop.requested:
+        z = last["z"] if res is None else np.asarray(res.x)
+        f = float(o.objective(expand(z)))
+        raise _interrupted(stop, SolverResult(expand(z), Status.INTERRUPTED,
+                                              f"interrupted by {_signal_name(stop)} after {len(history)} iterations",
+                                              len(history), f, elapsed, "scipy-slsqp", history))
     if res.success:
         status = Status.OPTIMAL
     elif res.status == 9:

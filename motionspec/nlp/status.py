@@ -8,6 +8,7 @@
 | iteration_limit | stopped by an iteration or time budget before converging | 3 |
 | error | any other failure (numerical trouble, invalid problem) | 3 |
 | constraints_violated | the solver reported success, but a written constraint row exceeds the feasibility tolerance | 3 |
+| interrupted | stopped by SIGINT (Ctrl-C) or SIGTERM; the result is the iterate it had reached | 130 / 143 |
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ class Status(str, Enum):
     ITERATION_LIMIT = "iteration_limit"
     ERROR = "error"
     CONSTRAINTS_VIOLATED = "constraints_violated"
+    INTERRUPTED = "interrupted"
 
     @property
     def converged(self) -> bool:
@@ -35,7 +37,7 @@ IPOPT_STATUS = {
     2: Status.INFEASIBLE,  # Infeasible_Problem_Detected
     3: Status.ERROR,  # Search_Direction_Becomes_Too_Small
     4: Status.ERROR,  # Diverging_Iterates
-    5: Status.ERROR,  # User_Requested_Stop
+    5: Status.INTERRUPTED,  # User_Requested_Stop: the intermediate callback asked to stop (SIGINT/SIGTERM)
     6: Status.ACCEPTABLE,  # Feasible_Point_Found (square problems)
     -1: Status.ITERATION_LIMIT,  # Maximum_Iterations_Exceeded
     -2: Status.INFEASIBLE,  # Restoration_Failed: no feasible point found from here

@@ -146,6 +146,15 @@ class Context(Protocol):
     def qdd_at(self, s: float, dof: str) -> Scalar:
         """Joint acceleration at normalized time s."""
 
+    @property
+    def convex_hull(self) -> bool:
+        """True when every q(s) is a convex combination of its ``control_points`` (B-splines): bounds on
+        the control points then hold for the whole curve, not only at the nodes."""
+
+    def control_points(self, dof: str) -> Sequence[Scalar]:
+        """The transcription's parameters of ``dof`` in order (B-spline control points, Hermite node
+        values): design variables in the NLP, numbers on a solution.  Rows on them are linear."""
+
     def angle(self, k: int, name: str, order: int = 0) -> Scalar:
         """A derived angle of the skeleton (``skeleton.derived_angles``) or its order-th time derivative."""
 

@@ -1,6 +1,7 @@
 """Write a solved task to a directory, atomically and completely.
 
-OUT/summary.json                     status, timings, sizes, objective and cost terms per phase, and
+OUT/summary.json                     status, timings, sizes, objective and cost terms per phase, the
+                                     plausibility ``checks`` (per phase, the motion, warnings; results.checks),
                                      ``files``: the manifest (size, SHA-256) of every other file
 OUT/spec.resolved.yaml               the spec exactly as solved (overrides applied, SI units)
 OUT/trajectory.csv                   the stitched motion on one time line, with a phase column (several phases)
@@ -23,7 +24,9 @@ How a directory is written, so that a reader never sees half of one:
    in, remove old), so no file of an earlier run survives ``--overwrite``.
    A failure (full disk) removes the new directory and leaves OUT as it was.
 
-JSON files hold no NaN or Infinity: non-finite numbers are written as null.
+Every file goes through the writer of its format (``results.io``: ``write_csv``,
+``write_json``, ``write_text``, each atomic); JSON files hold no NaN or
+Infinity: non-finite numbers are written as null.
 """
 
 from __future__ import annotations
@@ -31,21 +34,23 @@ from __future__ import annotations
 import atexit
 import errno
 import json
-import math
 import os
 import platform
 import secrets
 import shutil
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from motionspec.compile.sampling import trajectory_table
 from motionspec.errors import MotionspecError
-from motionspec.pipeline import PhaseOutcome, max_violation, overall_status
+from motionspec.nlp.outcome import PhaseOutcome
+from motionspec.pipeline import max_violation, overall_status
+from motionspec.results.io import dumps, finite_json  # noqa: F401 - re-exported (their former home)
+from motionspec.results.io import write_columns, write_csv, write_json, write_text
+from motionspec.results.checks import add_checks
 from motionspec.results.manifest import MANIFEST_KEY, SUMMARY, build_manifest
-from motionspec.results.trajectory import trajectory_table, write_csv
 
 RESULT_NAMES = frozenset({SUMMARY, "spec.resolved.yaml", "trajectory.csv", "phases", "plots", "comparison.json",
                           "case.json"})  # what an earlier run (and plot/compare/sweep) leaves in OUT
@@ -179,7 +184,7 @@ def _probe(out: Path) -> None:
     try:
         probe.mkdir()
         try:
-            _write_text(probe / "probe", "motionspec\n")
+            write_text(probe / "probe", "motionspec\n")
         finally:
             shutil.rmtree(probe, ignore_errors=True)
     except OSError as exc:
@@ -310,56 +315,6 @@ def _release_all() -> None:
 
 
 # --------------------------------------------------------------------------- writing
-def finite_json(value):
-    """``value`` with every non-finite float replaced by None (and numpy scalars/arrays as Python values)."""
-    if isinstance(value, dict):
-        return {k: finite_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [finite_json(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return finite_json(value.tolist())
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
-def dumps(value, indent: int | None = 2) -> str:
-    """Strict JSON: non-finite numbers become null; anything else unserializable is an error."""
-    return json.dumps(finite_json(value), indent=indent, allow_nan=False, default=_json_default) + "\n"
-
-
-def _temporary(path: Path) -> Path:
-    return path.with_name(f".{path.name}.{secrets.token_hex(8)}.tmp")
-
-
-def _write_atomic(path: Path, writer: Callable[[Path], None]) -> None:
-    """``writer(tmp)`` writes a temporary sibling, which is then renamed to ``path``."""
-    tmp = _temporary(path)
-    try:
-        writer(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
-def _write_text(path: Path, text: str) -> None:
-    data = text.encode("utf-8")
-
-    def write(tmp: Path) -> None:
-        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
-        fd = os.open(tmp, flags, 0o644)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-
-    _write_atomic(path, write)
-
-
 def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str, Any]:
     r = outcome.result
     summary: dict[str, Any] = {
@@ -438,35 +393,38 @@ def write_contents(directory: Path, task, outcomes: list[PhaseOutcome], total_ti
         "phases": [phase_summary(o, dict(task.phases[o.name].reference)) for o in outcomes],
     }
     if stitched is not None:
-        from motionspec.graph.stitch import write_stitched
-
         summary["timeline"] = [{"slot": label, "start_s": t} for label, t in stitched.boundaries]
         summary["duration_s"] = float(stitched.columns["time"][-1])
         summary["seams"] = stitched.seams
-        _write_atomic(directory / "trajectory.csv", lambda tmp: write_stitched(tmp, stitched))
+        write_stitched(directory / "trajectory.csv", stitched)
     write_resolved_spec(directory / "spec.resolved.yaml", task)
     for outcome in outcomes:
         write_phase(directory / "phases" / outcome.name, outcome)
+    add_checks(summary, task, outcomes, stitched)  # plausibility, per phase and for the motion
     summary[MANIFEST_KEY] = build_manifest(directory)
-    _write_text(directory / SUMMARY, dumps(summary))
+    write_json(directory / SUMMARY, summary)
 
 
 def write_phase(directory: Path, outcome: PhaseOutcome) -> None:
     directory.mkdir(parents=True, exist_ok=True)
     problem, x = outcome.problem, outcome.result.x
-    table = trajectory_table(problem, x)
-    _write_atomic(directory / "trajectory.csv", lambda tmp: write_csv(tmp, table))
+    write_columns(directory / "trajectory.csv", trajectory_table(problem, x))
     rows = outcome.rows
-    lines = ["term,row,value,lower,upper,violation"]
-    for t, label, v, lo, hi, viol in zip(rows.terms, rows.labels, rows.values, rows.lower, rows.upper,
-                                         rows.violations()):
-        lines.append(f"{t},{label},{v:.17g},{lo:.17g},{hi:.17g},{viol:.3e}")
-    _write_text(directory / "constraints.csv", "\n".join(lines) + "\n")
+    write_csv(directory / "constraints.csv", ["term", "row", "value", "lower", "upper", "violation"],
+              ([t, label, v, lo, hi, f"{viol:.3e}"] for t, label, v, lo, hi, viol
+               in zip(rows.terms, rows.labels, rows.values, rows.lower, rows.upper, rows.violations())))
     solution = {"names": problem.variable_names(), "x": [float(v) for v in x],
                 "dof_names": problem.skeleton.dof_names, "control_points_per_dof": problem.n_params}
-    _write_text(directory / "solution.json", dumps(solution, indent=1))
-    history = ["iteration,objective,infeasibility"] + [f"{i},{f:.17g},{v:.3e}" for i, f, v in outcome.result.history]
-    _write_text(directory / "iterations.csv", "\n".join(history) + "\n")
+    write_json(directory / "solution.json", solution, indent=1)
+    write_csv(directory / "iterations.csv", ["iteration", "objective", "infeasibility"],
+              ([i, float(f), f"{v:.3e}"] for i, f, v in outcome.result.history))
+
+
+def write_stitched(path: Path, stitched) -> None:
+    """The stitched motion (``graph.stitch.Stitched``): a slot label column, then time, percent and the rest."""
+    names = ["time", "percent"] + [n for n in stitched.columns if n not in ("time", "percent")]
+    data = np.column_stack([stitched.columns[n] for n in names])
+    write_csv(path, ["phase", *names], ([label, *row] for label, row in zip(stitched.slots, data.tolist())))
 
 
 def write_resolved_spec(path: Path, task) -> None:
@@ -480,7 +438,7 @@ def write_resolved_spec(path: Path, task) -> None:
     buffer = io.StringIO()
     buffer.write("# The spec as solved: overrides applied, every quantity in SI units (rad, m, kg, s, N).\n")
     yaml.dump(data, buffer)
-    _write_text(path, buffer.getvalue())
+    write_text(path, buffer.getvalue())
 
 
 def _swap_in(staging: Path, out: Path) -> None:
@@ -515,11 +473,3 @@ def _exchange(a: Path, b: Path) -> bool:
         return False
     at_fdcwd, rename_exchange = -100, 2
     return renameat2(at_fdcwd, os.fsencode(str(a)), at_fdcwd, os.fsencode(str(b)), rename_exchange) == 0
-
-
-def _json_default(value):
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"cannot serialize {type(value).__name__}")

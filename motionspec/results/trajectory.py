@@ -1,77 +1,12 @@
-"""Trajectory tables of a solved phase, sampled uniformly in time (SI units)."""
+"""Trajectory tables of a solved phase (SI units): sampled in ``compile.sampling``, written and read here."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from motionspec.compile.context import NumericPhaseContext
-from motionspec.compile.problem import PhaseProblem
-from motionspec.dynamics.inverse import center_of_mass, zero_moment_point
-from motionspec.dynamics.kinematics import point_kinematics
+from motionspec.compile.sampling import DEFAULT_RATE_HZ, sample_grid, trajectory_table  # noqa: F401 - re-exported
 from motionspec.errors import MotionspecError
-from motionspec.skeleton.model import stack
-
-DEFAULT_RATE_HZ = 100.0
-
-
-def sample_grid(problem: PhaseProblem, duration: float, rate_hz: float = DEFAULT_RATE_HZ) -> np.ndarray:
-    """Normalized times: at least ``rate_hz`` samples per second and never fewer than the nodes."""
-    n = max(len(problem.s_nodes), int(math.ceil(duration * rate_hz)) + 1)
-    return np.linspace(0.0, 1.0, n)
-
-
-def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """Columns: time, q./qd./qdd.<dof>, angle.<derived angle>, tau.<dof>, grf.*, grm.*, share.<contact body>,
-    zmp.*, com.*, <load>.*, <point>.* (contact and grip points)."""
-    P, T = problem.split(x)
-    s = sample_grid(problem, T) if s is None else s
-    ctx = NumericPhaseContext(problem.skeleton, problem.load, s, problem.transcription, P, T, problem.contact)
-    sk = problem.skeleton
-    n = len(s)
-    cols: dict[str, np.ndarray] = {"time": s * T}
-    for kind, data in (("q", ctx.coords[0]), ("qd", ctx.coords[1]), ("qdd", ctx.coords[2])):
-        for i, dof in enumerate(sk.dof_names):
-            cols[f"{kind}.{dof}"] = data[i]
-    for name, angle in sk.derived_angles.items():
-        cols[f"angle.{name}"] = np.broadcast_to(angle.value(lambda dof: ctx.coords[0][sk.dof_index[dof]]), (n,)).copy()
-    dyn = ctx._all
-    tau = stack(dyn.tau, (n,))
-    for i, dof in enumerate(sk.dof_names):
-        cols[f"tau.{dof}"] = tau[i]
-    force = stack(dyn.ground_force, (n,))
-    moment = stack(dyn.ground_moment, (n,))
-    for axis, j in (("x", 0), ("y", 1), ("z", 2)):
-        cols[f"grf.{axis}"] = force[j]
-    for axis, j in (("x", 0), ("y", 1), ("z", 2)):
-        cols[f"grm.{axis}"] = moment[j]
-    for body, points in problem.contact:
-        xs, ys = zip(*points)
-        cols[f"share.{body}"] = np.interp(s, xs, ys)  # fraction of the ground reaction on this body
-    zx, zy = zero_moment_point(dyn.ground_force, dyn.ground_moment)
-    cols["zmp.x"], cols["zmp.y"] = stack([zx, zy], (n,))
-    com, _ = center_of_mass(dyn.kinematics)
-    for axis, value in zip("xyz", stack(com, (n,))):
-        cols[f"com.{axis}"] = value
-    if problem.load is not None:
-        state = problem.load.state(dyn.kinematics)
-        for kind, vec in (("", state.p), ("v", state.v), ("a", state.a)):
-            for axis, value in zip("xyz", stack(vec, (n,))):
-                cols[f"{problem.load.name}.{kind}{axis}"] = value
-    for point in sk.points.values():
-        if point.kind in ("contact", "grip"):
-            p = stack(point_kinematics(dyn.kinematics, point.body, point.position).p, (n,))
-            for axis, value in zip("xyz", p):
-                cols[f"{point.name}.{axis}"] = value
-    return cols
-
-
-def write_csv(path, columns: dict[str, np.ndarray]) -> None:
-    """One header line of column names, then rows at full double precision."""
-    names = list(columns)
-    data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
-    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+from motionspec.results.io import write_columns as write_csv  # noqa: F401 - the trajectory writer, by its old name
 
 
 class TableError(MotionspecError, ValueError):

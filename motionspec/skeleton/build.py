@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from motionspec.dynamics.spatial import Placement
 from motionspec.skeleton.model import WORLD, Body, Joint, JointKind, Point, Skeleton
-from motionspec.skeleton.spatial import Placement
 
 if TYPE_CHECKING:
     from motionspec.dynamics.loads import RigidLoad

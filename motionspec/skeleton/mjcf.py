@@ -15,9 +15,9 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 
+from motionspec.dynamics.spatial import Placement, quaternion_wxyz, rpy_matrix  # noqa: F401
 from motionspec.errors import SkeletonError
 from motionspec.skeleton.model import WORLD, Joint, JointKind, Skeleton
-from motionspec.skeleton.spatial import Placement, quaternion_wxyz, rpy_matrix  # noqa: F401
 
 _VISUAL = {"contype": "0", "conaffinity": "0", "group": "1"}
 

@@ -15,25 +15,19 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from enum import Enum
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from motionspec.dynamics.algebra import Mat3, Vec3
+from motionspec.dynamics.joints import WORLD, JointKind
+from motionspec.dynamics.spatial import Placement
 from motionspec.errors import SkeletonError
-from motionspec.skeleton.spatial import Placement
 
 if TYPE_CHECKING:
     from motionspec.dynamics.loads import Load
 
-WORLD = "world"
 STANDARD_GRAVITY = 9.80665
-
-
-class JointKind(str, Enum):
-    REVOLUTE = "revolute"
-    PRISMATIC = "prismatic"
 
 
 @dataclass(frozen=True)
@@ -133,7 +127,10 @@ class SkeletonRoles:
       body frame's origin) or point names;
     * ``feet``: the feet (contact bodies and soles);
     * ``plot_angles`` / ``plot_torques``: the DOFs the summary figures show
-      (paper figures usually show a few, not all).
+      (paper figures usually show a few, not all);
+    * ``lumbar_joint``: the DOF reported as the lumbar joint (L5/S1), whose moment
+      the plausibility report compares with the static one; None when the
+      model has no lumbar joint.
     """
 
     floating_base: tuple[str, ...] = ()
@@ -144,6 +141,7 @@ class SkeletonRoles:
     feet: tuple[Foot, ...] = ()
     plot_angles: tuple[str, ...] = ()
     plot_torques: tuple[str, ...] = ()
+    lumbar_joint: str | None = None
 
     @property
     def contact_bodies(self) -> tuple[str, ...]:
@@ -383,7 +381,8 @@ def _checked_roles(skeleton: Skeleton, roles: SkeletonRoles) -> SkeletonRoles:
     dofs = skeleton.dof_index
     places = set(skeleton.bodies) | set(skeleton.points)
     named = set(dofs) | places | set(skeleton.derived_angles)
-    for dof in (*roles.floating_base, *roles.mirror_negate, *roles.plot_angles, *roles.plot_torques):
+    for dof in (*roles.floating_base, *roles.mirror_negate, *roles.plot_angles, *roles.plot_torques,
+                *((roles.lumbar_joint,) if roles.lumbar_joint else ())):
         if dof not in dofs:
             raise SkeletonError(f"skeleton roles name unknown DOF {dof!r}")
     for name in (n for pair in roles.mirror_names for n in pair):

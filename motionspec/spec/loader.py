@@ -91,10 +91,6 @@ def validate_data(raw: Any, smap: SourceMap, overrides: Sequence[str] = (), *, c
 
 
 def _graph_diagnostics(task) -> list[Diagnostic]:
-    from motionspec.graph.model import PhaseGraph
+    from motionspec.spec.phase_graph import graph_diagnostics
 
-    try:
-        PhaseGraph.from_task(task)
-    except SpecError as exc:
-        return exc.diagnostics
-    return []
+    return graph_diagnostics(task)

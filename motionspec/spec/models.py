@@ -523,7 +523,7 @@ class SweepSpec(Strict):
     @field_validator("set_")
     @classmethod
     def _ranges(cls, v: dict[str, Any]) -> dict[str, Any]:
-        from motionspec.sweep import range_count
+        from motionspec.spec.ranges import range_count
 
         for key, value in v.items():
             if isinstance(value, str) and ":" in value:

@@ -18,6 +18,10 @@ class Transcription(ABC):
     """A parameterization of one DOF's trajectory over s in [0, 1]."""
 
     n_params: int
+    convex_hull: bool = False
+    """True when q(s) is a convex combination of the DOF's parameters at every s (nonnegative basis
+    functions summing to 1, as for B-splines): the curve then lies between its smallest and largest
+    parameter, so bounding the parameters bounds the curve everywhere (``ctx.control_points``)."""
 
     @abstractmethod
     def basis(self, s: np.ndarray, derivative: int = 0) -> np.ndarray:

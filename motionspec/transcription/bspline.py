@@ -20,6 +20,8 @@ class ClampedBSpline(Transcription):
     control points (used for conservative joint limits).
     """
 
+    convex_hull = True  # nonnegative basis functions that sum to 1 (partition of unity)
+
     def __init__(self, n_params: int, degree: int = 3):
         if n_params < degree + 1:
             raise ValueError(f"a degree-{degree} B-spline needs at least {degree + 1} control points")

@@ -5,23 +5,31 @@ from __future__ import annotations
 from pydantic import Field
 
 from motionspec.plugin import (
-    ConstraintTerm, Issue, PluginParams, Row, Window, check_window, nodes_in, unknown_names,
+    BetweenNodes, ConstraintTerm, Issue, PluginParams, Window, check_window, limit_rows, unknown_names,
 )
 from motionspec.units import to_si
 
 
 class AngleLimits(ConstraintTerm):
-    """lower <= alpha(t) <= upper at every node for derived angles of the skeleton (eq. 7).
+    """lower <= alpha(t) <= upper over the phase for derived angles of the skeleton (eq. 7).
 
     A derived angle is linear in the coordinates (``skeleton.derived_angles``:
     segment angles against the horizontal, included joint angles), so paper
-    002's Table 2 limits are written as they are published.
+    002's Table 2 limits are written as they are published.  ``between_nodes``
+    as for ``joint_limits``: on a B-spline the angle's own control points are
+    bounded (the limits hold at every instant); on ``hermite7`` (no convex-hull
+    property) or inside a ``during`` window, rows at ``grid_points`` uniform
+    times plus the nodes.
     """
 
     class Params(PluginParams):
         limits: dict[str, tuple[str | float, str | float]] = Field(
             min_length=1, description="Derived angle -> [lower, upper] ('38 deg' or rad).")
         during: Window | None = Field(None, description="Normalized-time window; default: the whole phase.")
+        between_nodes: BetweenNodes = Field(
+            "hull", description="hull: bound the angle's B-spline control points (whole phase; otherwise as grid); "
+            "grid: at the nodes and grid_points uniform times; nodes: at the nodes only (paper 002).")
+        grid_points: int = Field(101, ge=2, le=2001, description="Uniform times in the window for 'grid'.")
 
     def bounds(self) -> dict[str, tuple[float, float]]:
         return {n: (to_si(lo, "radian"), to_si(hi, "radian")) for n, (lo, hi) in self.params.limits.items()}
@@ -41,5 +49,6 @@ class AngleLimits(ConstraintTerm):
 
     def rows(self, ctx):
         for name, (lo, hi) in self.bounds().items():
-            for k in nodes_in(ctx, self.params.during):
-                yield Row(f"{name}@{k}", ctx.angle(k, name), lo, hi, s=ctx.s[k])
+            angle = ctx.skeleton.derived_angles[name]
+            yield from limit_rows(ctx, name, angle.value, lo, hi, self.params.between_nodes,
+                                  self.params.grid_points, self.params.during)

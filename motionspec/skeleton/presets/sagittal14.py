@@ -1,10 +1,14 @@
 """Preset ``sagittal-14dof``: the 2D box-delivery model of paper 000 (Section 2, Fig. 1).
 
 Three global DOFs (two prismatic, one revolute) carry the pelvis; eleven joints
-form three branches: spine-arm (spine, shoulder, elbow; both arms combined into
+form three branches: trunk-arm (lumbar, shoulder, elbow; both arms combined into
 one) and two legs (hip, knee, ankle, metatarsophalangeal: thigh, shank,
-hind-foot, fore-foot).  The global rotation, spine and both hips sit at the hip
-joint centre, as in the paper.
+hind-foot, fore-foot).  The global rotation and both hips sit at the hip-joint
+centre (mid-hip, MIDH); the lumbar joint sits above it, at the top of de Leva's
+lower trunk (omphalion level, OMPH), so the pelvis is a segment of its own.
+Paper 000 puts the spine joint at the hip centre too, which leaves the pelvis
+rotation in the null space of every point of the body (deviation, see
+docs/lift.md, "The trunk"); the DOF count and order are the paper's.
 """
 
 from __future__ import annotations
@@ -14,12 +18,12 @@ from dataclasses import replace
 
 import numpy as np
 
+from motionspec.dynamics.spatial import Placement
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
 from motionspec.skeleton.model import (WORLD, Body, Foot, Joint, JointKind, Point, Skeleton,
                                        SkeletonRoles)
 from motionspec.skeleton.segments import Part, as_body, compose
-from motionspec.skeleton.spatial import Placement
 from motionspec.skeleton.subject import Subject
 
 FLEX_FORWARD = (0.0, -1.0, 0.0)  # positive = distal segment rotates anteriorly (hip/shoulder/elbow flexion, dorsiflexion)
@@ -32,7 +36,7 @@ MTP_FROM_HEEL = 0.73  # heel to the metatarsophalangeal joint
 # Assumed ranges of motion (deg), rounded from AAOS (1965) average adult values, in this model's signs.
 ROM_DEG = {
     "pelvis_tilt": (-90.0, 90.0),
-    "spine": (-30.0, 90.0),
+    "lumbar": (-30.0, 90.0),  # AAOS thoraco-lumbar flexion/extension, as before: the joint carries all of it
     "shoulder": (-60.0, 180.0),
     "elbow": (0.0, 150.0),
     "hip": (-30.0, 125.0),
@@ -55,7 +59,7 @@ CIRCLE_RADIUS = {
 
 
 class Sagittal14Dof(SkeletonPreset):
-    """Planar 14-DOF human (paper 000): 3 global DOFs + spine-arm branch + two 4-segment legs.
+    """Planar 14-DOF human (paper 000): 3 global DOFs + trunk-arm branch + two 4-segment legs.
 
     Segment masses, centres of mass and radii of gyration: de Leva (1996) Table 4
     (male or female columns), mass fractions renormalized to sum to one so the
@@ -64,11 +68,20 @@ class Sagittal14Dof(SkeletonPreset):
     whole-body peak isometric torques scaled by mass x stature (arms doubled
     because both arms are lumped).  Joint ranges: rounded AAOS (1965) averages.
 
+    Trunk: the pelvis is de Leva's lower trunk (OMPH-MIDH: its own length, mass,
+    COM and inertia); the lumbar joint sits at its top, ``lower_trunk`` above
+    the hip centre along the pelvis axis; the trunk body above it is middle +
+    upper trunk + head with its frame at the lumbar joint.  L5/S1 is not a
+    landmark of de Leva's tables, so the joint is at the omphalion level (about
+    L3/L4): its moment is the net moment between de Leva's lower and middle
+    trunk, the conventional lumbar moment of a two-segment trunk.
+
     DOFs (dof_names order): pelvis_tx, pelvis_tz (hip-centre position, m),
-    pelvis_tilt (forward pitch, rad), spine (flexion), shoulder (flexion),
-    elbow (flexion), hip_r, knee_r, ankle_r, mtp_r, hip_l, knee_l, ankle_l,
-    mtp_l (hip flexion, knee flexion, ankle dorsiflexion, toe extension all
-    positive).  q = 0 is upright standing with arms hanging, feet flat, hip
+    pelvis_tilt (forward pitch, rad), lumbar (trunk flexion relative to the
+    pelvis; the trunk's world pitch is pelvis_tilt + lumbar), shoulder
+    (flexion), elbow (flexion), hip_r, knee_r, ankle_r, mtp_r, hip_l, knee_l,
+    ankle_l, mtp_l (hip flexion, knee flexion, ankle dorsiflexion, toe
+    extension all positive).  q = 0 is upright standing with arms hanging, feet flat, hip
     centre at the origin; set pelvis_tz to the hip height to stand on z = 0.
     """
 
@@ -96,26 +109,26 @@ def _build(stature: float, mass: float, sex: str) -> Skeleton:
         Joint("pelvis_tilt", JointKind.REVOLUTE, "pelvis_xz", "pelvis", axis=FLEX_BACKWARD, actuated=False,
               limits=_deg(ROM_DEG["pelvis_tilt"])),
     ]
-    bodies.append(as_body("pelvis", Part.from_de_leva(rows["lower_trunk"], mass, g.lower_trunk,
-                                                      (0.0, 0.0, (1 - rows["lower_trunk"].com) * g.lower_trunk))))
+    z_lumbar = lumbar_height(g)
+    bodies.append(as_body("pelvis", _pelvis(rows, mass, g)))
     bodies.append(as_body("trunk", _trunk(rows, mass, g)))
-    joints.append(_joint("spine", "pelvis", "trunk", (0.0, 0.0, 0.0), FLEX_BACKWARD, "spine",
+    joints.append(_joint("lumbar", "pelvis", "trunk", (0.0, 0.0, z_lumbar), FLEX_BACKWARD, "lumbar",
                          _torque("lumbar", mass, H)))
     bodies.append(as_body("upper_arm", Part.from_de_leva(rows["upper_arm"], mass, g.upper_arm,
                                                          (0.0, 0.0, -rows["upper_arm"].com * g.upper_arm), count=2)))
-    joints.append(_joint("shoulder", "trunk", "upper_arm", (0.0, 0.0, g.trunk), FLEX_FORWARD, "shoulder",
-                         _torque("shoulder", mass, H, count=2)))
+    joints.append(_joint("shoulder", "trunk", "upper_arm", (0.0, 0.0, g.trunk - z_lumbar), FLEX_FORWARD,
+                         "shoulder", _torque("shoulder", mass, H, count=2)))
     bodies.append(as_body("forearm_hand", _forearm_hand(rows, mass, g)))
     joints.append(_joint("elbow", "upper_arm", "forearm_hand", (0.0, 0.0, -g.upper_arm), FLEX_FORWARD, "elbow",
                          _torque("elbow", mass, H, count=2)))
     points.append(Point("grip", "forearm_hand", (0.0, 0.0, -(g.forearm + rows["hand"].com * g.hand)), "grip"))
     points += [
-        Point("vertex", "trunk", (0.0, 0.0, g.trunk + g.above_shoulder), "marker"),
+        Point("vertex", "trunk", (0.0, 0.0, g.trunk + g.above_shoulder - z_lumbar), "marker"),
         Point("c_hip", "pelvis", (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["hip"] * H),
-        Point("c_low_spine", "trunk", (0.0, 0.0, g.lower_trunk + 0.5 * g.middle_trunk), "collision",
+        Point("c_low_spine", "trunk", (0.0, 0.0, 0.5 * g.middle_trunk), "collision",
               CIRCLE_RADIUS["low_spine"] * H),
-        Point("c_high_spine", "trunk", (0.0, 0.0, g.lower_trunk + g.middle_trunk + 0.5 * g.upper_trunk),
-              "collision", CIRCLE_RADIUS["high_spine"] * H),
+        Point("c_high_spine", "trunk", (0.0, 0.0, g.middle_trunk + 0.5 * g.upper_trunk), "collision",
+              CIRCLE_RADIUS["high_spine"] * H),
     ]
     for side in ("r", "l"):
         b, j, p = _leg(side, rows, mass, g)
@@ -146,7 +159,7 @@ LEG_POINTS = ("heel", "ball", "toe", "c_thigh", "c_knee", "c_shank", "c_ankle")
 def _roles() -> SkeletonRoles:
     """Floating base (pelvis x, z, tilt; walking along pelvis_tx), left/right names, stick figure, feet."""
     sides = [(f"{name}_l", f"{name}_r") for name in LEG_BODIES + LEG_POINTS]
-    segments = [("trunk", "upper_arm"), ("upper_arm", "forearm_hand"), ("forearm_hand", "grip"),
+    segments = [("pelvis", "trunk"), ("trunk", "upper_arm"), ("upper_arm", "forearm_hand"), ("forearm_hand", "grip"),
                 ("upper_arm", "vertex")]
     feet = []
     for side, label in (("r", "right"), ("l", "left")):
@@ -157,8 +170,9 @@ def _roles() -> SkeletonRoles:
     return SkeletonRoles(
         floating_base=("pelvis_tx", "pelvis_tz", "pelvis_tilt"), forward="pelvis_tx", mirror_names=tuple(sides),
         segments=tuple(segments), feet=tuple(feet),
-        plot_angles=("spine", "shoulder", "elbow", "hip_r", "knee_r"),  # paper 000, Fig. 5
-        plot_torques=("spine", "shoulder", "hip_r"),  # paper 000, Fig. 6
+        plot_angles=("lumbar", "shoulder", "elbow", "hip_r", "knee_r"),  # paper 000, Fig. 5 ("spine")
+        plot_torques=("lumbar", "shoulder", "hip_r"),  # paper 000, Fig. 6 ("spine")
+        lumbar_joint="lumbar",
     )
 
 
@@ -168,12 +182,28 @@ def _segment_counts_mass(table) -> list[float]:
     return [table[k].mass for k in single] + [2 * table[k].mass for k in paired]
 
 
+def lumbar_height(g: SegmentLengths) -> float:
+    """Lumbar joint above the hip centre (m): the top of de Leva's lower trunk (OMPH-MIDH), the omphalion.
+
+    de Leva (1996) splits the trunk at the omphalion (OMPH) and the xiphion
+    (XYPH); his tables have no L5/S1 landmark, so the joint between the pelvis
+    (lower trunk) and the trunk above is placed where his segments meet.
+    """
+    return g.lower_trunk
+
+
+def _pelvis(rows, mass: float, g: SegmentLengths) -> Part:
+    """de Leva's lower trunk (OMPH-MIDH) in the pelvis frame (origin at the hip centre, z up to OMPH)."""
+    row = rows["lower_trunk"]
+    return Part.from_de_leva(row, mass, g.lower_trunk, (0.0, 0.0, (1.0 - row.com) * g.lower_trunk))
+
+
 def _trunk(rows, mass: float, g: SegmentLengths) -> Part:
-    """Middle trunk + upper trunk + head, in the trunk frame (origin at the hip centre, z up)."""
-    z_omph = g.lower_trunk
+    """Middle trunk + upper trunk + head, in the trunk frame (origin at the lumbar joint = OMPH, z up)."""
+    z_omph = 0.0  # the frame sits at the lumbar joint, the top of the lower trunk
     z_xyph = z_omph + g.middle_trunk
-    z_supr = g.trunk
-    z_vertex = g.trunk + g.above_shoulder
+    z_supr = z_xyph + g.upper_trunk
+    z_vertex = z_supr + g.above_shoulder
     mid = Part.from_de_leva(rows["middle_trunk"], mass, g.middle_trunk,
                             (0.0, 0.0, z_xyph - rows["middle_trunk"].com * g.middle_trunk))
     upper = Part.from_de_leva(rows["upper_trunk"], mass, g.upper_trunk,

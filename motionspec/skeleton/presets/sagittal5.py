@@ -10,12 +10,12 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+from motionspec.dynamics.spatial import Placement
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
 from motionspec.skeleton.model import WORLD, DerivedAngle, Joint, JointKind, Point, Skeleton, SkeletonRoles
 from motionspec.skeleton.presets.sagittal14 import CIRCLE_RADIUS
 from motionspec.skeleton.segments import Part, as_body, compose
-from motionspec.skeleton.spatial import Placement
 from motionspec.skeleton.subject import Subject
 
 CCW = (0.0, -1.0, 0.0)  # positive = counterclockwise seen from the subject's right (x forward, z up)

@@ -75,7 +75,7 @@ phases:
           tolerance: 10 deg
           values:
             pelvis_tilt: 43 deg
-            spine: 35 deg
+            lumbar: 35 deg
             shoulder: 78 deg
             elbow: 12 deg
             hip_r: 100 deg
@@ -95,7 +95,7 @@ phases:
           tolerance: 10 deg
           values:
             pelvis_tilt: 0 deg
-            spine: 8 deg
+            lumbar: 8 deg
             shoulder: 4 deg
             elbow: 67 deg
             hip_r: 2 deg

@@ -12,7 +12,7 @@ phases:
         weight: 1
       - name: torque_squared
         params:
-          joints: [spine, knee, hip_r]
+          joints: [lumbar, knee, hip_r]
           normalise: false
     constraints:
       - name: zmp_in_support
@@ -20,4 +20,4 @@ phases:
       - name: posture
         params:
           at: middle
-          values: {spine: 10 kg, pelvis_tz: 0.9 m}
+          values: {lumbar: 10 kg, pelvis_tz: 0.9 m}

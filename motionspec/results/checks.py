@@ -1,0 +1,433 @@
+"""Plausibility checks of a predicted motion: would a biomechanist believe it?  (docs/plausibility.md)
+
+A converged solve can still predict a motion no reviewer would accept: joints
+pressed against their range limits, a ground reaction that would need glue
+(friction beyond mu) or that leaves the feet, a box that is already flying when
+it is gripped, a lumbar moment below what merely holding the start posture
+takes, jumps where phases are stitched.  These checks make such problems
+visible with every solve: ``summary.json`` holds them per phase and for the
+stitched motion, the console lists the warnings.
+
+Everything is computed from the trajectory tables the results writer produces
+(``trajectory_table``: columns ``q.<dof>``, ``tau.<dof>``, ``grf.*``, ``zmp.*``,
+``share.<body>``, ``<load>.v*``, ``<point>.x`` ...) and the skeleton, so the
+same code runs on a fresh solution and on a results directory read back
+(:func:`check_directory`).  Each check is a dict::
+
+    {"name", "value", "threshold", "unit", "status": "ok" | "warn", "explanation", ...details}
+
+Thresholds and their sources are in docs/plausibility.md; they are module
+constants here so the documentation and the code name the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from motionspec.skeleton.model import JointKind, Skeleton
+
+AT_LIMIT_BAND_RAD = math.radians(1.0)  # "at a range limit": within 1 deg of it
+AT_LIMIT_FRACTION = 0.10  # ... for more than 10 % of a phase's samples
+FRICTION_MU = 0.5  # static friction of shoe on floor, a common design value (docs/plausibility.md)
+AIRBORNE_FRACTION = 0.05  # vertical ground force below 5 % of body weight: nearly airborne
+SUPPORT_TOLERANCE_M = 0.005  # centre of pressure more than 5 mm outside the sole
+LOAD_REST_SPEED = 0.1  # m/s: a box at grip or release moves slower than this
+LUMBAR_RATIO = 1.0  # peak lumbar moment / static moment of the start posture
+SEAM_WINDOW_S = 0.010  # jumps within 10 ms of a seam
+SEAM_QDD = 25.0  # rad/s^2
+SEAM_TAU = 25.0  # N m
+SEAM_GRF_FRACTION = 0.05  # of body weight
+BETWEEN_NODES_RAD = math.radians(0.1)  # limits hold on the output grid within 0.1 deg
+
+
+@dataclass(frozen=True)
+class PhaseFacts:
+    """What a phase's checks need besides its table: which ends grip or release the load.
+
+    ``grip``: the phase start picks the load up (no graph edge joins it to an
+    earlier phase); ``release``: the phase end puts it down or holds it still
+    (no edge continues it).  ``load``: the ``HeldLoad`` (None without one);
+    ``contact``: (body, share) pairs at the start, for the static moment.
+    """
+
+    grip: bool = False
+    release: bool = False
+    load: object | None = None
+    contact: tuple[tuple[str, float], ...] = ()
+
+
+def check(name: str, value: float | None, threshold: float, unit: str, warn: bool, explanation: str,
+          **detail) -> dict:
+    """One check's record; ``value`` None (not computable) is never a warning."""
+    value = None if value is None or not math.isfinite(value) else float(value)
+    return {"name": name, "value": value, "threshold": float(threshold), "unit": unit,
+            "status": "warn" if (warn and value is not None) else "ok", "explanation": explanation, **detail}
+
+
+# ------------------------------------------------------------------ joint ranges
+def joints_at_limit(table: Mapping[str, np.ndarray], skeleton: Skeleton) -> dict:
+    """Fraction of samples each revolute joint spends within 1 deg of a range limit; warn above 10 %."""
+    fractions = {}
+    for joint in skeleton.joints:
+        q = table.get(f"q.{joint.name}")
+        if joint.limits is None or joint.kind is not JointKind.REVOLUTE or q is None or not len(q):
+            continue
+        lo, hi = joint.limits
+        near = (q <= lo + AT_LIMIT_BAND_RAD) | (q >= hi - AT_LIMIT_BAND_RAD)
+        fractions[joint.name] = float(np.mean(near))
+    flagged = {n: round(f, 4) for n, f in sorted(fractions.items(), key=lambda kv: -kv[1]) if f > AT_LIMIT_FRACTION}
+    worst = max(fractions.values(), default=0.0)
+    if flagged:
+        text = ", ".join(f"{n} {100 * f:.0f} %" for n, f in flagged.items())
+        explanation = (f"joints within 1 deg of a range limit for more than 10 % of the samples ({text}): the "
+                       "range of motion, not the task, shapes these angles")
+    else:
+        explanation = "no joint stays within 1 deg of a range limit for more than 10 % of the samples"
+    return check("joints_at_limit", worst, AT_LIMIT_FRACTION, "fraction of samples", bool(flagged), explanation,
+                 joints=flagged)
+
+
+def limits_between_nodes(table: Mapping[str, np.ndarray], skeleton: Skeleton) -> dict:
+    """Largest excursion of a joint beyond its range on the output grid (between the nodes too)."""
+    worst, where = 0.0, None
+    for joint in skeleton.joints:
+        q = table.get(f"q.{joint.name}")
+        if joint.limits is None or joint.kind is not JointKind.REVOLUTE or q is None or not len(q):
+            continue
+        lo, hi = joint.limits
+        excess = float(max(lo - q.min(), q.max() - hi, 0.0))
+        if excess > worst:
+            worst, where = excess, joint.name
+    warn = worst > BETWEEN_NODES_RAD
+    explanation = (f"{where} leaves its range by {math.degrees(worst):.2f} deg between the nodes (more than 0.1 deg)"
+                   if warn else "every joint stays inside its range on the output grid (within 0.1 deg)")
+    return check("limits_between_nodes", math.degrees(worst), math.degrees(BETWEEN_NODES_RAD), "deg", warn,
+                 explanation, joint=where)
+
+
+# ------------------------------------------------------------------ ground reaction
+def _forces(table: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]:
+    """(label, Fx, Fy, Fz): the total ground reaction and, where the table has them, each contact body's."""
+    out = []
+    if "grf.z" in table:
+        out.append(("total", table["grf.x"], table.get("grf.y", 0 * table["grf.x"]), table["grf.z"]))
+    bodies = sorted({n.split(".")[1] for n in table if n.startswith("grf.") and n.count(".") == 2})
+    for body in bodies:
+        fx, fz = table.get(f"grf.{body}.x"), table.get(f"grf.{body}.z")
+        if fx is not None and fz is not None:
+            out.append((body, fx, table.get(f"grf.{body}.y", 0 * fx), fz))
+    return out
+
+
+def friction(table: Mapping[str, np.ndarray], axis: str, mu: float = FRICTION_MU) -> dict | None:
+    """Largest |F_tangential| / F_z ('x': anterior-posterior, 'y': lateral) where the ground pushes (F_z > 0)."""
+    worst, at, label = -1.0, None, None
+    for name, fx, fy, fz in _forces(table):
+        tangential = np.abs(fx if axis == "x" else fy)
+        pushing = fz > 1e-9
+        if not pushing.any():
+            continue
+        ratio = np.where(pushing, tangential / np.where(pushing, fz, 1.0), 0.0)
+        i = int(np.argmax(ratio))
+        if ratio[i] > worst:
+            worst, at, label = float(ratio[i]), float(table["time"][i]), name
+    if label is None:
+        return None
+    direction = "fore-aft" if axis == "x" else "lateral"
+    warn = worst > mu
+    explanation = (f"{direction} ground force up to {worst:.2f} x the vertical force ({label}, t = {at:.2f} s): "
+                   f"more than a shoe's friction (mu = {mu}) can hold, the foot would slip" if warn else
+                   f"{direction} ground force within mu = {mu} of the vertical force")
+    return check(f"friction_{'fore_aft' if axis == 'x' else 'lateral'}", worst, mu, "|F_t|/F_z", warn, explanation,
+                 time_s=at, contact=label)
+
+
+def nearly_airborne(table: Mapping[str, np.ndarray], body_weight: float) -> dict | None:
+    """Smallest vertical ground force as a fraction of body weight; warn below 5 % (the feet barely touch)."""
+    if "grf.z" not in table or not len(table["grf.z"]):
+        return None
+    fz = table["grf.z"]
+    i = int(np.argmin(fz))
+    value = float(fz[i] / body_weight)
+    warn = value < AIRBORNE_FRACTION
+    explanation = (f"the vertical ground force falls to {100 * value:.1f} % of body weight at t = "
+                   f"{table['time'][i]:.2f} s: {'the ground would have to pull' if value < 0 else 'nearly airborne'} "
+                   "while the feet are meant to stand" if warn else
+                   "the vertical ground force stays above 5 % of body weight")
+    return check("vertical_force_min", value, AIRBORNE_FRACTION, "fraction of body weight", warn, explanation,
+                 time_s=float(table["time"][i]))
+
+
+def _sole(table, skeleton: Skeleton, body: str) -> list[str]:
+    """The sole points (heel ... toe) of the foot a contact body belongs to, if the table has them."""
+    for foot in skeleton.roles.feet:
+        if body in foot.bodies:
+            return [p for p in foot.sole if f"{p}.x" in table]
+    return []
+
+
+def _outside(x: float, y: float, points: np.ndarray) -> float:
+    """Distance (m) of (x, y) outside the support region of sole points (n, 2): an interval in the sagittal
+    plane, a convex polygon in 3D (then the largest facet distance)."""
+    if len(points) == 0:
+        return math.nan
+    if np.ptp(points[:, 1]) < 1e-3 or len(points) < 3:  # collinear along x (2D models)
+        return float(max(points[:, 0].min() - x, x - points[:, 0].max(), 0.0))
+    from scipy.spatial import ConvexHull
+
+    try:
+        hull = ConvexHull(points)
+    except Exception:  # degenerate (collinear) soles
+        return float(max(points[:, 0].min() - x, x - points[:, 0].max(), 0.0))
+    return float(max(0.0, np.max(hull.equations[:, :2] @ np.array([x, y]) + hull.equations[:, 2])))
+
+
+def support(table: Mapping[str, np.ndarray], skeleton: Skeleton) -> dict | None:
+    """Centre of pressure outside the soles of the feet in contact (heel ... toe of the contact bodies).
+
+    With per-body centres of pressure (``cop.<body>.x``) each is checked against its own foot; otherwise
+    the zero-moment point (the whole reaction's centre of pressure) against the feet that carry a share.
+    """
+    n = len(table.get("time", ()))
+    bodies = [n_.split(".", 1)[1] for n_ in table if n_.startswith("share.")]
+    per_body = [b for b in bodies if f"cop.{b}.x" in table]
+    worst, at, label = 0.0, None, None
+    checked = False
+    for i in range(n):
+        cases = []
+        if per_body:
+            for b in per_body:
+                carries = table[f"grf.{b}.z"][i] > 1e-9 if f"grf.{b}.z" in table else table[f"share.{b}"][i] > 1e-9
+                if carries:
+                    cases.append((b, table[f"cop.{b}.x"][i], table.get(f"cop.{b}.y", np.zeros(n))[i], [b]))
+        elif "zmp.x" in table:
+            loaded = [b for b in bodies if table[f"share.{b}"][i] > 1e-9]
+            if loaded:
+                cases.append(("zmp", table["zmp.x"][i], table.get("zmp.y", np.zeros(n))[i], loaded))
+        for name, x, y, feet in cases:
+            names = list(dict.fromkeys(p for b in feet for p in _sole(table, skeleton, b)))
+            if not names:
+                continue
+            points = np.array([[table[f"{p}.x"][i], table.get(f"{p}.y", np.zeros(n))[i]] for p in names])
+            distance = _outside(float(x), float(y), points)
+            checked = True
+            if distance > worst:
+                worst, at, label = distance, float(table["time"][i]), name
+    if not checked:
+        return None
+    warn = worst > SUPPORT_TOLERANCE_M
+    explanation = (f"the centre of pressure ({label}) lies {100 * worst:.1f} cm outside the soles of the feet in "
+                   f"contact at t = {at:.2f} s: the ground cannot push there" if warn else
+                   "the centre of pressure stays on the soles of the feet in contact")
+    return check("cop_in_support", worst, SUPPORT_TOLERANCE_M, "m outside", warn, explanation, time_s=at,
+                 contact=label)
+
+
+# ------------------------------------------------------------------ the load
+def load_speed(table: Mapping[str, np.ndarray], load_name: str, where: str) -> dict | None:
+    """Speed of the load's centre at the first ('grip') or last ('release') sample; warn above 0.1 m/s."""
+    columns = [f"{load_name}.v{a}" for a in "xyz"]
+    if not all(c in table for c in columns) or not len(table[columns[0]]):
+        return None
+    i = 0 if where == "grip" else -1
+    speed = float(math.sqrt(sum(float(table[c][i]) ** 2 for c in columns)))
+    warn = speed > LOAD_REST_SPEED
+    moment = ("at the grip, where it still rests on its support" if where == "grip" else
+              "at the end, where it is set down or held still")
+    explanation = (f"the {load_name} moves at {speed:.2f} m/s {moment}: the predicted motion "
+                   f"{'starts' if where == 'grip' else 'ends'} in mid-movement (add 'rest' at that end)" if warn else
+                   f"the {load_name} is at rest {moment} (< 0.1 m/s)")
+    return check(f"load_speed_{where}", speed, LOAD_REST_SPEED, "m/s", warn, explanation)
+
+
+# ------------------------------------------------------------------ lumbar moment
+def lumbar_dof(skeleton: Skeleton) -> str | None:
+    """The DOF the model declares as its lumbar joint (L5/S1), if any (``SkeletonRoles.lumbar_joint``)."""
+    return skeleton.roles.lumbar_joint
+
+
+def static_moment(skeleton: Skeleton, q: Sequence[float], load=None, contact: Sequence[tuple[str, float]] = (),
+                  dof: str | None = None) -> float:
+    """|tau_dof| of the posture q held still (zero velocities and accelerations), with the load in the hands."""
+    from motionspec.dynamics.algebra import ops_for
+    from motionspec.dynamics.inverse import distribute_ground_reaction, inverse_dynamics
+
+    zeros = [0.0] * skeleton.n_dof
+    result = inverse_dynamics(skeleton, [float(v) for v in q], zeros, zeros, [load] if load is not None else [],
+                              ops_for(0.0))
+    if contact:
+        result = distribute_ground_reaction(skeleton, result, list(contact))
+    return abs(float(result.tau[skeleton.dof_index[dof or lumbar_dof(skeleton)]]))
+
+
+def lumbar_moment(table: Mapping[str, np.ndarray], skeleton: Skeleton, facts: PhaseFacts) -> dict | None:
+    """Peak lumbar moment against the static moment of the start posture; warn when the peak is smaller."""
+    dof = lumbar_dof(skeleton)
+    if dof is None or f"tau.{dof}" not in table or not len(table[f"tau.{dof}"]):
+        return None
+    q0 = [float(table[f"q.{d}"][0]) for d in skeleton.dof_names]
+    contact = facts.contact or tuple((n.split(".", 1)[1], float(v[0])) for n, v in table.items()
+                                     if n.startswith("share."))
+    static = static_moment(skeleton, q0, facts.load, contact, dof)
+    peak = float(np.max(np.abs(table[f"tau.{dof}"])))
+    ratio = peak / static if static > 1e-9 else math.inf
+    warn = ratio < LUMBAR_RATIO
+    explanation = (f"peak {dof} moment {peak:.0f} N m is below the {static:.0f} N m needed just to hold the start "
+                   "posture still: the motion borrows momentum it never built up (not at rest at the start?)"
+                   if warn else f"peak {dof} moment {peak:.0f} N m >= {static:.0f} N m static at the start posture")
+    return check("lumbar_moment", ratio if math.isfinite(ratio) else None, LUMBAR_RATIO, "peak / static", warn,
+                 explanation, dof=dof, peak_n_m=peak, static_n_m=static)
+
+
+# ------------------------------------------------------------------ seams
+def seams(columns: Mapping[str, np.ndarray], seam_times: Sequence[float], skeleton: Skeleton) -> list[dict]:
+    """Jumps of q-ddot, tau (revolute DOFs) and vertical GRF between consecutive samples within 10 ms of a seam."""
+    t = np.asarray(columns["time"], dtype=float)
+    revolute = [j.name for j in skeleton.joints if j.kind is JointKind.REVOLUTE]
+    weight = skeleton.total_mass * skeleton.gravity
+    limits = {"qdd": (SEAM_QDD, "rad/s^2"), "tau": (SEAM_TAU, "N m"), "grf": (SEAM_GRF_FRACTION * weight, "N")}
+    worst = {k: (0.0, None) for k in limits}
+    for ts in seam_times:
+        inside = np.flatnonzero(np.abs(t - ts) <= SEAM_WINDOW_S + 1e-9)
+        if len(inside) < 2:
+            continue
+        window = slice(inside[0], inside[-1] + 1)
+        for kind in ("qdd", "tau"):
+            for dof in revolute:
+                values = columns.get(f"{kind}.{dof}")
+                if values is None:
+                    continue
+                jump = float(np.nanmax(np.abs(np.diff(values[window]))))
+                if jump > worst[kind][0]:
+                    worst[kind] = (jump, float(ts))
+        if "grf.z" in columns:
+            jump = float(np.nanmax(np.abs(np.diff(columns["grf.z"][window]))))
+            if jump > worst["grf"][0]:
+                worst["grf"] = (jump, float(ts))
+    out = []
+    names = {"qdd": "joint acceleration", "tau": "joint moment", "grf": "vertical ground force"}
+    for kind, (limit, unit) in limits.items():
+        value, at = worst[kind]
+        warn = value > limit
+        explanation = (f"the {names[kind]} jumps by {value:.0f} {unit} within 10 ms at the seam at t = {at:.2f} s: "
+                       "the phases are joined, not continued" if warn else
+                       f"no {names[kind]} jump above {limit:.0f} {unit} at any seam")
+        out.append(check(f"seam_{kind}_jump", value, limit, unit, warn, explanation, time_s=at))
+    return out
+
+
+# ------------------------------------------------------------------ collections
+def phase_checks(table: Mapping[str, np.ndarray], skeleton: Skeleton, load_name: str | None = None,
+                 facts: PhaseFacts = PhaseFacts()) -> list[dict]:
+    """Every check that applies to one phase's trajectory table."""
+    weight = skeleton.total_mass * skeleton.gravity
+    found = [joints_at_limit(table, skeleton), limits_between_nodes(table, skeleton),
+             friction(table, "x"), friction(table, "y"), nearly_airborne(table, weight), support(table, skeleton)]
+    if load_name is not None:
+        if facts.grip:
+            found.append(load_speed(table, load_name, "grip"))
+        if facts.release:
+            found.append(load_speed(table, load_name, "release"))
+    found.append(lumbar_moment(table, skeleton, facts))
+    return [c for c in found if c is not None]
+
+
+def motion_checks(columns: Mapping[str, np.ndarray], seam_times: Sequence[float], skeleton: Skeleton,
+                  load_name: str | None = None) -> list[dict]:
+    """Checks of the stitched motion: seams, the load at the motion's two ends, limits on the whole grid."""
+    found = [*seams(columns, seam_times, skeleton), limits_between_nodes(columns, skeleton)]
+    if load_name is not None:
+        found += [load_speed(columns, load_name, "grip"), load_speed(columns, load_name, "release")]
+    return [c for c in found if c is not None]
+
+
+def warnings(phases: Mapping[str, Sequence[dict]], motion: Sequence[dict] = ()) -> list[str]:
+    """One line per warning: '<phase>: <explanation>'."""
+    lines = [f"{phase}: {c['explanation']}" for phase, found in phases.items() for c in found if c["status"] == "warn"]
+    lines += [f"motion: {c['explanation']}" for c in motion if c["status"] == "warn"]
+    return lines
+
+
+def phase_facts(task, phase: str, load=None) -> PhaseFacts:
+    """Grip and release ends of a phase from the spec's graph: an end no edge joins to another phase."""
+    joined = {end for edge in task.graph.edges for end in (edge.source, edge.target)}
+    has_load = task.load is not None
+    spec = task.phases[phase]
+    contact = tuple((body, float(np.interp(0.0, *zip(*_share_points(v))))) for body, v in spec.ground_contact.items())
+    return PhaseFacts(grip=has_load and f"{phase}.start" not in joined,
+                      release=has_load and f"{phase}.end" not in joined, load=load, contact=contact)
+
+
+def _share_points(value) -> list[tuple[float, float]]:
+    from motionspec.spec.models import share_points
+
+    return share_points(value)
+
+
+# ------------------------------------------------------------------ a results directory
+def read_stitched(path: Path) -> tuple[dict[str, np.ndarray], list[str]]:
+    """The stitched ``trajectory.csv`` (a first text column ``phase``): (columns, slot label per row)."""
+    lines = Path(path).read_text(encoding="utf-8").splitlines()
+    names = lines[0].split(",")[1:]
+    slots = [line.split(",", 1)[0] for line in lines[1:]]
+    data = np.array([[float(v) for v in line.split(",")[1:]] for line in lines[1:]]).reshape(-1, len(names))
+    return {n: data[:, i] for i, n in enumerate(names)}, slots
+
+
+def check_directory(directory: Path) -> dict:
+    """The checks of a results directory read back: {'phases': {name: [...]}, 'motion': [...], 'warnings': [...]}.
+
+    The skeleton and the load are rebuilt from ``spec.resolved.yaml``; tables from the CSV files.
+    """
+    import json
+
+    from motionspec.results.trajectory import read_csv
+    from motionspec.skeleton.build import build_load, build_skeleton
+    from motionspec.spec.loader import load_spec
+
+    directory = Path(directory)
+    task = load_spec(directory / "spec.resolved.yaml")
+    skeleton = build_skeleton(task.skeleton)
+    load = build_load(task.load, skeleton) if task.load is not None else None
+    load_name = task.load.name if task.load is not None else None
+    summary = json.loads((directory / "summary.json").read_text(encoding="utf-8"))
+    phases = {}
+    for entry in summary["phases"]:
+        table = read_csv(directory / "phases" / entry["name"] / "trajectory.csv")
+        phases[entry["name"]] = phase_checks(table, skeleton, load_name, phase_facts(task, entry["name"], load))
+    motion: list[dict] = []
+    if (directory / "trajectory.csv").exists() and "timeline" in summary:
+        columns, _ = read_stitched(directory / "trajectory.csv")
+        motion = motion_checks(columns, [s["start_s"] for s in summary["timeline"][1:]], skeleton, load_name)
+    return {"phases": phases, "motion": motion, "warnings": warnings(phases, motion)}
+
+
+# ------------------------------------------------------------------ a fresh solve
+def add_checks(summary: dict, task, outcomes: Sequence, stitched=None) -> dict:
+    """Put every phase's checks into ``summary['phases'][i]['checks']`` and the motion's and the warning list into
+    ``summary['checks']``; returns ``summary['checks']``."""
+    from motionspec.results.trajectory import trajectory_table
+
+    load_name = task.load.name if task.load is not None else None
+    phases = {}
+    for outcome in outcomes:
+        problem = outcome.problem
+        table = trajectory_table(problem, outcome.result.x)
+        phases[outcome.name] = phase_checks(table, problem.skeleton, load_name,
+                                            phase_facts(task, outcome.name, problem.load))
+    motion: list[dict] = []
+    if stitched is not None and outcomes:
+        seam_times = [t for _, t in stitched.boundaries[1:]]
+        motion = motion_checks(stitched.columns, seam_times, outcomes[0].problem.skeleton, load_name)
+    for entry in summary.get("phases", []):
+        if entry.get("name") in phases:
+            entry["checks"] = phases[entry["name"]]
+    summary["checks"] = {"warnings": warnings(phases, motion)}
+    if stitched is not None:
+        summary["checks"]["motion"] = motion
+    return summary["checks"]

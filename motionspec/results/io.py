@@ -1,0 +1,133 @@
+"""The one writer of each output format: every CSV and JSON file motionspec writes goes through here.
+
+* :func:`write_csv` — a header row, then data rows (``csv`` quoting: a cell
+  holding a comma or a quote is quoted, nothing else is); optional ``# ``
+  comment lines first.  A float cell is written at full double precision
+  (``%.17g``, so it reads back bit for bit; NaN as ``nan``); callers wanting
+  another format pass strings.  :func:`write_columns` writes a table given as
+  {column: values} (``trajectory.csv``).
+* :func:`write_json` — strict JSON: NaN and infinities become ``null``, numpy
+  scalars and arrays become numbers and lists, anything else unserializable is
+  an error (never a file that other JSON readers reject).
+* :func:`write_text` — any other text file (``spec.resolved.yaml``); the
+  other two end here.
+
+Every file is written atomically: to a new hidden sibling (created
+exclusively, never following a symlink), then renamed over ``path``, so a
+reader never sees half a file and a failed write leaves the old one.  The
+parent directory must exist.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import secrets
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+# --------------------------------------------------------------------------- text
+def temporary_sibling(path: Path) -> Path:
+    """A hidden, unique name next to ``path`` for writing it atomically."""
+    path = Path(path)
+    return path.with_name(f".{path.name}.{secrets.token_hex(8)}.tmp")
+
+
+def write_atomic(path: Path, writer: Callable[[Path], None]) -> None:
+    """``writer(tmp)`` writes a temporary sibling, which is then renamed to ``path`` (removed on failure)."""
+    tmp = temporary_sibling(Path(path))
+    try:
+        writer(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def write_text(path: Path, text: str) -> None:
+    """``text`` as UTF-8 (no newline translation), atomically."""
+    data = text.encode("utf-8")
+
+    def write(tmp: Path) -> None:
+        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+        with os.fdopen(os.open(tmp, flags, 0o644), "wb") as fh:
+            fh.write(data)
+
+    write_atomic(Path(path), write)
+
+
+# --------------------------------------------------------------------------- JSON
+def finite_json(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (and numpy scalars/arrays as Python values)."""
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return finite_json(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"cannot serialize {type(value).__name__}")
+
+
+def dumps(value: Any, indent: int | None = 2) -> str:
+    """Strict JSON text ending in a newline: non-finite numbers become null."""
+    return json.dumps(finite_json(value), indent=indent, allow_nan=False, default=_json_default) + "\n"
+
+
+def write_json(path: Path, value: Any, indent: int | None = 2) -> None:
+    """``value`` as strict JSON (see :func:`dumps`), atomically."""
+    write_text(path, dumps(value, indent))
+
+
+# ---------------------------------------------------------------------------- CSV
+def format_cell(value: Any) -> str:
+    """A CSV cell: floats at full precision (``%.17g``), None empty, anything else as ``str``."""
+    if value is None:
+        return ""
+    if isinstance(value, (float, np.floating)):
+        return "%.17g" % value
+    return str(value)
+
+
+def csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]], comments: Sequence[str] = ()) -> str:
+    """The text :func:`write_csv` writes (``\\n`` line ends)."""
+    buffer = io.StringIO()
+    for comment in comments:
+        buffer.write(f"# {comment}\n")
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows([format_cell(v) for v in row] for row in rows)
+    return buffer.getvalue()
+
+
+def write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]], comments: Sequence[str] = ()) -> None:
+    """A CSV file: ``comments`` as ``# `` lines, the header, then ``rows`` (see :func:`format_cell`), atomically."""
+    write_text(path, csv_text(header, rows, comments))
+
+
+def write_columns(path: Path, columns: Mapping[str, Any]) -> None:
+    """A table given by column (equal lengths): a header of the names, then one row per sample."""
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names]) if names else np.zeros((0, 0))
+    write_csv(path, names, data.tolist())
