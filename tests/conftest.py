@@ -59,3 +59,11 @@ def run_cli():
                               env=full_env, cwd=cwd, timeout=timeout)
 
     return run
+
+
+def one_phase_spec(name: str, costs: str) -> str:
+    """A minimal valid spec text: one 1 s lift phase of the 14-DOF preset with the given ``costs`` (flow YAML)."""
+    return (f"version: 1\nname: {name}\n"
+            "skeleton: {preset: sagittal-14dof, subject: {stature: 1.75 m, mass: 70 kg}}\n"
+            "phases:\n  lift:\n    duration: 1 s\n    transcription: {bspline: {control_points: 4}}\n"
+            f"    costs: {costs}\n")

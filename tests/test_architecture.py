@@ -15,7 +15,6 @@ import math
 import os
 import re
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest

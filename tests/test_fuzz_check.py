@@ -41,8 +41,9 @@ def _parent(doc, path: tuple):
     return doc
 
 
-def mutate(doc, rng: random.Random) -> tuple[dict, str]:
-    """A copy of ``doc`` with one random mutation, and what was done (to replay a failure)."""
+def mutate(doc, rng: random.Random, values=VALUES) -> tuple[dict, str]:
+    """A copy of ``doc`` with one random mutation (a value from ``values``, a deleted or a renamed key),
+    and what was done (to replay a failure)."""
     doc = copy.deepcopy(doc)
     path = rng.choice(list(_paths(doc)))
     parent, key = _parent(doc, path), path[-1]
@@ -53,20 +54,21 @@ def mutate(doc, rng: random.Random) -> tuple[dict, str]:
     if operation == "rename" and isinstance(parent, dict):
         parent[f"{key}_x" if rng.random() < 0.5 else str(key)[:-1]] = parent.pop(key)
         return doc, f"rename {path}"
-    value = copy.deepcopy(rng.choice(VALUES))
+    value = copy.deepcopy(rng.choice(values))
     parent[key] = value
     return doc, f"{path} = {value!r}"
 
 
-def mutants(spec: Path, count: int, seed: int):
+def mutants(spec: Path, count: int, seed: int, values=VALUES):
+    """``count`` mutants of ``spec`` (a quarter with two mutations), reproducible from ``seed``."""
     from motionspec.spec.yamlio import read_yaml_file
 
     raw, _ = read_yaml_file(spec)
     rng = random.Random(seed)
     for _ in range(count):
-        doc, what = mutate(raw, rng)
+        doc, what = mutate(raw, rng, values)
         if rng.random() < 0.25:
-            doc, more = mutate(doc, rng)
+            doc, more = mutate(doc, rng, values)
             what += f"; {more}"
         yield doc, what
 

@@ -11,16 +11,15 @@ the exit code must be a documented one other than 70, with no traceback.  The mu
 
 from __future__ import annotations
 
-import copy
 import json
-import random
 from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
 
 from conftest import SPECS
-from test_fuzz_check import VALUES, _parent, _paths
+from test_fuzz_check import VALUES, _parent
+from test_fuzz_check import mutants as check_mutants
 
 SOLVE_VALUES = (*VALUES, "nan", ".nan", "NaN kg", "inf", ".inf", "-.inf", "-inf m", 1e-300, -0.0, 1e6, 1e-9,
                 "1e400 kg", 3.5)
@@ -28,35 +27,9 @@ SEED = 20240917
 ALLOWED = {0, 1, 2, 3, 4}  # ok, invalid spec, usage/environment, not converged, plugin error (docs/cli.md)
 
 
-def mutate(doc, rng: random.Random, values=SOLVE_VALUES) -> tuple[dict, str]:
-    """``test_fuzz_check.mutate`` with ``values``: replace a value, delete or rename a key (one of them)."""
-    doc = copy.deepcopy(doc)
-    path = rng.choice(list(_paths(doc)))
-    parent, key = _parent(doc, path), path[-1]
-    operation = rng.choice(("replace", "replace", "replace", "delete", "rename"))
-    if operation == "delete":
-        del parent[key]
-        return doc, f"delete {path}"
-    if operation == "rename" and isinstance(parent, dict):
-        parent[f"{key}_x" if rng.random() < 0.5 else str(key)[:-1]] = parent.pop(key)
-        return doc, f"rename {path}"
-    value = copy.deepcopy(rng.choice(values))
-    parent[key] = value
-    return doc, f"{path} = {value!r}"
-
-
 def mutants(spec: Path, count: int, seed: int):
-    """``count`` mutants of ``spec`` (a quarter with two mutations), reproducible from ``seed``."""
-    from motionspec.spec.yamlio import read_yaml_file
-
-    raw, _ = read_yaml_file(spec)
-    rng = random.Random(seed)
-    for _ in range(count):
-        doc, what = mutate(raw, rng)
-        if rng.random() < 0.25:
-            doc, more = mutate(doc, rng)
-            what += f"; {more}"
-        yield doc, what
+    """``test_fuzz_check.mutants`` with the values of this file (non-finite text and extremes added)."""
+    return check_mutants(spec, count, seed, SOLVE_VALUES)
 
 
 def solve_exit(doc, directory: Path, runner: CliRunner, max_iter: int = 3) -> tuple[int, str]:

@@ -6,6 +6,8 @@ import textwrap
 
 import pytest
 
+from conftest import one_phase_spec
+
 from motionspec.errors import PluginError
 from motionspec.registry import REGISTRIES, constraints, costs, skeletons
 
@@ -99,16 +101,7 @@ def test_broken_plugin_does_not_break_the_cli(run_cli, broken_plugin_env):
 def test_broken_plugin_named_in_a_spec_is_a_plugin_error(run_cli, broken_plugin_env, tmp_path):
     """Reported at the entry that names it, with exit code 4 (docs/plugins.md): the plugin is broken, not the spec."""
     spec = tmp_path / "uses_broken.yaml"
-    spec.write_text(textwrap.dedent("""
-        version: 1
-        name: uses_broken
-        skeleton: {preset: sagittal-14dof, subject: {stature: 1.75 m, mass: 70 kg}}
-        phases:
-          lift:
-            duration: 1 s
-            transcription: {bspline: {control_points: 4}}
-            costs: [{name: broken_cost}]
-    """))
+    spec.write_text(one_phase_spec("uses_broken", "[{name: broken_cost}]"))
     result = run_cli("check", str(spec), env=broken_plugin_env)
     assert result.returncode == 4
     assert "failed to import" in result.stderr and "broken_cost" in result.stderr
@@ -214,19 +207,10 @@ def test_plugins_list_shows_the_origin_of_colliding_names(run_cli, colliding):
 def test_a_spec_naming_an_ambiguous_plugin_is_a_plugin_error(run_cli, colliding, tmp_path):
     _, env = colliding
     spec = tmp_path / "ambiguous.yaml"
-    spec.write_text(textwrap.dedent("""
-        version: 1
-        name: ambiguous
-        skeleton: {preset: sagittal-14dof, subject: {stature: 1.75 m, mass: 70 kg}}
-        phases:
-          lift:
-            duration: 1 s
-            transcription: {bspline: {control_points: 4}}
-            costs: [{name: dup_cost}, {name: torque_squared}]
-    """))
+    spec.write_text(one_phase_spec("ambiguous", "[{name: dup_cost}, {name: torque_squared}]"))
     result = run_cli("check", str(spec), env=env)
     assert result.returncode == 4 and "Traceback" not in result.stderr
-    assert "ambiguous.yaml:9" in result.stderr and "evil-plugins:dup_cost, other-plugins:dup_cost" in result.stderr
+    assert "ambiguous.yaml:8" in result.stderr and "evil-plugins:dup_cost, other-plugins:dup_cost" in result.stderr
     assert "1 problem found" in result.stderr  # the built-in name torque_squared is not ambiguous
     spec.write_text(spec.read_text().replace("name: dup_cost", "name: other-plugins:dup_cost"))
     ok = run_cli("check", str(spec), env=env)

@@ -13,13 +13,12 @@ import json
 import math
 import os
 import re
-import textwrap
 import time
 from pathlib import Path
 
 import pytest
 
-from conftest import SPECS
+from conftest import SPECS, one_phase_spec
 from motionspec.errors import PluginError, SpecError
 from motionspec.spec.loader import load_spec, load_spec_text, validate_data
 
@@ -423,16 +422,7 @@ def test_cli_a_plugin_calling_sys_exit_makes_check_exit_4_naming_it(run_cli, tmp
     """Old code: ``check`` (and solve, plugins list, schema) exited 0 with no output."""
     _fake_distribution(tmp_path, "exiting_module_cli", EXITING)
     spec = tmp_path / "uses.yaml"
-    spec.write_text(textwrap.dedent("""
-        version: 1
-        name: uses_exit
-        skeleton: {preset: sagittal-14dof, subject: {stature: 1.75 m, mass: 70 kg}}
-        phases:
-          lift:
-            duration: 1 s
-            transcription: {bspline: {control_points: 4}}
-            costs: [{name: exit_cost}]
-    """))
+    spec.write_text(one_phase_spec("uses_exit", "[{name: exit_cost}]"))
     env = {"PYTHONPATH": str(tmp_path)}
     result = run_cli("check", str(spec), env=env, timeout=120)
     assert result.returncode == 4, (result.stdout, result.stderr)

@@ -8,7 +8,6 @@ from motionspec.dynamics.spatial import Placement
 from motionspec.skeleton.model import WORLD, Body, Joint, JointKind, Point, Skeleton
 
 if TYPE_CHECKING:
-    from motionspec.dynamics.loads import RigidLoad
     from motionspec.spec.models import LoadSpec, SkeletonSpec, TreeSpec
 
 
