@@ -1,4 +1,4 @@
-"""Derivative cache: size and store/load time of the delivery's entries, pickle (format 1) against format 2.
+"""Derivative cache: size and store/load time of the delivery's entries, pickle (format 1) against the current format (3).
 
     python benchmarks/derivative_cache.py [--spec specs/box_delivery_2d.yaml] [--repeat 3]
 
@@ -48,7 +48,8 @@ class PickleFormat:
         self.directory = directory
 
     def store(self, key, oracle, x0, scales):
-        data = {"n_x": oracle.n_x, "n_g": oracle.n_g, "x0": x0, "scales": scales, "classes": [
+        data = {"n_x": oracle.n_x, "n_g": oracle.n_g, "x0": x0, "scales": scales, "terms": oracle.term_keys,
+                "classes": [
             {"n_z": c.n_z, "n_rows": c.n_rows, **{k: getattr(c, k).serialize() for k in ("value", "first", "second")},
              "jac_nz": c.jac_nz, "hess_nz": c.hess_nz, "A": c.A, "C": c.C, "cols": c.cols, "rows": c.rows}
             for c in oracle.classes]}
@@ -65,13 +66,14 @@ class PickleFormat:
         classes = [GroupClass(c["n_z"], c["n_rows"],
                               *(ca.Function.deserialize(c[k]) for k in ("value", "first", "second")),
                               c["jac_nz"], c["hess_nz"], c["A"], c["C"], c["cols"], c["rows"]) for c in d["classes"]]
-        return Oracle(d["n_x"], d["n_g"], classes)
+        return Oracle(d["n_x"], d["n_g"], classes, d["terms"])
 
 
 def _max_difference(stored, loaded) -> float:
     rng = np.random.default_rng(0)
     worst = 0.0
     for (_, o, x0, _), e in zip(stored, loaded):
+        e.set_weights(o.factors)  # weights are inputs, set per solve (as solve_phase does after a load)
         x = x0 + 1e-3 * rng.standard_normal(o.n_x)
         lam = rng.standard_normal(o.n_g)
         for f in (lambda a: np.atleast_1d(a.objective(x)), lambda a: a.constraints(x), lambda a: a.gradient(x),
@@ -106,7 +108,7 @@ def main() -> None:
     args = parser.parse_args()
     recorder = Recorder(Path(tempfile.mkdtemp()))
     solve_task(load_spec(args.spec, []), cache=recorder)
-    for name, make in (("pickle (format 1)", PickleFormat), ("format 2", lambda d: OracleCache(d, max_bytes=10**10))):
+    for name, make in (("pickle (format 1)", PickleFormat), ("format 3", lambda d: OracleCache(d, max_bytes=10**10))):
         print(json.dumps({"format": name, **_bench(make, recorder.stored, args.repeat)}), flush=True)
 
 

@@ -35,16 +35,19 @@ from motionspec.registry.plugin import (
     Plugin,
     PluginParams,
     Row,
+    Scenery,
     SkeletonPreset,
     unknown_names,
 )
+from motionspec.registry.routes import SolverCapabilities, SolverPlugin, TranscriptionPlugin
 from motionspec.registry.types import Context, Expression, HeldLoad, MathOps, PhaseInfo, Scalar, Vec3
 from motionspec.skeleton.model import Body, Joint, JointKind, Point, Skeleton
 
 __all__ = [
     "BetweenNodes", "Body", "ConstraintTerm", "Context", "CostTerm", "Expression", "HeldLoad", "Issue", "Joint", "JointKind",
-    "MathOps", "PhaseInfo", "PhaseTime", "Plugin", "PluginParams", "Point", "PointState", "Row", "Scalar",
-    "Skeleton", "SkeletonPreset", "Vec3", "Window", "check_dofs", "check_points", "check_window",
+    "MathOps", "PhaseInfo", "PhaseTime", "Plugin", "PluginParams", "Point", "PointState", "Row", "Scalar", "Scenery",
+    "Skeleton", "SkeletonPreset", "SolverCapabilities", "SolverPlugin", "TranscriptionPlugin", "Vec3", "Window",
+    "check_dofs", "check_points", "check_window",
     "dof_quantity", "fraction", "limit_rows", "nodes_in", "unknown_names",
 ]
 

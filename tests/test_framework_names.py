@@ -190,14 +190,15 @@ def test_the_graph_periodicity_is_the_periodic_constraint_row_for_row():
     graph = PhaseGraph.from_task(task)
     skeleton = build_problem(task, "carry").skeleton
     ours = build_problem(task, "carry", extra_constraints=graph.conditions("carry", skeleton))
-    theirs = build_problem(task, "carry", extra_constraints=[Term("periodic", "periodic", "constraint", Periodic())])
+    theirs = build_problem(task, "carry",
+                           extra_constraints=[Term("periodicity", "periodic", "constraint", Periodic())])
     x = ours.x0 + np.random.default_rng(1).normal(scale=0.05, size=ours.n_x)
     a, b = evaluate_rows(ours, x), evaluate_rows(theirs, x)
     assert a.labels == b.labels and a.terms == b.terms
     np.testing.assert_array_equal(a.lower, b.lower)
     np.testing.assert_array_equal(a.upper, b.upper)
     np.testing.assert_array_equal(a.values, b.values)
-    assert sum(t == "periodic" for t in a.terms) == 3 * 14 - 1  # q (but the advancing pelvis_tx), q-dot, q-ddot
+    assert sum(t == "periodicity" for t in a.terms) == 3 * 14 - 1  # q (but the advancing pelvis_tx), q-dot, q-ddot
 
 
 def test_a_self_edge_joins_a_phase_to_itself(tmp_path):
@@ -337,3 +338,27 @@ def test_the_corridor_writer_and_its_reader_agree_on_the_file_format():
     from motionspec.builtin.constraints.velocity_corridor import TERMS as read
 
     assert written == read
+
+
+def test_framework_code_names_no_builtin_plugin():
+    """Outside builtin/, no string literal (docstrings aside) is a builtin cost or constraint name: the framework
+    asks plugins (capabilities, roles, ``scenery``) instead of recognising them by name (issue 8)."""
+    import ast
+    import tomllib
+
+    groups = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["entry-points"]
+    builtin = set(groups["motionspec.costs"]) | set(groups["motionspec.constraints"])
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if "builtin" in path.relative_to(PACKAGE).parts:
+            continue
+        strings = {(line, text) for line, text in _code_strings_and_names(path)
+                   if text in builtin} & _string_constants(ast.parse(path.read_text()))
+        found += [f"{path.relative_to(ROOT)}:{line}: {text!r}" for line, text in sorted(strings)]
+    assert not found, "framework code names builtin plugins:\n" + "\n".join(found)
+
+
+def _string_constants(tree) -> set[tuple[int, str]]:
+    import ast
+
+    return {(n.lineno, n.value) for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str)}

@@ -121,6 +121,16 @@ def test_centre_of_pressure_outside_the_feet_in_contact(skeleton):
     assert c["status"] == "warn" and c["value"] == pytest.approx(0.076) and c["time_s"] == pytest.approx(0.3)
 
 
+def test_no_centre_of_pressure_where_almost_no_force_acts(skeleton):
+    """At 1 % of body weight the ZMP is tens of metres away and means nothing: skipped, the airborne check warns."""
+    table = _standing(skeleton)
+    table["grf.z"][30] = 0.01 * table["grf.z"][30]
+    table["zmp.x"][30] = 71.8  # the delivery's transition_1 before this check skipped such samples
+    found = _by_name(pc.phase_checks(table, skeleton))
+    assert found["cop_in_support"]["status"] == "ok"
+    assert found["vertical_force_min"]["status"] == "warn"
+
+
 def test_per_foot_centre_of_pressure_is_checked_against_its_own_foot(skeleton):
     """With per-body columns (grf.<body>.z, cop.<body>.x) a CoP under the *other* foot is outside."""
     table = _standing(skeleton)

@@ -127,7 +127,7 @@ def link_term(edge, skeleton):
     found = matches(edge, skeleton, acceleration=edge.acceleration, qdd_tolerance=edge.qdd_tolerance)
     params = PhaseLink.Params(edge=edge.label, at=edge.target_end, source_at=edge.source_end,
                               matches=[(m.kind, m.dof, m.source_dof, m.sign, m.lower, m.upper) for m in found])
-    return Term("periodic", "periodic", "constraint", PhaseLink(params))
+    return Term("periodicity", "graph.periodicity", "constraint", PhaseLink(params))
 
 
 def boundary_term(edge, state: dict[str, dict[str, float]], skeleton):

@@ -147,6 +147,7 @@ class Oracle:
         self.n_x, self.n_g = n_x, n_g
         self.classes = classes
         self.term_keys = list(term_keys)
+        self.factors = {k: 1.0 for k in self.term_keys}  # the weights in force (every class starts at 1)
         self._jac_pattern()
         self._hess_pattern()
 
@@ -157,6 +158,7 @@ class Oracle:
         weights = np.array([float(factors[k]) for k in self.term_keys])
         for cls in self.classes:
             cls.set_weights(weights)
+        self.factors = {k: float(factors[k]) for k in self.term_keys}
 
     # ------------------------------------------------------------ patterns
     def _jac_pattern(self) -> None:

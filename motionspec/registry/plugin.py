@@ -104,11 +104,29 @@ class Row:
     s: float | None = None
 
 
+@dataclass(frozen=True)
+class Scenery:
+    """A fixed object of the task a figure should draw (a table, a shelf), in the phase's own frame (m).
+
+    A rectangle in the sagittal plane: ``x`` and ``z`` of its lower-left corner, its ``width`` along x
+    and ``height`` along z.  The plots move it with the phase when the stitcher shifts the phase.
+    """
+
+    label: str
+    x: float
+    z: float
+    width: float
+    height: float
+
+
 class ConstraintTerm(Plugin):
     """A constraint: ``rows(ctx)`` yields ``Row`` objects (bounds in SI).
 
     ``guess(skeleton)`` may return [(s, {dof: value})] hints for the initial
     guess (e.g. prescribed postures); the framework interpolates them.
+    ``scenery()`` may return the fixed objects the constraint is about (the
+    table a box is set on), which the figures draw; the framework knows no
+    plugin by name, so this is how a term's geometry reaches the plots.
     """
 
     kind: ClassVar[str] = "constraint"
@@ -117,6 +135,9 @@ class ConstraintTerm(Plugin):
         raise TypeError(f"{type(self).__name__} does not define rows()")
 
     def guess(self, skeleton: Skeleton) -> list[tuple[float, dict[str, float]]]:  # noqa: ARG002
+        return []
+
+    def scenery(self) -> list[Scenery]:
         return []
 
 

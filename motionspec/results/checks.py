@@ -187,11 +187,13 @@ def _outside(x: float, y: float, points: np.ndarray) -> float:
     return float(max(0.0, np.max(hull.equations[:, :2] @ np.array([x, y]) + hull.equations[:, 2])))
 
 
-def support(table: Mapping[str, np.ndarray], skeleton: Skeleton) -> dict | None:
+def support(table: Mapping[str, np.ndarray], skeleton: Skeleton, body_weight: float | None = None) -> dict | None:
     """Centre of pressure outside the soles of the feet in contact (heel ... toe of the contact bodies).
 
     With per-body centres of pressure (``cop.<body>.x``) each is checked against its own foot; otherwise
     the zero-moment point (the whole reaction's centre of pressure) against the feet that carry a share.
+    Samples whose vertical force is below 5 % of ``body_weight`` are skipped: a centre of pressure of
+    almost no force is undefined (it ran to 72 m on the delivery), and ``nearly_airborne`` reports them.
     """
     n = len(table.get("time", ()))
     bodies = [n_.split(".", 1)[1] for n_ in table if n_.startswith("share.")]
@@ -205,7 +207,7 @@ def support(table: Mapping[str, np.ndarray], skeleton: Skeleton) -> dict | None:
                 carries = table[f"grf.{b}.z"][i] > 1e-9 if f"grf.{b}.z" in table else table[f"share.{b}"][i] > 1e-9
                 if carries:
                     cases.append((b, table[f"cop.{b}.x"][i], table.get(f"cop.{b}.y", np.zeros(n))[i], [b]))
-        elif "zmp.x" in table:
+        elif "zmp.x" in table and not _unloaded(table, i, body_weight):
             loaded = [b for b in bodies if table[f"share.{b}"][i] > 1e-9]
             if loaded:
                 cases.append(("zmp", table["zmp.x"][i], table.get("zmp.y", np.zeros(n))[i], loaded))
@@ -226,6 +228,11 @@ def support(table: Mapping[str, np.ndarray], skeleton: Skeleton) -> dict | None:
                    "the centre of pressure stays on the soles of the feet in contact")
     return check("cop_in_support", worst, SUPPORT_TOLERANCE_M, "m outside", warn, explanation, time_s=at,
                  contact=label)
+
+
+def _unloaded(table: Mapping[str, np.ndarray], i: int, body_weight: float | None) -> bool:
+    """Whether sample i carries less than ``AIRBORNE_FRACTION`` of body weight vertically."""
+    return body_weight is not None and "grf.z" in table and table["grf.z"][i] < AIRBORNE_FRACTION * body_weight
 
 
 # ------------------------------------------------------------------ the load
@@ -327,7 +334,7 @@ def phase_checks(table: Mapping[str, np.ndarray], skeleton: Skeleton, load_name:
     """Every check that applies to one phase's trajectory table."""
     weight = skeleton.total_mass * skeleton.gravity
     found = [joints_at_limit(table, skeleton), limits_between_nodes(table, skeleton),
-             friction(table, "x"), friction(table, "y"), nearly_airborne(table, weight), support(table, skeleton)]
+             friction(table, "x"), friction(table, "y"), nearly_airborne(table, weight), support(table, skeleton, weight)]
     if load_name is not None:
         if facts.grip:
             found.append(load_speed(table, load_name, "grip"))

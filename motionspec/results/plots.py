@@ -2,8 +2,8 @@
 
 * joint_angles     the skeleton's ``plot_angles`` over % of the task, phase boundaries marked
 * joint_torques    its ``plot_torques``
-* snapshots        a strip of stick figures (its ``segments`` and foot soles) with the box (and the table when
-                   the spec has one)
+* snapshots        a strip of stick figures (its ``segments`` and foot soles) with the box, and the scenery
+                   the constraints declare (``ConstraintTerm.scenery``, e.g. the unload's table)
 * ground_reaction  vertical and horizontal ground reaction; ZMP against the feet (support region)
 
 Which DOFs, segments and feet: the skeleton's declared roles (``Skeleton.roles``); nothing here names a
@@ -71,12 +71,9 @@ def _skeleton(out: Path):
     task = load_spec(out / "spec.resolved.yaml", check=False, allow_paths=[Path(out).resolve().anchor])
     sk = build_skeleton(task.skeleton)
     load = build_load(task.load, sk) if task.load is not None else None
-    table_geometry = (None, None)
-    for name, phase in task.phases.items():
-        for term in phase.constraints:
-            if term.name == "box_table_clearance":
-                table_geometry = (name, (term.params.edge_x, term.params.top_z))
-    return sk, load, table_geometry
+    scenery = [(name, item) for name, phase in task.phases.items() for term in phase.constraints if term.enabled
+               for item in term.plugin().scenery()]
+    return sk, load, scenery
 
 
 def _place(sk, kin, q, name: str) -> tuple[float, float]:
@@ -92,7 +89,7 @@ def _snapshots(out: Path, table, labels, scene, count: int = 12):
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
-    sk, load, (table_phase, table_geometry) = scene
+    sk, load, scenery = scene
     fig, ax = plt.subplots(figsize=(12, 3.6), constrained_layout=True)
     picks = np.linspace(0, len(table["time"]) - 1, count).astype(int)
     forward = sk.roles.forward
@@ -114,10 +111,9 @@ def _snapshots(out: Path, table, labels, scene, count: int = 12):
             d, _, h = load.size
             cx, cz = table[f"{load.name}.x"][i] + dx, table[f"{load.name}.z"][i]
             ax.add_patch(Rectangle((cx - d / 2, cz - h / 2), d, h, fill=False, ec=color, lw=1.2))
-    if table_geometry is not None:
-        edge, top = table_geometry
-        shift = _frame_offset(out, table, labels, table_phase, forward)
-        ax.add_patch(Rectangle((edge + shift, 0), 0.6, top, color="0.85", zorder=0))
+    for phase, item in scenery:  # fixed objects the constraints declare (a table), in their phase's frame
+        shift = _frame_offset(out, table, labels, phase, forward)
+        ax.add_patch(Rectangle((item.x + shift, item.z), item.width, item.height, color="0.85", zorder=0))
     ax.axhline(0, color="0.3", lw=1)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.plugin import ConstraintTerm, PluginParams, Row, Window, check_window, nodes_in
+from motionspec.plugin import ConstraintTerm, PluginParams, Row, Scenery, Window, check_window, nodes_in
 from motionspec.units import Length
 
 
@@ -28,6 +28,10 @@ class BoxTableClearance(ConstraintTerm):
 
     def check(self, skeleton):
         return check_window(self.params.during)
+
+    def scenery(self):
+        """The table for the figures: from its near edge, 0.6 m deep (drawn only; the row needs no depth)."""
+        return [Scenery("table", self.params.edge_x, 0.0, 0.6, self.params.top_z)]
 
     def rows(self, ctx):
         if ctx.load is None:
