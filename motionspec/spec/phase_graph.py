@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import networkx as nx
 
 from motionspec.diagnostics import Diagnostic
 from motionspec.errors import SpecError
@@ -239,6 +238,11 @@ def _check_seams(task, timeline: list[Slot], edges: list[Edge], mirrored: set[st
 
 
 def _order(phases: list[str], edges: list[Edge], problems) -> list[str]:
+    """Solve order: sources before targets, ties in spec order; a cycle is a problem (networkx)."""
+    if not edges:
+        return list(phases)  # nothing to order: no networkx import (0.17 s) for a one-phase task
+    import networkx as nx
+
     g = nx.DiGraph()
     g.add_nodes_from(phases)
     for e in edges:
