@@ -273,3 +273,22 @@ def test_no_nan_or_infinity_reaches_a_json_file(tmp_path, solved):
 
     summary = json.loads((out / "summary.json").read_text(), parse_constant=strict)
     assert summary["phases"][0]["objective"] is None and summary["total_wall_time_s"] is None
+
+
+def test_read_csv_reads_every_table_the_tool_writes(complete, tmp_path):
+    """constraints.csv (text columns, unbounded limits as empty cells) and a stitched trajectory (text phase
+    column) used to be refused as "not a table of numbers" (issue 14); numbers stay floats, text stays text."""
+    import numpy as np
+
+    from motionspec.results.trajectory import read_csv
+
+    rows = read_csv(complete / "phases" / "lift" / "constraints.csv")
+    assert rows["term"].dtype.kind == "U" and rows["value"].dtype == float
+    assert len(rows["term"]) == len(rows["value"]) > 100
+    iterations = read_csv(complete / "phases" / "lift" / "iterations.csv")
+    assert all(column.dtype == float for column in iterations.values())
+    stitched = tmp_path / "stitched.csv"
+    stitched.write_text("phase,time,q.knee_r\nlift,0.0,0.5\nlift,0.01,\ncarry#1,0.02,0.7\n", encoding="utf-8")
+    table = read_csv(stitched)
+    assert list(table["phase"]) == ["lift", "lift", "carry#1"]
+    assert table["time"].tolist() == [0.0, 0.01, 0.02] and np.isnan(table["q.knee_r"][1])

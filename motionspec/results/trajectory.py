@@ -14,11 +14,15 @@ class TableError(MotionspecError, ValueError):
 
 
 def read_csv(path) -> dict[str, np.ndarray]:
-    """A result CSV (e.g. trajectory.csv) as {column name: array}, names exactly as in the header.
+    """Any CSV table the tool writes (trajectory.csv, per phase or stitched, constraints.csv, iterations.csv,
+    sweep.csv) as {column name: array}, names exactly as in the header.
 
-    A file of a results directory is first checked against the directory's manifest
+    Numeric columns become float arrays (an empty cell is NaN: JSON-free files write "no value" as an
+    empty cell); a column with text (the stitched ``phase``, constraints' ``term`` and ``row``) stays an
+    array of strings.  A file of a results directory is first checked against the directory's manifest
     (``IncompleteResults`` if it was truncated or changed); any table must be rectangular.
     """
+    import csv
     from pathlib import Path
 
     from motionspec.results.manifest import verify_member
@@ -28,15 +32,21 @@ def read_csv(path) -> dict[str, np.ndarray]:
         text = Path(path).read_text(encoding="utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise TableError(f"{path}: cannot be read ({exc})") from None
-    if not text or not text[0].strip():
+    rows = list(csv.reader(text))
+    if not rows or not any(cell.strip() for cell in rows[0]):
         raise TableError(f"{path}: empty; the first line must name the columns")
-    names = text[0].split(",")
-    for number, line in enumerate(text[1:], start=2):
-        if line.count(",") != len(names) - 1:
-            raise TableError(f"{path}:{number}: {line.count(',') + 1} values for {len(names)} columns "
+    names = rows[0]
+    for number, row in enumerate(rows[1:], start=2):
+        if len(row) != len(names):
+            raise TableError(f"{path}:{number}: {len(row)} values for {len(names)} columns "
                              "(a truncated or damaged file)")
+    columns = list(zip(*rows[1:])) if len(rows) > 1 else [()] * len(names)
+    return {name: _column(values) for name, values in zip(names, columns)}
+
+
+def _column(values) -> np.ndarray:
+    """Floats where every cell is a number or empty (NaN), else the cells as strings."""
     try:
-        data = np.loadtxt(text[1:], delimiter=",", ndmin=2) if len(text) > 1 else np.zeros((0, len(names)))
-    except ValueError as exc:
-        raise TableError(f"{path}: not a table of numbers ({exc})") from None
-    return {name: data[:, i] for i, name in enumerate(names)}
+        return np.array([float(v) if v.strip() else np.nan for v in values], dtype=float)
+    except ValueError:
+        return np.array(values, dtype=str)
