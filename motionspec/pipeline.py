@@ -45,29 +45,24 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
                                     extra_constraints=extra_constraints)
         scales = anchors.scales()
     derivatives = solver_capabilities(solver).derivatives  # generated derivatives are what the cache stores
-    memo_key = (oracle_key(task, phase_name, extra_constraints), derivatives)
-    recent = _RECENT.get(memo_key)
-    key = memo_key[0] if cache is not None and derivatives and recent is None else None
-    cached = cache.load(key) if key is not None else None
-    source = "memory" if recent is not None else "hit"
-    if recent is None and cached is not None:
-        recent = (cached.oracle, cached.x0, cached.load_s)
+    structure = (oracle_key(task, phase_name, extra_constraints), derivatives)
+    reused = _reusable_oracle(structure, cache)
     t = time.perf_counter()
-    problem = build_problem(task, phase_name, initial_guess=recent[1] if recent is not None else None,
+    problem = build_problem(task, phase_name, initial_guess=reused[1] if reused is not None else None,
                             scales=scales, extra_constraints=list(extra_constraints))
     guess_s = time.perf_counter() - t
     bounds = evaluate_rows(problem, problem.x0)
-    if recent is not None:
-        say(phase_name, "cache", {"hit": True, "source": source})
-        oracle, cache_state = recent[0], source
-        timings = {"build_s": 0.0, "derivative_setup_s": recent[2] if cached is not None else 0.0}
+    if reused is not None:
+        oracle, _, cache_state, load_s = reused
+        say(phase_name, "cache", {"hit": True, "source": cache_state})
+        timings = {"build_s": 0.0, "derivative_setup_s": load_s}
     else:
         oracle, timings = _oracle(problem, bounds, solver, say)
         cache_state = "off"
-        if key is not None:
-            cache.store(key, oracle, problem.x0, {t.key: t.scale for t in problem.costs})
+        if cache is not None and derivatives:
+            cache.store(structure[0], oracle, problem.x0, {t.key: t.scale for t in problem.costs})
             cache_state = "miss"
-    _remember(memo_key, oracle, problem.x0)
+    _remember(structure, oracle, problem.x0)
     oracle.set_weights({t.key: t.factor for t in problem.costs})  # weights are inputs of the oracle
     timings["initial_guess_s"] = guess_s
     verify_phase(oracle, problem, problem.x0, bounds, evaluate_costs(problem, problem.x0), "initial guess")
@@ -111,9 +106,20 @@ _RECENT: "OrderedDict[tuple[str, bool], tuple]" = OrderedDict()
 RECENT_ORACLES = 2
 
 
-def _remember(key: tuple[str, bool], oracle, x0: np.ndarray) -> None:
-    _RECENT[key] = (oracle, np.array(x0, dtype=float), 0.0)
-    _RECENT.move_to_end(key)
+def _reusable_oracle(structure: tuple[str, bool], cache) -> tuple | None:
+    """(oracle, initial guess, cache state, load seconds) of an oracle of the same structure, if one exists:
+    built earlier in this process ("memory"), else from the disk cache ("hit", derivative routes only)."""
+    if structure in _RECENT:
+        oracle, x0 = _RECENT[structure]
+        return oracle, x0, "memory", 0.0
+    key, derivatives = structure
+    entry = cache.load(key) if cache is not None and derivatives else None
+    return (entry.oracle, entry.x0, "hit", entry.load_s) if entry is not None else None
+
+
+def _remember(structure: tuple[str, bool], oracle, x0: np.ndarray) -> None:
+    _RECENT[structure] = (oracle, np.array(x0, dtype=float))
+    _RECENT.move_to_end(structure)
     while len(_RECENT) > RECENT_ORACLES:
         _RECENT.popitem(last=False)
 

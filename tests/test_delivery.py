@@ -14,11 +14,10 @@ FOOT_POINTS = ["heel", "ball", "toe"]
 
 
 def _read_stitched(path):
-    lines = path.read_text().splitlines()
-    names = lines[0].split(",")
-    phases = [line.split(",", 1)[0] for line in lines[1:]]
-    data = np.array([[float(v) for v in line.split(",")[1:]] for line in lines[1:]])
-    return {n: data[:, i] for i, n in enumerate(names[1:])}, np.array(phases)
+    from motionspec.results.trajectory import read_csv
+
+    table = read_csv(path)
+    return table, table.pop("phase")
 
 
 @pytest.fixture(scope="module")

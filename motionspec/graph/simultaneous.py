@@ -130,15 +130,21 @@ def link_rows(graph: PhaseGraph, nodes: dict[str, int], skeleton, coordinate):
     return rows, bodies
 
 
-def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: str):
+def _numeric(problems: dict, xs: dict) -> tuple[dict, dict]:
+    """Every phase's rows and costs evaluated with numbers at its part ``xs[phase]`` of the design vector."""
+    return ({name: evaluate_rows(problems[name], x) for name, x in xs.items()},
+            {name: evaluate_costs(problems[name], x) for name, x in xs.items()})
+
+
+def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: str) -> tuple[dict, dict, object]:
     """The one-NLP oracle against the plugins' numeric rows of every phase plus the numeric edge rows.
 
-    Returns the numeric edge rows as a ``RowTable`` (for judging the seams)."""
+    Returns (rows by phase, costs by phase, the edge rows as a ``RowTable``), for the outcomes and the seams."""
     from motionspec.compile.rows import RowTable
     from motionspec.nlp.verify import check_constraints, check_objective
     from motionspec.skeleton.build import build_skeleton
 
-    tables = {name: evaluate_rows(problems[name], xs[name]) for name in graph.order}
+    tables, costs = _numeric(problems, xs)
     contexts = {name: problems[name].numeric_context(xs[name]) for name in graph.order}
 
     def coordinate(phase: str, kind: str, node: int, dof: int) -> float:
@@ -154,9 +160,9 @@ def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: st
     numeric = np.concatenate([tables[name].values for name in graph.order] + [links.values])
     x = np.concatenate([xs[name] for name in graph.order])
     check_constraints(oracle.constraints(x), numeric, terms, labels, where, task.name)
-    costs = {f"{name}.{key}": c for name in graph.order for key, c in evaluate_costs(problems[name], xs[name]).items()}
-    check_objective(oracle.objective(x), costs, where, task.name)
-    return links
+    check_objective(oracle.objective(x), {f"{name}.{key}": c for name in graph.order for key, c in costs[name].items()},
+                    where, task.name)
+    return tables, costs, links
 
 
 def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
@@ -193,27 +199,20 @@ def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
         except Interrupted as exc:  # issue 9: every phase keeps its part of the current iterate (re-raised below)
             interrupted, result = exc, exc.result
     total = time.perf_counter() - start
-    links = _verify(oracle, task, graph, problems,
-                    {n: result.x[lo:hi] for n, lo, hi in zip(graph.order, compiled.offsets, ends)}, "solution")
+    xs = {n: result.x[lo:hi] for n, lo, hi in zip(graph.order, compiled.offsets, ends)}
+    rows, costs, links = _verify(oracle, task, graph, problems, xs, "solution")
     judge_written_solution(result, links, dict(task.solver.options))  # the seams hold, or no phase is optimal
     outcomes = {}
-    for name, lo, hi in zip(graph.order, compiled.offsets, ends):
-        problem = problems[name]
-        x = result.x[lo:hi]
-        phase_result = type(result)(x, result.status, result.message, result.iterations,
-                                    float(evaluate_costs_total(problem, x)), result.solve_time_s, result.solver,
-                                    result.history)
-        timings = {"build_s": build_s, "derivative_setup_s": deriv_s, "solve_s": result.solve_time_s, "total_s": total}
-        rows = evaluate_rows(problem, x)
-        judge_written_solution(phase_result, rows, dict(task.solver.options))
-        outcomes[name] = PhaseOutcome(problem, phase_result, rows, evaluate_costs(problem, x),
-                                      timings, "off", len(oracle.classes), {"shared_nlp": True})
+    timings = {"build_s": build_s, "derivative_setup_s": deriv_s, "solve_s": result.solve_time_s, "total_s": total}
+    for name in graph.order:
+        objective = float(sum(c["weighted"] for c in costs[name].values()))
+        phase_result = type(result)(xs[name], result.status, result.message, result.iterations, objective,
+                                    result.solve_time_s, result.solver, result.history)
+        judge_written_solution(phase_result, rows[name], dict(task.solver.options))
+        outcomes[name] = PhaseOutcome(problems[name], phase_result, rows[name], costs[name], dict(timings), "off",
+                                      len(oracle.classes), {"shared_nlp": True})
     say(task.name, "done", {"outcome": next(iter(outcomes.values()))})
     if interrupted is not None:
         interrupted.outcomes.extend(outcomes.values())
         raise interrupted
     return outcomes
-
-
-def evaluate_costs_total(problem: PhaseProblem, x: np.ndarray) -> float:
-    return sum(c["weighted"] for c in evaluate_costs(problem, x).values())

@@ -99,8 +99,9 @@ def judge_written_solution(result, rows, options: dict) -> None:
     if not result.status.converged or not len(rows.values):
         return
     tolerance = feasibility_tolerance(options)
-    slack = tolerance + 1e-8 * np.maximum(1.0, np.maximum(np.abs(np.nan_to_num(rows.lower, posinf=0, neginf=0)),
-                                                          np.abs(np.nan_to_num(rows.upper, posinf=0, neginf=0))))
+    bound = np.fmax(np.abs(np.where(np.isfinite(rows.lower), rows.lower, 0.0)),
+                    np.abs(np.where(np.isfinite(rows.upper), rows.upper, 0.0)))
+    slack = tolerance + 1e-8 * np.maximum(1.0, bound)  # IPOPT relaxes bounds by 1e-8 relative
     violation = rows.violations()
     bad = np.flatnonzero((violation > slack) | ~np.isfinite(rows.values))
     if bad.size == 0:

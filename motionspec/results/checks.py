@@ -377,15 +377,6 @@ def _share_points(value) -> list[tuple[float, float]]:
 
 
 # ------------------------------------------------------------------ a results directory
-def read_stitched(path: Path) -> tuple[dict[str, np.ndarray], list[str]]:
-    """The stitched ``trajectory.csv`` (a first text column ``phase``): (columns, slot label per row)."""
-    lines = Path(path).read_text(encoding="utf-8").splitlines()
-    names = lines[0].split(",")[1:]
-    slots = [line.split(",", 1)[0] for line in lines[1:]]
-    data = np.array([[float(v) for v in line.split(",")[1:]] for line in lines[1:]]).reshape(-1, len(names))
-    return {n: data[:, i] for i, n in enumerate(names)}, slots
-
-
 def check_directory(directory: Path) -> dict:
     """The checks of a results directory read back: {'phases': {name: [...]}, 'motion': [...], 'warnings': [...]}.
 
@@ -409,7 +400,7 @@ def check_directory(directory: Path) -> dict:
         phases[entry["name"]] = phase_checks(table, skeleton, load_name, phase_facts(task, entry["name"], load))
     motion: list[dict] = []
     if (directory / "trajectory.csv").exists() and "timeline" in summary:
-        columns, _ = read_stitched(directory / "trajectory.csv")
+        columns = read_csv(directory / "trajectory.csv")  # its text column 'phase' names the slots
         motion = motion_checks(columns, [s["start_s"] for s in summary["timeline"][1:]], skeleton, load_name)
     return {"phases": phases, "motion": motion, "warnings": warnings(phases, motion)}
 

@@ -20,18 +20,15 @@ import numpy as np
 def _load(out: Path) -> tuple[dict[str, np.ndarray], list[str], list[tuple[str, float]], dict]:
     from motionspec.results.manifest import verify_results
 
+    from motionspec.results.trajectory import read_csv
+
     summary = verify_results(out)  # refuses an incomplete or changed directory
     stitched = out / "trajectory.csv"
     if stitched.exists():
-        lines = stitched.read_text().splitlines()
-        names = lines[0].split(",")[1:]
-        labels = [line.split(",", 1)[0] for line in lines[1:]]
-        data = np.array([[float(v) for v in line.split(",")[1:]] for line in lines[1:]])
-        table = {n: data[:, i] for i, n in enumerate(names)}
+        table = read_csv(stitched)
+        labels = [str(slot) for slot in table.pop("phase")]  # the slot of each row
         bounds = [(b["slot"], b["start_s"]) for b in summary.get("timeline", [])]
     else:
-        from motionspec.results.trajectory import read_csv
-
         phase = summary["phases"][0]["name"]
         table = read_csv(out / "phases" / phase / "trajectory.csv")
         table["percent"] = 100 * table["time"] / table["time"][-1]
