@@ -156,7 +156,7 @@ def solve_task(task, *, progress: PhaseProgress | None = None, cache=None, phase
             task, name, progress=progress, cache=cache, extra_constraints=phase_conditions(task, name))).values())
 
     graph = PhaseGraph.from_task(task)
-    if task.solve.strategy == "simultaneous":
+    if task.solve.resolved(task) == "simultaneous":
         from motionspec.graph.simultaneous import solve_simultaneous
 
         outcomes = solve_simultaneous(task, graph, progress=progress)

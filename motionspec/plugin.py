@@ -40,11 +40,14 @@ from motionspec.registry.plugin import (
     unknown_names,
 )
 from motionspec.registry.routes import SolverCapabilities, SolverPlugin, TranscriptionPlugin
-from motionspec.registry.types import Context, Expression, HeldLoad, MathOps, PhaseInfo, Scalar, Vec3
+from motionspec.registry.types import (
+    Context, Expression, GroundContactInfo, HeldLoad, MathOps, PhaseInfo, Scalar, Vec3,
+)
 from motionspec.skeleton.model import Body, Joint, JointKind, Point, Skeleton
 
 __all__ = [
-    "BetweenNodes", "Body", "ConstraintTerm", "Context", "CostTerm", "Expression", "HeldLoad", "Issue", "Joint", "JointKind",
+    "BetweenNodes", "Body", "ConstraintTerm", "Context", "CostTerm", "Expression", "GroundContactInfo", "HeldLoad",
+    "Issue", "Joint", "JointKind",
     "MathOps", "PhaseInfo", "PhaseTime", "Plugin", "PluginParams", "Point", "PointState", "Row", "Scalar", "Scenery",
     "Skeleton", "SkeletonPreset", "SolverCapabilities", "SolverPlugin", "TranscriptionPlugin", "Vec3", "Window",
     "check_dofs", "check_points", "check_window",

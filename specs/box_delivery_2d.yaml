@@ -37,7 +37,7 @@ phases:
     duration: 1.2 s       # assumed
     transcription: {bspline: {control_points: 4}}        # Table 2: 4 control points per DOF
     nodes: 21
-    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    ground_contact: [hindfoot_r, forefoot_r, hindfoot_l, forefoot_l]   # both feet flat: heel-ball and ball-toe
     reference: {design_variables: 56, control_points: 4, constraints: 217, cpu_time_s: 0.99, source: "paper 000, Table 2"}
     costs:
       - {name: torque_squared}                            # eq. 9
@@ -73,6 +73,7 @@ phases:
           values: {pelvis_tilt: 1 deg, lumbar: 8 deg, shoulder: 5 deg, elbow: 67 deg, hip_r: 2 deg,
                    knee_r: 4 deg, ankle_r: 3 deg, mtp_r: 0 deg, hip_l: 2 deg, knee_l: 4 deg,
                    ankle_l: 3 deg, mtp_l: 0 deg}
+      - {name: rest, params: {at: [start]}}               # the box rests on the floor at the grip
 
   # ---------------------------------------------------------------------------------- transition 1
   transition_1:
@@ -85,10 +86,16 @@ phases:
     # 21 nodes (measured: locally infeasible with 6 and 8, optimal with 10). See docs/delivery.md.
     transcription: {bspline: {control_points: 10}}
     nodes: 21
-    # both feet share the weight at the start; it moves to the right foot while the left pushes off
+    # when each part of each foot may press on the floor (the optimizer finds how hard): the right foot flat until
+    # its heel rises at s = 0.8, then on its forefoot; the left heel rises at once, its ball pushes off until
+    # s = 0.25, and the foot lands flat at s = 0.9 (the carry starts in double support)
     ground_contact:
-      hindfoot_r: [[0, 0.5], [0.25, 1.0]]
-      hindfoot_l: [[0, 0.5], [0.25, 0.0]]
+      margin: 1 cm                                        # eq. 14's margin, for each foot
+      bodies:
+        hindfoot_r: [0, 0.8]
+        forefoot_r: always
+        hindfoot_l: [[0, 0.1], [0.9, 1]]
+        forefoot_l: [[0, 0.25], [0.9, 1]]
     reference: {design_variables: 86, control_points: 6, constraints: 526, cpu_time_s: 0.62, source: "paper 000, Table 2"}
     objective: {normalize: initial_guess}                 # c_e, c_d of eq. 22: both terms start at 1
     costs:
@@ -97,36 +104,29 @@ phases:
     constraints:
       - {name: joint_limits}
       - {name: torque_limits}
-      # the right foot stands flat, then rolls onto its ball before the carrying step starts (s = 0.6);
+      # the right foot stands flat, then rolls onto its ball before the carrying step starts (s = 0.8);
       # the left foot pushes off on its ball, swings, and lands flat one step ahead
       - name: foot_contact
         label: stance_right
         params:
           targets: [{point: heel_r, x: -0.0613 m}, {point: ball_r, x: 0.1334 m}]
-          during: [0, 0.6]
+          during: [0, 0.8]
       - name: foot_contact
         label: right_heel_off
-        params: {targets: [{point: ball_r, x: 0.1334 m}], during: [0.6, 1]}
+        params: {targets: [{point: ball_r, x: 0.1334 m}], during: [0.8, 1]}
       - name: foot_contact
         label: left_push_off
         params: {targets: [{point: ball_l, x: 0.1334 m}], during: [0, 0.25]}
-      - name: foot_contact
+      - name: foot_contact                                # lands flat at s = 0.9: double support into the carry
         label: left_landing
         params:
           targets: [{point: heel_l, x: 0.4187 m}, {point: ball_l, x: 0.6134 m}]
-          during: [1, 1]
+          during: [0.9, 1]
       - {name: ground_clearance}
-      - name: zmp_in_support
-        label: zmp_flat
-        params: {rear: heel_r, front: toe_r, margin: 1 cm, during: [0, 0.6]}
-      - name: zmp_in_support
-        label: zmp_forefoot
-        params: {rear: ball_r, front: toe_r, margin: 5 mm, during: [0.6, 0.8]}
-      - name: zmp_in_support                              # the left foot comes down: double-support region
-        label: zmp_landing
-        params: {rear: heel_r, front: toe_l, during: [0.85, 1]}
+      # eq. 14 (ZMP in the support) follows from ground_contact here: each foot's centre of pressure stays in
+      # that foot, and the ZMP is their force-weighted mean
       - {name: box_body_clearance}
-      - {name: knee_flexion, params: {joint: knee_l, at: 0.62}}     # eq. 17, mid-swing of the left leg
+      - {name: knee_flexion, params: {joint: knee_l, at: 0.58}}     # eq. 17, mid-swing of the left leg
 
   # ---------------------------------------------------------------------------------------- carry
   carry:
@@ -134,10 +134,15 @@ phases:
     duration: 0.5 s       # assumed
     transcription: {bspline: {control_points: 6}}        # Table 2
     nodes: 21
-    # weight moves from the trailing right foot to the leading left foot during double support
+    # the trailing right forefoot pushes off in double support (s <= 0.1) and the right foot lands flat at s = 1;
+    # the left foot is flat until heel-off (s = 0.6), then on its forefoot
     ground_contact:
-      hindfoot_r: [[0, 1.0], [0.1, 0.0]]
-      hindfoot_l: [[0, 0.0], [0.1, 1.0]]
+      margin: 1 cm
+      bodies:
+        hindfoot_r: [1, 1]
+        forefoot_r: [[0, 0.1], [1, 1]]
+        hindfoot_l: [0, 0.6]
+        forefoot_l: always
     reference: {design_variables: 86, control_points: 6, constraints: 783, cpu_time_s: 2.39, source: "paper 000, Table 2"}
     costs:
       - {name: torque_squared}                            # eq. 9 over the step
@@ -162,20 +167,14 @@ phases:
         params:
           targets: [{point: heel_r, x: 0.4187 m}, {point: ball_r, x: 0.6134 m}]
           during: [1, 1]
-      - {name: ground_clearance}                          # eq. 13
-      - name: zmp_in_support                              # eq. 14, double support: right ball to left toe
-        label: zmp_double
-        params: {rear: ball_r, front: toe_l, margin: 1 cm, during: [0, 0.1]}
-      - name: zmp_in_support                              # single support on the flat left foot
-        label: zmp_single
-        params: {rear: heel_l, front: toe_l, margin: 1 cm, during: [0.1, 0.6]}
-      - name: zmp_in_support                              # ... and on its forefoot after heel-off
-        label: zmp_forefoot
-        params: {rear: ball_l, front: toe_l, margin: 5 mm, during: [0.6, 1]}
+      - {name: ground_clearance}                          # eq. 13; eq. 14 follows from ground_contact
       - {name: box_body_clearance}                        # eq. 15
       - {name: knee_flexion, params: {joint: knee_r, at: 0.6}}      # eq. 17
       - name: tracking                                    # eq. 18: upper body at the carrying posture
         params: {values: {lumbar: 8 deg, shoulder: 5 deg, elbow: 67 deg}}
+      - name: angle_limits                                # trunk and pelvis near upright, as in normal gait
+        label: upright                                    # (docs/delivery.md, "Sanity check against gait")
+        params: {limits: {trunk_pitch: [-10 deg, 10 deg], pelvis_pitch: [-10 deg, 10 deg]}}
       - name: tracking                                    # the measured walking speed (assumed 0.96 m/s) +- 25 %
         label: walking_speed
         params: {values: {pelvis_tx: 0.96 m/s}, tolerance: 0.24 m/s, quantity: qd}
@@ -186,9 +185,14 @@ phases:
     duration: 0.6 s       # assumed
     transcription: {bspline: {control_points: 10}}       # as transition_1 (Table 2: 6)
     nodes: 21
+    # the right foot, just landed, stands flat; the left forefoot pushes off until s = 0.25, the foot lands flat
     ground_contact:
-      hindfoot_r: [[0, 0.0], [0.25, 1.0]]
-      hindfoot_l: [[0, 1.0], [0.25, 0.0]]
+      margin: 1 cm
+      bodies:
+        hindfoot_r: always
+        forefoot_r: always
+        hindfoot_l: [1, 1]
+        forefoot_l: [[0, 0.25], [1, 1]]
     reference: {design_variables: 86, control_points: 6, constraints: 526, cpu_time_s: 0.79, source: "paper 000, Table 2"}
     objective: {normalize: initial_guess}
     costs:
@@ -209,13 +213,7 @@ phases:
         params:
           targets: [{point: heel_l, x: -0.0613 m}, {point: ball_l, x: 0.1334 m}]
           during: [1, 1]
-      - {name: ground_clearance}
-      - name: zmp_in_support
-        label: zmp_double
-        params: {rear: ball_l, front: toe_r, margin: 1 cm, during: [0, 0.25]}
-      - name: zmp_in_support
-        label: zmp_single
-        params: {rear: heel_r, front: toe_r, margin: 1 cm, during: [0.25, 1]}
+      - {name: ground_clearance}                          # eq. 14 follows from ground_contact
       - {name: box_body_clearance}
       - {name: knee_flexion, params: {joint: knee_l, at: 0.62}}
 
@@ -225,7 +223,7 @@ phases:
     duration: 1.2 s       # assumed
     transcription: {bspline: {control_points: 4}}
     nodes: 21
-    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    ground_contact: [hindfoot_r, forefoot_r, hindfoot_l, forefoot_l]
     reference: {design_variables: 56, control_points: 4, constraints: 217, cpu_time_s: 1.92, source: "paper 000, Table 2"}
     costs:
       - {name: torque_squared}
@@ -262,6 +260,7 @@ phases:
           values: {pelvis_tilt: 29 deg, lumbar: 25 deg, shoulder: 50 deg, elbow: 42 deg, hip_r: 52 deg,
                    knee_r: 39 deg, ankle_r: 16 deg, mtp_r: 0 deg, hip_l: 52 deg, knee_l: 39 deg,
                    ankle_l: 16 deg, mtp_l: 0 deg}
+      - {name: rest, params: {at: [end]}}                 # the box comes to rest on the table
 
 graph:
   edges:
@@ -276,7 +275,7 @@ graph:
     - transition_2
     - unload
 
-solve: {strategy: sequential}
+solve: {strategy: auto}       # here simultaneous: q, q-dot, q-ddot and the feet's forces continuous at seams
 solver:
   name: ipopt
   options: {max_iter: 1000}

@@ -37,9 +37,9 @@ phases:
     transcription:
       bspline: {control_points: 6}
     nodes: 21
-    # Both feet on the floor; in the symmetric sagittal model they coincide, so each carries half of
-    # the ground reaction, applied at the zero-moment point (the paper's two-step inverse procedure).
-    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    # Both feet flat on the floor: each hindfoot (heel-ball) and forefoot (ball-toe) carries its own ground
+    # reaction, found with the motion, with its centre of pressure on its own sole (docs/lift.md, "Contact").
+    ground_contact: [hindfoot_r, forefoot_r, hindfoot_l, forefoot_l]
     # Table 2 of paper 000 for this subtask (SNOPT on an i5-1035G4 laptop).
     reference: {design_variables: 56, constraints: 217, cpu_time_s: 0.99, source: "paper 000, Table 2"}
     costs:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import SPECS
+from contact_physics import assert_contact_physics, mujoco_torques
 
 SPEC = SPECS / "box_delivery_2d.yaml"
 FOOT_POINTS = ["heel", "ball", "toe"]
@@ -68,22 +69,59 @@ def test_feet_never_below_the_floor(delivery):
 
 
 def test_stance_feet_stay_still(delivery):
-    """Wherever a foot carries weight (share > 0) and is flat, its heel does not slide."""
+    """Wherever a hindfoot carries a real share of the weight, its heel does not slide."""
     _, _, table, phases = delivery
+    weight = table["grf.z"].mean()
     for side in "rl":
-        share = table[f"share.hindfoot_{side}"]
+        loaded = table[f"grf.hindfoot_{side}.z"] > 0.2 * weight
         for slot in np.unique(phases):
-            mask = (phases == slot) & (share > 0.99) & (np.abs(table[f"heel_{side}.z"]) < 0.002)
+            mask = (phases == slot) & loaded
             if mask.sum() > 3:
                 assert np.ptp(table[f"heel_{side}.x"][mask]) < 0.006, (slot, side)
 
 
-def test_zmp_inside_the_support_at_every_node(delivery):
+def test_contact_rows_hold_at_every_node(delivery):
     out, summary, _, _ = delivery
     for phase in summary["phases"]:
         lines = (out / "phases" / phase["name"] / "constraints.csv").read_text().splitlines()[1:]
-        zmp = [line for line in lines if line.startswith("zmp")]
-        assert zmp and max(float(line.rsplit(",", 1)[1]) for line in zmp) < 1e-6
+        contact = [line for line in lines if line.startswith("ground_contact")]
+        assert contact and max(float(line.rsplit(",", 1)[1]) for line in contact) < 1e-6
+
+
+def test_every_foot_obeys_contact_physics_at_every_sample(delivery):
+    from motionspec.skeleton.build import build_skeleton
+    from motionspec.spec.loader import load_spec
+
+    _, _, table, _ = delivery
+    assert_contact_physics(table, build_skeleton(load_spec(SPEC).skeleton), mu=0.5)
+
+
+def test_seams_continue_the_motion_and_the_ground_reaction(delivery):
+    """Issue 10, item 5: the default (simultaneous) strategy joins q, q-dot, q-ddot and each foot's force."""
+    _, summary, table, _ = delivery
+    assert summary["strategy"] == "simultaneous"
+    motion = {c["name"]: c for c in summary["checks"]["motion"]}
+    weight = table["grf.z"].mean()
+    assert motion["seam_grf_jump"]["value"] < 0.05 * weight
+    assert motion["seam_qdd_jump"]["status"] == "ok"
+
+
+def test_the_delivery_starts_and_ends_at_rest(delivery):
+    _, _, table, _ = delivery
+    for end in (0, -1):
+        assert max(abs(table[f"box.v{a}"][end]) for a in "xz") < 1e-6
+
+
+def test_carry_is_upright_with_a_flexed_stance_knee(delivery):
+    """Issue 10, item 8: trunk within 10 deg of upright; the stance knee flexes in loading response."""
+    _, _, table, phases = delivery
+    carry = np.char.startswith(phases.astype(str), "carry")
+    trunk = np.degrees(table["q.pelvis_tilt"] + table["q.lumbar"])[carry]
+    assert np.abs(trunk).max() <= 10.0 + 0.1
+    first = phases == "carry#1"  # the left leg is the stance leg: loading response in the first 15 % of the step
+    n = int(first.sum())
+    knee = np.degrees(table["q.knee_l"][first][: max(2, int(0.15 * n))])
+    assert knee.max() > 5.0
 
 
 def test_box_does_not_enter_the_table(delivery):
@@ -97,7 +135,7 @@ def test_box_does_not_enter_the_table(delivery):
 
 
 def test_stitched_torques_match_mujoco(delivery):
-    """tau.* of the stitched motion = MuJoCo inverse dynamics minus J^T of the box and foot forces."""
+    """tau.* of the stitched motion = MuJoCo inverse dynamics minus J^T of the box and every foot's wrench."""
     mujoco = pytest.importorskip("mujoco")
     from motionspec.skeleton.build import build_load, build_skeleton
     from motionspec.spec.loader import load_spec
@@ -109,23 +147,7 @@ def test_stitched_torques_match_mujoco(delivery):
     model = mujoco.MjModel.from_xml_string(sk.to_mjcf())
     data = mujoco.MjData(model)
     dofs = sk.dof_names
-    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
-    g = np.array([0.0, 0.0, -sk.gravity])
     for i in range(0, len(table["time"]), 17):
-        for j, d in enumerate(dofs):
-            data.qpos[j], data.qvel[j], data.qacc[j] = table[f"q.{d}"][i], table[f"qd.{d}"][i], table[f"qdd.{d}"][i]
-        mujoco.mj_inverse(model, data)
-        expected = data.qfrc_inverse.copy()
-        box_force = -box.mass * (np.array([table[f"box.a{a}"][i] for a in "xyz"]) - g)
-        mujoco.mj_jac(model, data, jacp, jacr, np.array([table[f"box.{a}"][i] for a in "xyz"]), model.body("forearm_hand").id)
-        expected -= jacp.T @ box_force
-        force = np.array([table[f"grf.{a}"][i] for a in "xyz"])
-        moment = np.array([table[f"grm.{a}"][i] for a in "xyz"])
-        zmp = np.array([table["zmp.x"][i], table["zmp.y"][i], 0.0])
-        free = (moment - np.cross(zmp, force))[2]
-        for side in "rl":
-            share = table[f"share.hindfoot_{side}"][i]
-            mujoco.mj_jac(model, data, jacp, jacr, zmp, model.body(f"hindfoot_{side}").id)
-            expected -= jacp.T @ (share * force) + jacr.T @ (share * np.array([0.0, 0.0, free]))
+        expected = mujoco_torques(model, data, table, i, dofs, box, sk.gravity)
         ours = np.array([table[f"tau.{d}"][i] for d in dofs])
         np.testing.assert_allclose(ours, expected, atol=1e-6 * max(1.0, np.abs(expected).max()))

@@ -128,12 +128,15 @@ def test_mirroring_swaps_the_declared_names_not_a_suffix_pattern():
     sk = Skeleton("boat", bodies, joints, points, mirror_pairs=[("hip_port", "hip_starboard")], roles=roles)
     cols = {"q.hip_port": np.array([1.0]), "q.hip_starboard": np.array([2.0]), "q.roll": np.array([0.3]),
             "sole_port.x": np.array([5.0]), "sole_starboard.x": np.array([6.0]), "sole_port.y": np.array([0.2]),
-            "sole_starboard.y": np.array([-0.2]), "share.port": np.array([1.0]), "share.starboard": np.array([0.0])}
+            "sole_starboard.y": np.array([-0.2]), "grf.port.z": np.array([1.0]), "grf.starboard.z": np.array([0.0]),
+            "grf.port.y": np.array([3.0]), "grf.starboard.y": np.array([4.0]), "cop.port.y": np.array([0.1]),
+            "cop.starboard.y": np.array([-0.1])}
     out = _mirror(cols, sk)
     assert out["q.hip_port"][0] == 2.0 and out["q.hip_starboard"][0] == 1.0
     assert out["q.roll"][0] == -0.3  # a declared sign flip
-    assert out["sole_port.x"][0] == 6.0 and out["share.port"][0] == 0.0 and out["share.starboard"][0] == 1.0
+    assert out["sole_port.x"][0] == 6.0 and out["grf.port.z"][0] == 0.0 and out["grf.starboard.z"][0] == 1.0
     assert out["sole_port.y"][0] == 0.2  # the starboard sole at -0.2, reflected
+    assert out["grf.port.y"][0] == -4.0 and out["cop.port.y"][0] == 0.1  # lateral force and CoP reflected
 
 
 def test_plot_works_on_the_five_link_model(run_cli, tmp_path):
@@ -194,11 +197,15 @@ def test_the_graph_periodicity_is_the_periodic_constraint_row_for_row():
                            extra_constraints=[Term("periodicity", "periodic", "constraint", Periodic())])
     x = ours.x0 + np.random.default_rng(1).normal(scale=0.05, size=ours.n_x)
     a, b = evaluate_rows(ours, x), evaluate_rows(theirs, x)
-    assert a.labels == b.labels and a.terms == b.terms
-    np.testing.assert_array_equal(a.lower, b.lower)
-    np.testing.assert_array_equal(a.upper, b.upper)
-    np.testing.assert_array_equal(a.values, b.values)
-    assert sum(t == "periodicity" for t in a.terms) == 3 * 14 - 1  # q (but the advancing pelvis_tx), q-dot, q-ddot
+    # the graph also joins the feet's ground wrenches (issue 10, item 5); the deprecated builtin does not
+    keep = [i for i, label in enumerate(a.labels) if not label.startswith("wrench.")]
+    assert [a.labels[i] for i in keep] == b.labels and [a.terms[i] for i in keep] == b.terms
+    np.testing.assert_array_equal(a.lower[keep], b.lower)
+    np.testing.assert_array_equal(a.upper[keep], b.upper)
+    np.testing.assert_array_equal(a.values[keep], b.values)
+    assert sum(t == "periodicity" for t in b.terms) == 3 * 14 - 1  # q (but the advancing pelvis_tx), q-dot, q-ddot
+    # the landing right foot's two bodies continue the next step's left ones (the third is the rest of the total)
+    assert len(a.labels) - len(keep) == 2 * 3
 
 
 def test_a_self_edge_joins_a_phase_to_itself(tmp_path):

@@ -15,7 +15,7 @@ TWO_PHASES = (SPECS / "lift_2d.yaml").read_text().replace("\nsolver:", """
     duration: 0.8 s
     transcription: {bspline: {control_points: 6}}
     nodes: 7
-    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    ground_contact: [hindfoot_r, forefoot_r, hindfoot_l, forefoot_l]
     costs: [{name: torque_squared}]
     constraints:
       - name: foot_contact

@@ -194,23 +194,42 @@ def test_peak_lumbar_moment_against_the_static_moment(skeleton):
 
 
 def test_seam_jumps(skeleton):
-    table = _standing(skeleton, n=201, duration=2.0)  # 10 ms samples
-    table["qdd.knee_r"][100:] = 20.0  # a step of 20 rad/s^2 at t = 1 s
-    table["tau.hip_r"][100:] = 20.0
-    table["grf.z"][100:] += 0.04 * skeleton.total_mass * skeleton.gravity
-    found = _by_name(pc.motion_checks(table, [1.0], skeleton))
+    """Seams are judged on the stitcher's records: both phases' values at the seam instant."""
+    table = _standing(skeleton, n=201, duration=2.0)
+    weight = skeleton.total_mass * skeleton.gravity
+
+    def record(qdd, tau, grf):
+        return [{"between": ["a", "b"], "time_s": 1.0, "max_jump": {"q": 0.0, "qd": 0.0, "qdd": qdd, "tau": tau,
+                                                                     "grf": grf}}]
+
+    found = _by_name(pc.motion_checks(table, record(20.0, 20.0, 0.04 * weight), skeleton))
     assert all(found[f"seam_{k}_jump"]["status"] == "ok" for k in ("qdd", "tau", "grf"))
-    table["qdd.knee_r"][100:] = 436.0  # the issue's jumps
-    table["tau.hip_r"][100:] = 291.0
-    table["grf.z"][100:] += 852.0
-    found = _by_name(pc.motion_checks(table, [1.0], skeleton))
-    for kind, value in (("qdd", 436.0), ("tau", 291.0)):
+    found = _by_name(pc.motion_checks(table, record(436.0, 291.0, 852.0), skeleton))  # the issue's jumps
+    for kind, value in (("qdd", 436.0), ("tau", 291.0), ("grf", 852.0)):
         assert found[f"seam_{kind}_jump"]["status"] == "warn"
         assert found[f"seam_{kind}_jump"]["value"] == pytest.approx(value)
-    assert found["seam_grf_jump"]["status"] == "warn" and found["seam_grf_jump"]["time_s"] == 1.0
-    # the same step away from any seam is not a seam jump
-    found = _by_name(pc.motion_checks(table, [0.5], skeleton))
-    assert found["seam_qdd_jump"]["status"] == "ok"
+    assert found["seam_grf_jump"]["time_s"] == 1.0
+    # a steep but continuous force near a seam is not a jump: only the records count
+    table["grf.z"][95:106] = np.linspace(0.0, weight, 11)
+    found = _by_name(pc.motion_checks(table, record(0.0, 0.0, 0.0), skeleton))
+    assert found["seam_grf_jump"]["status"] == "ok"
+
+
+def test_cop_outside_its_own_body_is_flagged(skeleton):
+    """A hindfoot pressing at the toes is outside its heel-ball support even though the toes are on the floor."""
+    table = _standing(skeleton)
+    n = len(table["time"])
+    weight = skeleton.total_mass * skeleton.gravity
+    for body in ("hindfoot_r", "forefoot_r", "hindfoot_l", "forefoot_l"):
+        table[f"grf.{body}.x"] = np.zeros(n)
+        table[f"grf.{body}.z"] = np.full(n, weight / 4)
+        table[f"cop.{body}.x"] = np.full(n, 0.03 if body.startswith("hind") else 0.16)
+    assert _by_name(pc.phase_checks(table, skeleton))["cop_in_support"]["status"] == "ok"
+    table["cop.hindfoot_r.x"][:] = 0.17  # on the toes: inside the foot, outside the hindfoot (heel -0.06 .. ball 0.13)
+    c = _by_name(pc.phase_checks(table, skeleton))["cop_in_support"]
+    assert c["status"] == "warn" and c["contact"] == "hindfoot_r" and c["value"] == pytest.approx(0.04)
+    table["grf.hindfoot_r.z"][:] = 0.005 * weight  # almost no force: its centre of pressure is not judged
+    assert _by_name(pc.phase_checks(table, skeleton))["cop_in_support"]["status"] == "ok"
 
 
 def test_warning_lines_name_the_phase():

@@ -98,7 +98,7 @@ def test_every_context_implements_the_protocol():
     members = [n for n in dir(api.Context) if not n.startswith("_")]
     assert {"q", "tau", "point", "body_point", "ground_wrench", "zmp", "com", "load_state", "s"} <= set(members)
     methods = [n for n in members if inspect.isfunction(getattr(api.Context, n))]
-    assert len(methods) == 17  # the attributes (skeleton, s, load, ...) are checked on an instance below
+    assert len(methods) == 19  # the attributes (skeleton, s, load, ...) are checked on an instance below
     for cls in (NumericPhaseContext, PyomoPhaseContext):
         for name in methods:
             ours, theirs = getattr(api.Context, name), getattr(cls, name, None)
@@ -108,12 +108,12 @@ def test_every_context_implements_the_protocol():
 
 @pytest.fixture(scope="module")
 def lift_context():
-    from motionspec.compile.problem import build_problem, initial_parameters
+    from motionspec.compile.problem import build_problem
     from motionspec.spec.loader import load_spec
 
     task = load_spec(ROOT / "specs" / "lift_2d.yaml")
     problem = build_problem(task, next(iter(task.phases)), scales={})
-    return problem, problem.numeric_context(initial_parameters(problem))
+    return problem, problem.numeric_context(problem.x0)
 
 
 def test_numeric_context_is_a_context_and_body_point_matches_named_points(lift_context):
@@ -178,7 +178,7 @@ PHASED = textwrap.dedent("""
         duration: 1 s
         nodes: 11
         transcription: {bspline: {control_points: 5}}
-        ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+        ground_contact: [hindfoot_r, forefoot_r, hindfoot_l, forefoot_l]
         constraints: [{name: test.recorder}]
       carry:
         duration: 1 s
@@ -211,7 +211,7 @@ def test_check_receives_the_whole_phase(registered):
     assert phase.name == "lift" and phase.skeleton is skeleton
     assert phase.load is not None and isinstance(phase.load, api.HeldLoad)
     assert phase.load.mass == 10.0 and phase.load.size == pytest.approx((0.3, 0.3, 0.2))
-    assert set(phase.contact) == {"hindfoot_r", "hindfoot_l"}
+    assert set(phase.contact) == {"hindfoot_r", "forefoot_r", "hindfoot_l", "forefoot_l"}
     assert phase.transcription == "bspline" and phase.n_nodes == 11
     assert phase.s == pytest.approx(tuple(i / 10 for i in range(11)))
     assert phase.edges_in == () and phase.edges_out == ("carry.start",)
@@ -264,7 +264,7 @@ def _python_blocks(markdown: str) -> list[str]:
 
 
 def test_docs_examples_are_the_shipped_example_and_compile_in_a_phase():
-    from motionspec.compile.problem import build_problem, initial_parameters
+    from motionspec.compile.problem import build_problem
     from motionspec.compile.pyomo_model import compile_phase
     from motionspec.compile.rows import evaluate_rows
     from motionspec.registry import costs
@@ -295,7 +295,7 @@ def test_docs_examples_are_the_shipped_example_and_compile_in_a_phase():
         """))
         problem = build_problem(task, "lift", scales={})
         compiled = compile_phase(problem)
-        table = evaluate_rows(problem, initial_parameters(problem))
+        table = evaluate_rows(problem, problem.x0)
     finally:
         costs.unregister("docs.velocity_squared")
         constraints.unregister("docs.points_above")

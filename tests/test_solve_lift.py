@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import SPECS
+from contact_physics import assert_contact_physics, contact_bodies, mujoco_torques
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +30,9 @@ def test_summary_reports_an_optimal_solve(solved):
     assert summary["status"] == "optimal"
     (phase,) = summary["phases"]
     assert phase["name"] == "lift" and phase["status"] == "optimal"
-    assert phase["n_variables"] == 84  # 14 DOF x 6 control points (the paper's 4 cannot rest at both ends)
+    # 14 DOF x 6 control points (the paper's 4 cannot rest at both ends) + 3 wrench components of three of the four
+    # contact bodies at 21 nodes (the fourth carries the rest of the ground reaction)
+    assert phase["n_variables"] == 84 + 3 * 3 * 21
     assert phase["iterations"] > 0 and phase["objective"] > 0
     assert set(phase["wall_time_s"]) == {"build", "derivative_setup", "solve", "total"}
     assert phase["costs"]["torque_squared"]["value"] == pytest.approx(phase["objective"], rel=1e-9)
@@ -46,12 +49,8 @@ def test_every_constraint_holds(solved):
     assert worst < 1e-6
 
 
-def _row(table, prefix, names, i):
-    return np.array([table[f"{prefix}{n}"][i] for n in names])
-
-
-def test_torques_match_mujoco_with_the_ground_reaction_at_the_feet(solved):
-    """tau.* = MuJoCo's inverse dynamics minus J^T of half the ground reaction on each hind-foot at the ZMP."""
+def test_torques_match_mujoco_with_each_foot_carrying_its_own_reaction(solved):
+    """tau.* = MuJoCo's inverse dynamics minus J^T of the box's and each contact body's reported wrench."""
     mujoco = pytest.importorskip("mujoco")
     from motionspec.skeleton.build import build_load, build_skeleton
     from motionspec.spec.loader import load_spec
@@ -63,26 +62,25 @@ def test_torques_match_mujoco_with_the_ground_reaction_at_the_feet(solved):
     model = mujoco.MjModel.from_xml_string(lift_skeleton.to_mjcf([box]))
     data = mujoco.MjData(model)
     dofs = lift_skeleton.dof_names
-    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
     for i in range(0, len(table["time"]), 7):
-        data.qpos[:], data.qvel[:], data.qacc[:] = (_row(table, p, dofs, i) for p in ("q.", "qd.", "qdd."))
-        mujoco.mj_inverse(model, data)
-        force = np.array([table[f"grf.{a}"][i] for a in "xyz"])
-        moment = np.array([table[f"grm.{a}"][i] for a in "xyz"])
-        zmp = np.array([table["zmp.x"][i], table["zmp.y"][i], 0.0])
-        free = moment - np.cross(zmp, force)
-        expected = data.qfrc_inverse.copy()
-        # the box is held level: its weight and inertial force act at its centre on the forearm-hand
-        box_force = -box.mass * (np.array([table[f"box.a{a}"][i] for a in "xyz"]) - [0.0, 0.0, -lift_skeleton.gravity])
-        box_centre = np.array([table[f"box.{a}"][i] for a in "xyz"])
-        mujoco.mj_jac(model, data, jacp, jacr, box_centre, model.body(box.body).id)
-        expected -= jacp.T @ box_force
-        for foot in ("hindfoot_r", "hindfoot_l"):
-            mujoco.mj_jac(model, data, jacp, jacr, zmp, model.body(foot).id)
-            expected -= jacp.T @ (0.5 * force) + jacr.T @ (0.5 * np.array([0.0, 0.0, free[2]]))
-        ours = _row(table, "tau.", dofs, i)
+        expected = mujoco_torques(model, data, table, i, dofs, box, lift_skeleton.gravity)
+        ours = np.array([table[f"tau.{d}"][i] for d in dofs])
         np.testing.assert_allclose(ours, expected, atol=1e-6 * max(1.0, np.abs(expected).max()))
         assert np.abs(ours[:3]).max() < 1e-6  # the floating base residual is carried by the feet
+
+
+def test_every_foot_obeys_contact_physics_at_every_sample(solved):
+    """Unilateral, within friction, centre of pressure inside its own heel-ball or ball-toe support."""
+    from motionspec.skeleton.build import build_skeleton
+    from motionspec.spec.loader import load_spec
+
+    _, _, table, _ = solved
+    skeleton = build_skeleton(load_spec(SPECS / "lift_2d.yaml").skeleton)
+    assert contact_bodies(table) == ["forefoot_l", "forefoot_r", "hindfoot_l", "hindfoot_r"]
+    assert_contact_physics(table, skeleton, mu=0.5)
+    weight = skeleton.total_mass * skeleton.gravity
+    assert table["grf.forefoot_r.z"].max() > 0.05 * weight  # the forefoot carries load (its moment about the
+    # toe joint is in tau.mtp_r, which the MuJoCo test checks; with its centre of pressure near the ball it is small)
 
 
 def test_feet_stay_on_the_floor_and_the_zmp_under_them(solved):

@@ -23,6 +23,7 @@ from functools import cached_property
 
 import numpy as np
 
+from motionspec.compile.contact import ContactModel
 from motionspec.dynamics.algebra import Ops
 from motionspec.dynamics.inverse import DynamicsResult, center_of_mass, inverse_dynamics, zero_moment_point
 from motionspec.dynamics.kinematics import PointState, point_kinematics
@@ -37,10 +38,10 @@ class PhaseContext(ABC):
     """
 
     def __init__(self, skeleton: Skeleton, load: HeldLoad | None, s_nodes: np.ndarray, transcription,
-                 duration: Scalar, ops: Ops,
-                 contact: Sequence[tuple[str, Sequence[tuple[float, float]]]] = ()):
+                 duration: Scalar, ops: Ops, contact: ContactModel | None = None):
         self.skeleton = skeleton
-        self.contact = list(contact)  # (body, (s, share) breakpoints) of the ground reaction
+        self.contact = contact  # the phase's ground contact (bodies, windows, friction), or None
+        self._wrenches: dict = {}  # node key -> {body: ContactWrench}
         self.load = load
         self.s = np.asarray(s_nodes, dtype=float)
         self.transcription = transcription
@@ -151,18 +152,26 @@ class PhaseContext(ABC):
         state = self.load.state(self._dynamics(k).kinematics)
         return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
 
-    def _with_contact(self, result: DynamicsResult, s) -> DynamicsResult:
-        """Apply the ground reaction at the contact bodies (two-step inverse dynamics), if any."""
-        if not self.contact:
-            return result
-        from motionspec.dynamics.inverse import distribute_ground_reaction
+    def contact_bodies(self, k: int) -> tuple[str, ...]:
+        """The bodies touching the floor at node k (the phase's ``ground_contact`` windows)."""
+        if self.contact is None:
+            return ()
+        return tuple(self.contact.bodies[b] for b in self.contact.active(float(self.s[k])))
 
-        shares = []
-        for body, points in self.contact:
-            xs, ys = zip(*points)
-            share = np.interp(s, xs, ys)
-            shares.append((body, float(share) if np.ndim(share) == 0 else share))
-        return distribute_ground_reaction(self.skeleton, result, shares)
+    def contact_wrench(self, k: int, body: str) -> tuple[Vec3, Vec3]:
+        """(force N, moment about the world origin N m) the floor exerts on ``body`` at node k; zero off the floor."""
+        self._dynamics(k)
+        wrench = self._wrenches.get(self._node_key(k), {}).get(body)
+        if wrench is None:
+            return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        return self._pick_vec(wrench.force, k), self._pick_vec(wrench.moment, k)
+
+    def _apply(self, result: DynamicsResult, key, wrenches) -> DynamicsResult:
+        """Record the contact wrenches of node ``key`` and let the joints carry them."""
+        from motionspec.dynamics.contact import apply_contact_wrenches
+
+        self._wrenches[key] = {w.body: w for w in wrenches}
+        return apply_contact_wrenches(self.skeleton, result, wrenches) if wrenches else result
 
     # ------------------------------------------------------------ backend
     @abstractmethod
@@ -204,11 +213,14 @@ class NumericPhaseContext(PhaseContext):
     """
 
     def __init__(self, skeleton, load, s_nodes, transcription, params: np.ndarray, duration: float,
-                 contact: Sequence = (), vectorized: bool = True):
+                 contact: ContactModel | None = None, vectorized: bool = True,
+                 contact_table: np.ndarray | None = None, project_contact: bool = False):
         from motionspec.dynamics.algebra import numpy_ops, ops_for
 
         super().__init__(skeleton, load, s_nodes, transcription, float(duration), numpy_ops(), contact)
         self.vectorized = vectorized
+        self.contact_table = contact_table  # (n_nodes, n_bodies, 6) free-body wrenches; None: a static split
+        self.project_contact = project_contact  # move the given wrenches onto the contact conditions (samples)
         self._per_node: dict[int, DynamicsResult] = {}
         if not vectorized:
             self.ops = ops_for(0.0)
@@ -230,7 +242,8 @@ class NumericPhaseContext(PhaseContext):
     @cached_property
     def _all(self) -> DynamicsResult:
         q, qd, qdd = (list(c) for c in self.coords)
-        return self._with_contact(inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops), self.s)
+        result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops)
+        return self._apply(result, "all", self._numeric_wrenches(result, self.s, self.contact_table))
 
     def _dynamics(self, k):
         if self.vectorized:
@@ -238,8 +251,26 @@ class NumericPhaseContext(PhaseContext):
         if k not in self._per_node:
             q, qd, qdd = ([float(v) for v in c[:, k]] for c in self.coords)
             result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops)
-            self._per_node[k] = self._with_contact(result, float(self.s[k]))
+            table = None if self.contact_table is None else self.contact_table[k:k + 1]
+            wrenches = self._numeric_wrenches(result, self.s[k:k + 1], table)
+            wrenches = [type(w)(w.body, tuple(float(v[0]) for v in w.force), tuple(float(v[0]) for v in w.moment))
+                        for w in wrenches]
+            self._per_node[k] = self._apply(result, k, wrenches)
         return self._per_node[k]
+
+    def _numeric_wrenches(self, result: DynamicsResult, s: np.ndarray, table: np.ndarray | None) -> list:
+        """Per-body contact wrench arrays over ``s``: the given free wrenches, or a static split of the total."""
+        from motionspec.compile.contact import project_table, static_table, support_positions, table_wrenches
+
+        if self.contact is None:
+            return []
+        if table is None or self.project_contact:
+            supports = support_positions(self.contact, self.skeleton, result.kinematics, len(s))
+            if table is None:
+                table = static_table(self.contact, s, supports, result.ground_force, result.ground_moment)
+            else:
+                table = project_table(self.contact, s, table, supports, result.ground_force, result.ground_moment)
+        return table_wrenches(self.contact, s, table, result.ground_force, result.ground_moment)
 
     def _node_key(self, k):
         return "all" if self.vectorized else k

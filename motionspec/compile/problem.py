@@ -1,7 +1,8 @@
 """``PhaseProblem``: one phase resolved from the spec — skeleton, load, transcription, terms, variables.
 
 Pure numbers and plugin objects, no Pyomo: it fixes the layout of the design
-vector x = [P (DOF-major: dof 0 control points, dof 1 ...), T if free], its
+vector x = [P (DOF-major: dof 0 control points, dof 1 ...), W (contact
+wrenches at the nodes, ``compile.contact``), T if free], its
 bounds and initial guess, so the Pyomo model, the derivative oracle, the
 solvers and the result writers all agree on what x means.
 """
@@ -11,10 +12,12 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
+from motionspec.compile.contact import ContactModel
 from motionspec.skeleton.model import Skeleton
 from motionspec.transcription.base import Transcription, node_grid, transcription_for, trapezoid_weights
 
@@ -29,6 +32,7 @@ class Term:
     plugin: Any
     weight: float = 1.0
     scale: float = 1.0  # normalization: the objective uses weight * J / scale
+    places_guess: bool = True  # its rows help place the initial guess's free DOFs (not the contact physics)
 
     @property
     def factor(self) -> float:
@@ -75,7 +79,7 @@ class PhaseProblem:
     duration_bounds: tuple[float, float] | None  # None: fixed
     costs: list[Term]
     constraints: list[Term]
-    contact: list[tuple[str, list[tuple[float, float]]]] = field(default_factory=list)  # (body, (s, share) points)
+    contact: ContactModel | None = None  # ground contact: bodies, windows, friction (compile.contact)
     x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x_lower: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x_upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -93,9 +97,18 @@ class PhaseProblem:
     def free_duration(self) -> bool:
         return self.duration_bounds is not None
 
+    @cached_property
+    def contact_layout(self) -> list[tuple[int, int, int]]:
+        """(node, body index, component) of each contact-wrench variable (``ContactModel.layout``)."""
+        return self.contact.layout(self.s_nodes) if self.contact is not None else []
+
+    @property
+    def n_w(self) -> int:
+        return len(self.contact_layout)
+
     @property
     def n_x(self) -> int:
-        return self.n_dof * self.n_params + (1 if self.free_duration else 0)
+        return self.n_dof * self.n_params + self.n_w + (1 if self.free_duration else 0)
 
     @property
     def n_free(self) -> int:
@@ -104,6 +117,8 @@ class PhaseProblem:
 
     def variable_names(self) -> list[str]:
         names = [f"P[{dof},{j}]" for dof in self.skeleton.dof_names for j in range(self.n_params)]
+        if self.contact is not None:
+            names += self.contact.variable_names(self.s_nodes)
         if self.free_duration:
             names.append("T")
         return names
@@ -115,17 +130,31 @@ class PhaseProblem:
         T = float(x[-1]) if self.free_duration else self.duration
         return P, T
 
-    def join(self, P: np.ndarray, T: float | None = None) -> np.ndarray:
-        parts = [np.asarray(P, dtype=float).ravel()]
+    def wrench_values(self, x: np.ndarray) -> np.ndarray:
+        """The contact-wrench part W of a design vector (units of the subject's weight)."""
+        start = self.n_dof * self.n_params
+        return np.asarray(x, dtype=float)[start: start + self.n_w]
+
+    def join(self, P: np.ndarray, T: float | None = None, W: np.ndarray | None = None) -> np.ndarray:
+        parts = [np.asarray(P, dtype=float).ravel(), np.zeros(self.n_w) if W is None else np.asarray(W, float)]
         if self.free_duration:
             parts.append(np.array([self.duration if T is None else T]))
         return np.concatenate(parts)
+
+    def contact_table(self, x: np.ndarray) -> np.ndarray | None:
+        """(n_nodes, n_bodies, 6) free-body contact wrenches (N, N m) of a design vector; None without contact."""
+        from motionspec.compile.contact import free_table
+
+        if self.contact is None:
+            return None
+        return free_table(self.contact, self.s_nodes, self.wrench_values(x))
 
     def numeric_context(self, x: np.ndarray):
         from motionspec.compile.context import NumericPhaseContext
 
         P, T = self.split(x)
-        return NumericPhaseContext(self.skeleton, self.load, self.s_nodes, self.transcription, P, T, self.contact)
+        return NumericPhaseContext(self.skeleton, self.load, self.s_nodes, self.transcription, P, T, self.contact,
+                                   contact_table=self.contact_table(x))
 
 
 def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None,
@@ -134,8 +163,8 @@ def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None
 
     ``extra_constraints`` are framework-made terms (boundary conditions from graph edges).
     """
+    from motionspec.compile.contact import GroundContact, contact_model
     from motionspec.skeleton.build import build_load, build_skeleton
-    from motionspec.spec.models import share_points
 
     phase = task.phases[phase_name]
     skeleton = build_skeleton(task.skeleton)
@@ -146,11 +175,13 @@ def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None
     else:
         free = phase.duration.free
         duration, bounds = free.initial, (free.lower, free.upper)
+    contact = contact_model(phase.ground_contact, skeleton, _number(load.mass) if load is not None else 0.0)
+    contact_terms = [Term("ground_contact", "ground_contact", "constraint", GroundContact(), places_guess=False)
+                     ] if contact else []
     problem = PhaseProblem(
         phase_name, skeleton, load, transcription, node_grid(phase.nodes), trapezoid_weights(phase.nodes),
         duration, bounds, _terms(phase.costs, "cost", phase_name),
-        _terms(phase.constraints, "constraint", phase_name) + list(extra_constraints),
-        [(body, share_points(v)) for body, v in phase.ground_contact.items()],
+        _terms(phase.constraints, "constraint", phase_name) + contact_terms + list(extra_constraints), contact,
     )
     _set_variables(problem, initial_guess)
     objective = task.objective_of(phase_name)
@@ -169,6 +200,11 @@ def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None
     elif normalize == "anchor":
         raise ValueError("anchor normalization needs the anchors solved first (pipeline.solve_phase does it)")
     return problem
+
+
+def _number(value) -> float:
+    """A load mass as a number (0 when it is a design variable: the scale only needs a magnitude)."""
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else 0.0
 
 
 def _normalize_at_guess(problem: PhaseProblem) -> None:
@@ -202,7 +238,8 @@ def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | None) -> N
     if initial_guess is not None and len(initial_guess) == problem.n_x:
         problem.x0 = np.asarray(initial_guess, dtype=float)
     else:
-        problem.x0 = problem.join(initial_parameters(problem))
+        P = initial_parameters(problem)
+        problem.x0 = problem.join(P, W=_initial_wrenches(problem, P))
     lower = np.full(problem.n_x, -np.inf)
     upper = np.full(problem.n_x, np.inf)
     if problem.free_duration:
@@ -211,6 +248,20 @@ def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | None) -> N
         index = np.arange(problem.n_dof) * problem.n_params + j
         lower[index] = upper[index] = problem.x0[index]
     problem.x_lower, problem.x_upper = lower, upper
+
+
+def _initial_wrenches(problem: PhaseProblem, P: np.ndarray) -> np.ndarray:
+    """Contact wrenches of the initial motion: the total ground wrench split statically over the supports."""
+    from motionspec.compile.contact import free_values, wrench_table
+    from motionspec.compile.context import NumericPhaseContext
+
+    if problem.contact is None:
+        return np.zeros(0)
+    ctx = NumericPhaseContext(problem.skeleton, problem.load, problem.s_nodes, problem.transcription, P,
+                              problem.duration, problem.contact)
+    ctx._dynamics(0)
+    table = wrench_table(problem.contact, ctx._wrenches["all"], len(problem.s_nodes))
+    return free_values(problem.contact, problem.s_nodes, table)
 
 
 def initial_parameters(problem: PhaseProblem) -> np.ndarray:
@@ -272,7 +323,7 @@ def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[
         ctx = NumericPhaseContext(problem.skeleton, problem.load, times, problem.transcription, P,
                                   problem.duration, problem.contact, vectorized=False)
         out = []
-        for term in problem.constraints:
+        for term in (t for t in problem.constraints if t.places_guess):
             with term_call(term, problem.name, "rows"):
                 rows = [(row, float(row.expr)) for row in term.plugin.rows(ctx)
                         if row.s is not None and abs(row.s - s) <= 1e-9]  # rows about time s alone

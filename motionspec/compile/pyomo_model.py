@@ -46,6 +46,7 @@ class CompiledPhase:
     constraints: list  # ConstraintData in row order
     cost_terms: list[tuple[str, float, Any]]  # (key, weight, cost Expression)
     leaves: list = field(default_factory=list)  # linear leaf ExpressionData: q, qs, qss at nodes and samples
+    context: Any = None  # the PyomoPhaseContext the terms were built with (edge rows read it too)
 
     @property
     def objective_expr(self):
@@ -57,6 +58,8 @@ class CompiledPhase:
         sites: dict = {}
         for k in range(len(problem.s_nodes)):
             sites[(*prefix, k)] = [c[k, i] for c in (m.q, m.qs, m.qss) for i in range(problem.n_dof)]
+        for key in problem.contact_layout:
+            sites[(*prefix, key[0])].append(m.w[key])
         for (_order, s, _i), data in m.sample.items():
             sites.setdefault((*prefix, "s", float(s)), []).append(data)
         return sites
@@ -115,13 +118,29 @@ class PyomoPhaseContext(PhaseContext):
             q = [m.q[k, i] for i in range(n)]
             qd = [m.qd[k, i] for i in range(n)]
             qdd = [m.qdd[k, i] for i in range(n)]
-            result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, PyomoOps(m, k))
-            result = self._with_contact(result, float(self.s[k]))
+            ops = PyomoOps(m, k)
+            result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, ops)
+            result = self._apply(result, k, self._node_wrenches(result, k, ops))
             for i, tau in enumerate(result.tau):
                 m.tau[k, i] = tau
             tau = [m.tau[k, i] for i in range(n)]
             self._dyn[k] = DynamicsResult(tau, result.kinematics, result.ground_force, result.ground_moment)
         return self._dyn[k]
+
+
+    def _node_wrenches(self, result: DynamicsResult, k: int, ops: "PyomoOps") -> list:
+        """Contact wrenches at node k: the wrench variables of the free bodies, the rest on the last body."""
+        from motionspec.compile.contact import node_wrenches
+        from motionspec.dynamics.contact import ContactWrench
+
+        model = self.contact
+        if model is None:
+            return []
+        active = model.active(float(self.s[k]))
+        free = [[self.model.w[k, b, c] for c in model.components] for b in active[:-1]]
+        wrenches = node_wrenches(model, active, free, result.ground_force, result.ground_moment)
+        return [ContactWrench(w.body, ops.keep_vec(f"{w.body}.grf", w.force), ops.keep_vec(f"{w.body}.grm", w.moment))
+                for w in wrenches]
 
 
 def compile_phase(problem: PhaseProblem, block=None) -> CompiledPhase:
@@ -139,7 +158,7 @@ def compile_phase(problem: PhaseProblem, block=None) -> CompiledPhase:
     m.objective_expr = pyo.Expression(expr=sum(w * c for w, c in active) if active else 0.0)
     if block is None:
         m.objective = pyo.Objective(expr=m.objective_expr, sense=pyo.minimize)
-    return CompiledPhase(problem, m, variables, rows, constraints, cost_terms, leaves)
+    return CompiledPhase(problem, m, variables, rows, constraints, cost_terms, leaves, ctx)
 
 
 def _design_variables(m: pyo.ConcreteModel, problem: PhaseProblem) -> list:
@@ -153,6 +172,13 @@ def _design_variables(m: pyo.ConcreteModel, problem: PhaseProblem) -> list:
 
     m.P = pyo.Var(range(n), range(p), initialize=lambda _m, i, j: float(P0[i, j]), bounds=bounds)
     variables = [m.P[i, j] for i in range(n) for j in range(p)]
+    layout = problem.contact_layout
+    W0 = problem.x0[n * p: n * p + len(layout)]
+    m.W = pyo.Var(range(len(layout)), initialize=lambda _m, i: float(W0[i]))  # contact wrenches (W, W m)
+    variables += [m.W[i] for i in range(len(layout))]
+    # one leaf per wrench variable at its node, so the oracle groups it with that node (nlp.build)
+    position = {key: i for i, key in enumerate(layout)}
+    m.w = pyo.Expression(list(layout), rule=lambda _m, k, b, c: m.W[position[k, b, c]])
     if problem.free_duration:
         lo, hi = problem.duration_bounds  # type: ignore[misc]
         m.T = pyo.Var(bounds=(lo, hi), initialize=float(problem.x0[-1]))

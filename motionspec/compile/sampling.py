@@ -28,11 +28,13 @@ def sample_grid(problem: PhaseProblem, duration: float, rate_hz: float = DEFAULT
 
 
 def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """Columns: time, q./qd./qdd.<dof>, angle.<derived angle>, tau.<dof>, grf.*, grm.*, share.<contact body>,
-    zmp.*, com.*, <load>.*, <point>.* (contact and grip points)."""
+    """Columns: time, q./qd./qdd.<dof>, angle.<derived angle>, tau.<dof>, grf.*, grm.* (total ground reaction,
+    moment about the world origin), grf/grm/cop.<contact body>.*, zmp.*, com.*, <load>.*, <point>.* (contact and
+    grip points)."""
     P, T = problem.split(x)
     s = sample_grid(problem, T) if s is None else s
-    ctx = NumericPhaseContext(problem.skeleton, problem.load, s, problem.transcription, P, T, problem.contact)
+    ctx = NumericPhaseContext(problem.skeleton, problem.load, s, problem.transcription, P, T, problem.contact,
+                              contact_table=_sample_contact(problem, x, s), project_contact=True)
     sk = problem.skeleton
     n = len(s)
     cols: dict[str, np.ndarray] = {"time": s * T}
@@ -51,9 +53,7 @@ def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None 
         cols[f"grf.{axis}"] = force[j]
     for axis, j in (("x", 0), ("y", 1), ("z", 2)):
         cols[f"grm.{axis}"] = moment[j]
-    for body, points in problem.contact:
-        xs, ys = zip(*points)
-        cols[f"share.{body}"] = np.interp(s, xs, ys)  # fraction of the ground reaction on this body
+    cols.update(_contact_columns(problem, ctx, n))
     zx, zy = zero_moment_point(dyn.ground_force, dyn.ground_moment)
     cols["zmp.x"], cols["zmp.y"] = stack([zx, zy], (n,))
     com, _ = center_of_mass(dyn.kinematics)
@@ -69,4 +69,38 @@ def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None 
             p = stack(point_kinematics(dyn.kinematics, point.body, point.position).p, (n,))
             for axis, value in zip("xyz", p):
                 cols[f"{point.name}.{axis}"] = value
+    return cols
+
+
+def _sample_contact(problem: PhaseProblem, x: np.ndarray, s: np.ndarray) -> np.ndarray | None:
+    """Every contact body's wrench at the samples, linear between the solved node values."""
+    from motionspec.compile.contact import sample_table, wrench_table
+
+    if problem.contact is None:
+        return None
+    nodes = problem.numeric_context(x)
+    nodes._dynamics(0)
+    table = wrench_table(problem.contact, nodes._wrenches["all"], len(problem.s_nodes))
+    return sample_table(problem.contact, problem.s_nodes, table, s)
+
+
+def _contact_columns(problem: PhaseProblem, ctx: NumericPhaseContext, n: int) -> dict[str, np.ndarray]:
+    """grf/grm/cop.<body>.{x,y,z}: each contact body's force, moment about the world origin, centre of pressure
+    (on the floor; NaN where the body carries less than 0.1 % of the weight)."""
+    if problem.contact is None:
+        return {}
+    ctx._dynamics(0)
+    cols = {}
+    for body, wrench in ctx._wrenches["all"].items():
+        force = stack(wrench.force, (n,))
+        moment = stack(wrench.moment, (n,))
+        for axis, j in (("x", 0), ("y", 1), ("z", 2)):
+            cols[f"grf.{body}.{axis}"] = force[j]
+        for axis, j in (("x", 0), ("y", 1), ("z", 2)):
+            cols[f"grm.{body}.{axis}"] = moment[j]
+        loaded = force[2] > 1e-3 * problem.contact.weight  # a centre of pressure of almost no force is noise
+        fz = np.where(loaded, force[2], 1.0)
+        cols[f"cop.{body}.x"] = np.where(loaded, -moment[1] / fz, np.nan)
+        cols[f"cop.{body}.y"] = np.where(loaded, moment[0] / fz, np.nan)
+        cols[f"cop.{body}.z"] = np.where(loaded, 0.0, np.nan)
     return cols

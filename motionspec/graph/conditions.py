@@ -90,8 +90,12 @@ class PhaseLink(ConstraintTerm):
         source_at: End = Field(description="The end its values come from.")
         matches: list[tuple[str, str, str, float, float, float]] = Field(
             description="(kind, dof, source dof, sign, lower, upper) per row (``Match``).")
+        mirror: bool = Field(False, description="The source end is mirrored (left and right swapped).")
+        wrenches: bool = Field(False, description="Also join the contact bodies' ground wrenches (with q-ddot).")
 
     def rows(self, ctx):
+        from motionspec.compile.contact import wrench_seam_rows
+
         p = self.params
         s, source = _at(p.at), _at(p.source_at)
         by_dof = {n: i for i, n in enumerate(ctx.skeleton.dof_names)}
@@ -100,6 +104,11 @@ class PhaseLink(ConstraintTerm):
             value_at = getattr(ctx, f"{kind}_at")
             here, there = value_at(s, dof), value_at(source, other)
             yield Row(f"{kind}.{dof}", here - there if sign > 0 else here + there, lower, upper)
+        if p.wrenches:
+            node = {"start": 0, "end": ctx.n_nodes - 1}
+            rename = ctx.skeleton.mirror_name if p.mirror else (lambda name: name)
+            for label, expr in wrench_seam_rows(ctx, node[p.at], ctx, node[p.source_at], rename, p.mirror):
+                yield Row(label, expr, 0.0, 0.0)
 
 
 class BoundaryValues(ConstraintTerm):
@@ -126,7 +135,8 @@ def link_term(edge, skeleton):
 
     found = matches(edge, skeleton, acceleration=edge.acceleration, qdd_tolerance=edge.qdd_tolerance)
     params = PhaseLink.Params(edge=edge.label, at=edge.target_end, source_at=edge.source_end,
-                              matches=[(m.kind, m.dof, m.source_dof, m.sign, m.lower, m.upper) for m in found])
+                              matches=[(m.kind, m.dof, m.source_dof, m.sign, m.lower, m.upper) for m in found],
+                              mirror=edge.mirror, wrenches=bool(edge.acceleration))
     return Term("periodicity", "graph.periodicity", "constraint", PhaseLink(params))
 
 

@@ -107,14 +107,16 @@ def _links(m, graph: PhaseGraph, compiled: dict[str, CompiledPhase], skeleton):
         return getattr(compiled[phase].model, kind)[node, dof]
 
     nodes = {name: len(c.problem.s_nodes) for name, c in compiled.items()}
-    rows, bodies = link_rows(graph, nodes, skeleton, coordinate)
+    rows, bodies = link_rows(graph, nodes, skeleton, coordinate, {name: c.context for name, c in compiled.items()})
     m.links = pyo.Constraint(range(len(bodies)), rule=lambda _m, i: (rows[i].lower, bodies[i], rows[i].upper))
     return rows, [m.links[i] for i in range(len(bodies))]
 
 
-def link_rows(graph: PhaseGraph, nodes: dict[str, int], skeleton, coordinate):
+def link_rows(graph: PhaseGraph, nodes: dict[str, int], skeleton, coordinate, contexts: dict):
     """(RowInfo, body) of every edge; ``coordinate(phase, 'q'|'qd'|'qdd', node, dof index)`` gives the values
-    (Pyomo expressions for the model, numbers for the per-solve check of the oracle)."""
+    (Pyomo expressions for the model, numbers for the per-solve check of the oracle), ``contexts`` each phase's
+    context, for the contact wrenches joined at the seam (``compile.contact.wrench_seam_rows``)."""
+    from motionspec.compile.contact import wrench_seam_rows
     from motionspec.graph.conditions import matches
 
     index = skeleton.dof_index
@@ -127,6 +129,11 @@ def link_rows(graph: PhaseGraph, nodes: dict[str, int], skeleton, coordinate):
             there = coordinate(edge.source, match.kind, ka, index[match.source_dof])
             bodies.append(here - there if match.sign > 0 else here + there)
             rows.append(RowInfo(f"edge_{edge.index}", match.label, match.lower, match.upper))
+        rename = skeleton.mirror_name if edge.mirror else (lambda name: name)
+        for label, expr in wrench_seam_rows(contexts[edge.target], kb, contexts[edge.source], ka, rename,
+                                            edge.mirror):
+            bodies.append(expr)
+            rows.append(RowInfo(f"edge_{edge.index}", label, 0.0, 0.0))
     return rows, bodies
 
 
@@ -151,7 +158,7 @@ def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: st
         return float(contexts[phase].coords[("q", "qd", "qdd").index(kind)][dof, node])
 
     nodes = {name: len(problems[name].s_nodes) for name in graph.order}
-    infos, values = link_rows(graph, nodes, build_skeleton(task.skeleton), coordinate)
+    infos, values = link_rows(graph, nodes, build_skeleton(task.skeleton), coordinate, contexts)
     links = RowTable([r.term for r in infos], [r.label for r in infos],
                      np.array([-np.inf if r.lower is None else r.lower for r in infos]),
                      np.array([np.inf if r.upper is None else r.upper for r in infos]), np.array(values, dtype=float))

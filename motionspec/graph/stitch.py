@@ -4,7 +4,7 @@ Each slot (a phase instance) is its sampled trajectory, mirrored for the odd
 repeats of a mirrored gait step and moved so that it starts where the previous
 slot ended: in time, and along the skeleton's walking direction (its declared
 ``forward`` DOF; every world position column, the ground moment about the
-origin accordingly).  Mirroring swaps the columns of the skeleton's left/right
+origin and each contact body's centre of pressure accordingly).  Mirroring swaps the columns of the skeleton's left/right
 DOF, point and body names and reflects the lateral world axis.  Seams report
 the jumps left in q, q-dot, q-ddot and tau.  Nothing here knows a preset's names:
 they come from ``Skeleton.roles``.  ``results.files`` writes the stitched table.
@@ -33,11 +33,25 @@ class Stitched:
 
 
 def _position_axis(name: str) -> int | None:
-    """World axis of a position column ('<point>.x', 'com.y', 'zmp.x', '<load>.z'), else None."""
+    """World axis of a position column ('<point>.x', 'com.y', 'zmp.x', '<load>.z', 'cop.<body>.x'), else None."""
     stem, dot, axis = name.rpartition(".")
-    if not dot or axis not in AXES or stem in ("grf", "grm", "angle", "share", *COORDINATES) or "." in stem:
+    if not dot or axis not in AXES or stem in ("grf", "grm", "angle", *COORDINATES):
+        return None
+    if "." in stem and not stem.startswith("cop."):
         return None
     return AXES[axis]
+
+
+def _wrench_prefixes(cols: dict) -> list[tuple[str, str]]:
+    """(force prefix, moment prefix) of every ground wrench in the table: the total and each contact body's."""
+    return [(f, "grm" + f[3:]) for f in (n[:-2] for n in cols if n.startswith("grf") and n.endswith(".x"))
+            if f"grm{f[3:]}.x" in cols]
+
+
+def _lateral(name: str) -> bool:
+    """A column that flips sign in the sagittal mirror: lateral forces, moments about x and z (pseudo-vector)."""
+    stem, _, axis = name.rpartition(".")
+    return (stem.startswith("grf") and axis == "y") or (stem.startswith("grm") and axis in ("x", "z"))
 
 
 def _swap_name(name: str, skeleton) -> str:
@@ -54,7 +68,7 @@ def _mirror(cols: dict[str, np.ndarray], skeleton) -> dict[str, np.ndarray]:
         kind, _, rest = name.partition(".")
         if kind in COORDINATES and rest in signs:
             value = signs[rest] * value
-        elif _position_axis(name) == LATERAL or name in ("grf.y", "grm.x", "grm.z") or name.endswith((".vy", ".ay")):
+        elif _position_axis(name) == LATERAL or _lateral(name) or name.endswith((".vy", ".ay")):
             value = 0.0 - value  # a reflection: lateral vectors flip, the moment (a pseudo-vector) in x and z
             # (0.0 - v rather than -v: a structural zero stays 0, not -0, in the written CSV)
         out[name] = value
@@ -70,11 +84,11 @@ def _shift(cols: dict[str, np.ndarray], skeleton, distance: float) -> None:
         index = _position_axis(name)
         if index is not None and d[index] != 0.0:
             cols[name] = cols[name] + d[index]
-    if "grm.x" in cols:  # moment about the origin of a wrench moved by d: M + d x F
-        fx, fy, fz = cols["grf.x"], cols["grf.y"], cols["grf.z"]
-        cols["grm.x"] = cols["grm.x"] + d[1] * fz - d[2] * fy
-        cols["grm.y"] = cols["grm.y"] + d[2] * fx - d[0] * fz
-        cols["grm.z"] = cols["grm.z"] + d[0] * fy - d[1] * fx
+    for f, m in _wrench_prefixes(cols):  # moment about the origin of a wrench moved by d: M + d x F
+        fx, fy, fz = cols[f"{f}.x"], cols[f"{f}.y"], cols[f"{f}.z"]
+        cols[f"{m}.x"] = cols[f"{m}.x"] + d[1] * fz - d[2] * fy
+        cols[f"{m}.y"] = cols[f"{m}.y"] + d[2] * fx - d[0] * fz
+        cols[f"{m}.z"] = cols[f"{m}.z"] + d[0] * fy - d[1] * fx
 
 
 def slot_label(slot: Slot, repeated: bool) -> str:
@@ -99,7 +113,8 @@ def stitch(graph: PhaseGraph, outcomes: dict) -> Stitched:
         cols["time"] = cols["time"] + t0
         label = slot_label(slot, counts[slot.phase] > 1)
         if previous is not None:
-            seams.append(_seam(bounds[-1][0], label, previous, cols, outcome.problem.skeleton.dof_names))
+            revolute = {j.name for j in skeleton.joints if j.kind.name == "REVOLUTE"}
+            seams.append(_seam(bounds[-1][0], label, previous, cols, skeleton.dof_names, revolute))
             cols = {k: v[1:] for k, v in cols.items()}  # the seam sample belongs to the previous slot
         bounds.append((label, float(t0)))
         pieces.append(cols)
@@ -114,13 +129,21 @@ def stitch(graph: PhaseGraph, outcomes: dict) -> Stitched:
 
 
 def _missing(name: str, n: int) -> np.ndarray:
-    """A column one phase does not have: a contact share is 0 there, anything else unknown."""
-    return np.zeros(n) if name.startswith("share.") else np.full(n, np.nan)
+    """A column one phase does not have: a contact body's force is 0 there (it is off the floor), anything else
+    unknown."""
+    return np.zeros(n) if name.startswith(("grf.", "grm.")) else np.full(n, np.nan)
 
 
-def _seam(before: str, after: str, a: dict, b: dict, dofs: list[str]) -> dict:
-    def jump(kind):
-        return float(max(abs(b[f"{kind}.{d}"][0] - a[f"{kind}.{d}"][-1]) for d in dofs))
+def _seam(before: str, after: str, a: dict, b: dict, dofs: list[str], revolute: set[str]) -> dict:
+    """Largest differences between the two phases' values at the seam instant: q, q-dot of every DOF, q-ddot and
+    tau of the revolute ones (one unit per number), the vertical ground reaction (total and each contact body's)."""
+    def jump(kind, names):
+        return float(max((abs(b[f"{kind}.{d}"][0] - a[f"{kind}.{d}"][-1]) for d in names), default=0.0))
 
-    return {"between": [before, after], "time_s": float(a["time"][-1]),
-            "max_jump": {k: jump(k) for k in ("q", "qd", "qdd", "tau")}}
+    forces = [n for n in a if n.startswith("grf") and n.endswith(".z") and n in b]
+    out = {k: jump(k, dofs) for k in ("q", "qd")}
+    out["qdd"] = jump("qdd", [d for d in dofs if d in revolute])  # rad/s^2: the check's unit
+    out["tau"] = jump("tau", [d for d in dofs if d in revolute])
+    if forces:
+        out["grf"] = float(max(abs(b[n][0] - a[n][-1]) for n in forces))
+    return {"between": [before, after], "time_s": float(a["time"][-1]), "max_jump": out}

@@ -27,12 +27,13 @@ from motionspec.nlp.translate import PyomoToCasadi
 @dataclass
 class _Group:
     sites: tuple
+    leaf_counts: tuple = ()  # leaves per site: nodes with different contact-wrench variables differ
     var_ids: set = field(default_factory=set)
     pieces: list = field(default_factory=list)  # (cost term index, coefficient, Pyomo expression, hash)
     rows: list = field(default_factory=list)  # (global row index, Pyomo expression, hash)
 
     def signature(self) -> tuple:
-        return (len(self.sites), tuple(sorted(self.var_ids)),
+        return (len(self.sites), self.leaf_counts, tuple(sorted(self.var_ids)),
                 tuple((t, c, h) for t, c, _, h in self.pieces), tuple(h for _, _, h in self.rows))
 
 
@@ -51,7 +52,9 @@ def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
     def group_of(expr):
         digest, touched, var_ids = fingerprint(expr)
         key = tuple(sorted(touched, key=_site_order))
-        group = groups.setdefault(key, _Group(key))
+        group = groups.get(key)
+        if group is None:
+            group = groups[key] = _Group(key, tuple(len(sites[site]) for site in key))
         group.var_ids |= var_ids
         return group, digest
 

@@ -172,17 +172,23 @@ class Oracle:
         self.jac_cols = np.concatenate(cols).astype(int) if cols else np.zeros(0, int)
 
     def _hess_pattern(self) -> None:
-        """Lower triangle of the union of each member's column block; flat scatter indices per class."""
+        """Lower triangle of the union of each member's column block, and per class where each entry of its
+        local blocks goes: (entries with global row >= column, their index among the nonzeros).
+
+        No n x n array is formed (the assembly used to accumulate one per class: 0.2 s per Hessian of the
+        1091-variable delivery); keys are sorted flat indices r * n + c.
+        """
         n = self.n_x
-        mask = np.zeros(n * n, dtype=bool)
-        self._hess_flat = []
+        lower = []
         for cls in self.classes:
-            flat = (cls.cols[:, :, None] * n + cls.cols[:, None, :]).ravel()
-            mask[flat] = True
-            self._hess_flat.append(flat)
-        r, c = np.nonzero(np.tril(mask.reshape(n, n)))
-        self.hess_rows, self.hess_cols = r, c
-        self._hess_take = r * n + c
+            r = np.broadcast_to(cls.cols[:, :, None], (*cls.cols.shape, cls.cols.shape[1])).ravel()
+            c = np.broadcast_to(cls.cols[:, None, :], (*cls.cols.shape, cls.cols.shape[1])).ravel()
+            keep = np.flatnonzero(r >= c)
+            lower.append((keep, r[keep].astype(np.int64) * n + c[keep]))
+        keys = np.unique(np.concatenate([flat for _, flat in lower])) if lower else np.zeros(0, np.int64)
+        self.hess_rows, self.hess_cols = keys // n, keys % n
+        self._hess_where = [(keep, np.searchsorted(keys, flat)) for keep, flat in lower]
+        self._hess_dest = np.concatenate([dest for _, dest in self._hess_where]) if lower else np.zeros(0, int)
 
     def jacobian_structure(self) -> tuple[np.ndarray, np.ndarray]:
         return self.jac_rows, self.jac_cols
@@ -218,11 +224,12 @@ class Oracle:
         return np.concatenate(parts) if parts else np.zeros(0)
 
     def hessian(self, x: np.ndarray, lagrange: np.ndarray, obj_factor: float) -> np.ndarray:
-        n = self.n_x
-        H = np.zeros(n * n)
-        for cls, flat in zip(self.classes, self._hess_flat):
+        values = []
+        for cls, (keep, _) in zip(self.classes, self._hess_where):
             lam = lagrange[cls.rows].T if cls.n_rows else np.zeros((0, cls.n_members))
             Hz = cls.eval_second(cls.z(x), obj_factor, lam)
             local = np.matmul(np.matmul(cls.A.transpose(0, 2, 1), Hz), cls.A)
-            H += np.bincount(flat, weights=local.ravel(), minlength=n * n)
-        return H[self._hess_take]
+            values.append(local.ravel()[keep])
+        if not values:
+            return np.zeros(0)
+        return np.bincount(self._hess_dest, weights=np.concatenate(values), minlength=len(self.hess_rows))

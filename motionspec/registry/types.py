@@ -83,6 +83,30 @@ class HeldLoad(Protocol):
         """Box extents (depth, width, height) along the load frame axes (m)."""
 
 
+class GroundContactInfo(Protocol):
+    """What a plugin may read about a phase's ground contact (``ctx.contact``)."""
+
+    @property
+    def bodies(self) -> tuple[str, ...]:
+        """The contact bodies of the phase's ``ground_contact``, in the spec's order."""
+
+    @property
+    def windows(self) -> tuple[tuple[tuple[float, float], ...], ...]:
+        """Per body, the normalized-time windows (s0, s1) in which it touches the floor."""
+
+    @property
+    def supports(self) -> tuple[tuple[str, ...], ...]:
+        """Per body, the skeleton points bounding where it can press (its centre of pressure stays inside)."""
+
+    @property
+    def friction(self) -> float:
+        """Coefficient of static friction mu."""
+
+    @property
+    def weight(self) -> float:
+        """(body + load) weight (N) the contact rows are scaled by."""
+
+
 @runtime_checkable
 class Context(Protocol):
     """The phase context ``ctx`` that ``integrand``, ``value`` and ``rows`` receive.
@@ -102,8 +126,16 @@ class Context(Protocol):
         """The held load, or None when the spec has no ``load:`` section."""
 
     @property
-    def contact(self) -> Sequence[tuple[str, Sequence[tuple[float, float]]]]:
-        """(body, [(s, share), ...]) of each body in ground contact; empty without contact."""
+    def contact(self) -> GroundContactInfo | None:
+        """The phase's ground contact (bodies, when they touch the floor, supports, friction), or None when
+        the phase has no ``ground_contact`` section."""
+
+    def contact_bodies(self, k: int) -> Sequence[str]:
+        """The bodies touching the floor at node k."""
+
+    def contact_wrench(self, k: int, body: str) -> tuple[Vec3, Vec3]:
+        """(force N, moment about the world origin N m) the floor exerts on ``body`` at node k (zero when the
+        body is off the floor).  The wrenches of the bodies in contact add up to ``ground_wrench``."""
 
     @property
     def s(self) -> Sequence[float]:

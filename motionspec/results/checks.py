@@ -10,7 +10,7 @@ stitched motion, the console lists the warnings.
 
 Everything is computed from the trajectory tables the results writer produces
 (``trajectory_table``: columns ``q.<dof>``, ``tau.<dof>``, ``grf.*``, ``zmp.*``,
-``share.<body>``, ``<load>.v*``, ``<point>.x`` ...) and the skeleton, so the
+``grf/cop.<contact body>.*``, ``<load>.v*``, ``<point>.x`` ...) and the skeleton, so the
 same code runs on a fresh solution and on a results directory read back
 (:func:`check_directory`).  Each check is a dict::
 
@@ -34,11 +34,12 @@ from motionspec.skeleton.model import JointKind, Skeleton
 AT_LIMIT_BAND_RAD = math.radians(1.0)  # "at a range limit": within 1 deg of it
 AT_LIMIT_FRACTION = 0.10  # ... for more than 10 % of a phase's samples
 FRICTION_MU = 0.5  # static friction of shoe on floor, a common design value (docs/plausibility.md)
+FRICTION_TOLERANCE = 0.01  # |F_t|/F_z may exceed mu by this much (interpolation between the nodes)
 AIRBORNE_FRACTION = 0.05  # vertical ground force below 5 % of body weight: nearly airborne
 SUPPORT_TOLERANCE_M = 0.005  # centre of pressure more than 5 mm outside the sole
+LOADED_FRACTION = 0.01  # a contact body carrying less than 1 % of body weight has no meaningful CoP or friction ratio
 LOAD_REST_SPEED = 0.1  # m/s: a box at grip or release moves slower than this
 LUMBAR_RATIO = 1.0  # peak lumbar moment / static moment of the start posture
-SEAM_WINDOW_S = 0.010  # jumps within 10 ms of a seam
 SEAM_QDD = 25.0  # rad/s^2
 SEAM_TAU = 25.0  # N m
 SEAM_GRF_FRACTION = 0.05  # of body weight
@@ -52,13 +53,13 @@ class PhaseFacts:
     ``grip``: the phase start picks the load up (no graph edge joins it to an
     earlier phase); ``release``: the phase end puts it down or holds it still
     (no edge continues it).  ``load``: the ``HeldLoad`` (None without one);
-    ``contact``: (body, share) pairs at the start, for the static moment.
+    ``friction``: the phase's friction coefficient (``ground_contact.friction``).
     """
 
     grip: bool = False
     release: bool = False
     load: object | None = None
-    contact: tuple[tuple[str, float], ...] = ()
+    friction: float = FRICTION_MU
 
 
 def check(name: str, value: float | None, threshold: float, unit: str, warn: bool, explanation: str,
@@ -124,12 +125,14 @@ def _forces(table: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray, np.n
     return out
 
 
-def friction(table: Mapping[str, np.ndarray], axis: str, mu: float = FRICTION_MU) -> dict | None:
-    """Largest |F_tangential| / F_z ('x': anterior-posterior, 'y': lateral) where the ground pushes (F_z > 0)."""
+def friction(table: Mapping[str, np.ndarray], axis: str, mu: float = FRICTION_MU,
+             body_weight: float = 0.0) -> dict | None:
+    """Largest |F_tangential| / F_z ('x': anterior-posterior, 'y': lateral) where the ground pushes with more
+    than 1 % of ``body_weight``."""
     worst, at, label = -1.0, None, None
     for name, fx, fy, fz in _forces(table):
         tangential = np.abs(fx if axis == "x" else fy)
-        pushing = fz > 1e-9
+        pushing = fz > max(1e-9, LOADED_FRACTION * body_weight)
         if not pushing.any():
             continue
         ratio = np.where(pushing, tangential / np.where(pushing, fz, 1.0), 0.0)
@@ -139,7 +142,7 @@ def friction(table: Mapping[str, np.ndarray], axis: str, mu: float = FRICTION_MU
     if label is None:
         return None
     direction = "fore-aft" if axis == "x" else "lateral"
-    warn = worst > mu
+    warn = worst > mu + FRICTION_TOLERANCE
     explanation = (f"{direction} ground force up to {worst:.2f} x the vertical force ({label}, t = {at:.2f} s): "
                    f"more than a shoe's friction (mu = {mu}) can hold, the foot would slip" if warn else
                    f"{direction} ground force within mu = {mu} of the vertical force")
@@ -164,11 +167,11 @@ def nearly_airborne(table: Mapping[str, np.ndarray], body_weight: float) -> dict
 
 
 def _sole(table, skeleton: Skeleton, body: str) -> list[str]:
-    """The sole points (heel ... toe) of the foot a contact body belongs to, if the table has them."""
-    for foot in skeleton.roles.feet:
-        if body in foot.bodies:
-            return [p for p in foot.sole if f"{p}.x" in table]
-    return []
+    """The support points of a contact body (``Foot.supports``; else its foot's sole), if the table has them."""
+    support = skeleton.roles.support_of(body)
+    if not support:
+        support = next((foot.sole for foot in skeleton.roles.feet if body in foot.bodies), ())
+    return [p for p in support if f"{p}.x" in table]
 
 
 def _outside(x: float, y: float, points: np.ndarray) -> float:
@@ -188,29 +191,27 @@ def _outside(x: float, y: float, points: np.ndarray) -> float:
 
 
 def support(table: Mapping[str, np.ndarray], skeleton: Skeleton, body_weight: float | None = None) -> dict | None:
-    """Centre of pressure outside the soles of the feet in contact (heel ... toe of the contact bodies).
+    """Centre of pressure outside the support of the body that carries it.
 
-    With per-body centres of pressure (``cop.<body>.x``) each is checked against its own foot; otherwise
-    the zero-moment point (the whole reaction's centre of pressure) against the feet that carry a share.
-    Samples whose vertical force is below 5 % of ``body_weight`` are skipped: a centre of pressure of
-    almost no force is undefined (it ran to 72 m on the delivery), and ``nearly_airborne`` reports them.
+    Each contact body's centre of pressure (``cop.<body>.x``) is checked
+    against its own support (heel-ball of a hindfoot, ball-toe of a forefoot)
+    wherever it carries load.  A table without per-body columns has its
+    zero-moment point (the whole reaction's centre of pressure) checked
+    against all soles, except where the vertical force is below 5 % of
+    ``body_weight``: a centre of pressure of almost no force is undefined.
     """
     n = len(table.get("time", ()))
-    bodies = [n_.split(".", 1)[1] for n_ in table if n_.startswith("share.")]
-    per_body = [b for b in bodies if f"cop.{b}.x" in table]
+    bodies = [n_.split(".")[1] for n_ in table if n_.startswith("cop.") and n_.endswith(".x")]
+    all_feet = [b for foot in skeleton.roles.feet for b in foot.bodies]
     worst, at, label = 0.0, None, None
     checked = False
     for i in range(n):
         cases = []
-        if per_body:
-            for b in per_body:
-                carries = table[f"grf.{b}.z"][i] > 1e-9 if f"grf.{b}.z" in table else table[f"share.{b}"][i] > 1e-9
-                if carries:
-                    cases.append((b, table[f"cop.{b}.x"][i], table.get(f"cop.{b}.y", np.zeros(n))[i], [b]))
-        elif "zmp.x" in table and not _unloaded(table, i, body_weight):
-            loaded = [b for b in bodies if table[f"share.{b}"][i] > 1e-9]
-            if loaded:
-                cases.append(("zmp", table["zmp.x"][i], table.get("zmp.y", np.zeros(n))[i], loaded))
+        for b in bodies:
+            if table[f"grf.{b}.z"][i] > LOADED_FRACTION * (body_weight or 0.0):
+                cases.append((b, table[f"cop.{b}.x"][i], table.get(f"cop.{b}.y", np.zeros(n))[i], [b]))
+        if not bodies and "zmp.x" in table and not _unloaded(table, i, body_weight):
+            cases.append(("zmp", table["zmp.x"][i], table.get("zmp.y", np.zeros(n))[i], all_feet))
         for name, x, y, feet in cases:
             names = list(dict.fromkeys(p for b in feet for p in _sole(table, skeleton, b)))
             if not names:
@@ -258,17 +259,18 @@ def lumbar_dof(skeleton: Skeleton) -> str | None:
     return skeleton.roles.lumbar_joint
 
 
-def static_moment(skeleton: Skeleton, q: Sequence[float], load=None, contact: Sequence[tuple[str, float]] = (),
-                  dof: str | None = None) -> float:
-    """|tau_dof| of the posture q held still (zero velocities and accelerations), with the load in the hands."""
+def static_moment(skeleton: Skeleton, q: Sequence[float], load=None, dof: str | None = None) -> float:
+    """|tau_dof| of the posture q held still (zero velocities and accelerations), with the load in the hands.
+
+    ``dof`` must lie above the floating base (the lumbar joint): how the
+    ground reaction divides between the feet does not reach it.
+    """
     from motionspec.dynamics.algebra import ops_for
-    from motionspec.dynamics.inverse import distribute_ground_reaction, inverse_dynamics
+    from motionspec.dynamics.inverse import inverse_dynamics
 
     zeros = [0.0] * skeleton.n_dof
     result = inverse_dynamics(skeleton, [float(v) for v in q], zeros, zeros, [load] if load is not None else [],
                               ops_for(0.0))
-    if contact:
-        result = distribute_ground_reaction(skeleton, result, list(contact))
     return abs(float(result.tau[skeleton.dof_index[dof or lumbar_dof(skeleton)]]))
 
 
@@ -278,9 +280,7 @@ def lumbar_moment(table: Mapping[str, np.ndarray], skeleton: Skeleton, facts: Ph
     if dof is None or f"tau.{dof}" not in table or not len(table[f"tau.{dof}"]):
         return None
     q0 = [float(table[f"q.{d}"][0]) for d in skeleton.dof_names]
-    contact = facts.contact or tuple((n.split(".", 1)[1], float(v[0])) for n, v in table.items()
-                                     if n.startswith("share."))
-    static = static_moment(skeleton, q0, facts.load, contact, dof)
+    static = static_moment(skeleton, q0, facts.load, dof)
     peak = float(np.max(np.abs(table[f"tau.{dof}"])))
     ratio = peak / static if static > 1e-9 else math.inf
     warn = ratio < LUMBAR_RATIO
@@ -292,36 +292,27 @@ def lumbar_moment(table: Mapping[str, np.ndarray], skeleton: Skeleton, facts: Ph
 
 
 # ------------------------------------------------------------------ seams
-def seams(columns: Mapping[str, np.ndarray], seam_times: Sequence[float], skeleton: Skeleton) -> list[dict]:
-    """Jumps of q-ddot, tau (revolute DOFs) and vertical GRF between consecutive samples within 10 ms of a seam."""
-    t = np.asarray(columns["time"], dtype=float)
-    revolute = [j.name for j in skeleton.joints if j.kind is JointKind.REVOLUTE]
+def seams(records: Sequence[dict], skeleton: Skeleton) -> list[dict]:
+    """Jumps of q-ddot, tau (revolute DOFs) and the vertical ground reaction across each seam.
+
+    ``records`` are the stitcher's seams (``summary['seams']``): each compares
+    the two phases' values at the seam instant itself, so a steep but
+    continuous force (a foot unloading in 50 ms) is not mistaken for a jump.
+    """
     weight = skeleton.total_mass * skeleton.gravity
     limits = {"qdd": (SEAM_QDD, "rad/s^2"), "tau": (SEAM_TAU, "N m"), "grf": (SEAM_GRF_FRACTION * weight, "N")}
     worst = {k: (0.0, None) for k in limits}
-    for ts in seam_times:
-        inside = np.flatnonzero(np.abs(t - ts) <= SEAM_WINDOW_S + 1e-9)
-        if len(inside) < 2:
-            continue
-        window = slice(inside[0], inside[-1] + 1)
-        for kind in ("qdd", "tau"):
-            for dof in revolute:
-                values = columns.get(f"{kind}.{dof}")
-                if values is None:
-                    continue
-                jump = float(np.nanmax(np.abs(np.diff(values[window]))))
-                if jump > worst[kind][0]:
-                    worst[kind] = (jump, float(ts))
-        if "grf.z" in columns:
-            jump = float(np.nanmax(np.abs(np.diff(columns["grf.z"][window]))))
-            if jump > worst["grf"][0]:
-                worst["grf"] = (jump, float(ts))
+    for record in records:
+        for kind in limits:
+            value = record.get("max_jump", {}).get(kind)
+            if value is not None and value > worst[kind][0]:
+                worst[kind] = (float(value), float(record["time_s"]))
     out = []
     names = {"qdd": "joint acceleration", "tau": "joint moment", "grf": "vertical ground force"}
     for kind, (limit, unit) in limits.items():
         value, at = worst[kind]
         warn = value > limit
-        explanation = (f"the {names[kind]} jumps by {value:.0f} {unit} within 10 ms at the seam at t = {at:.2f} s: "
+        explanation = (f"the {names[kind]} jumps by {value:.0f} {unit} at the seam at t = {at:.2f} s: "
                        "the phases are joined, not continued" if warn else
                        f"no {names[kind]} jump above {limit:.0f} {unit} at any seam")
         out.append(check(f"seam_{kind}_jump", value, limit, unit, warn, explanation, time_s=at))
@@ -334,7 +325,7 @@ def phase_checks(table: Mapping[str, np.ndarray], skeleton: Skeleton, load_name:
     """Every check that applies to one phase's trajectory table."""
     weight = skeleton.total_mass * skeleton.gravity
     found = [joints_at_limit(table, skeleton), limits_between_nodes(table, skeleton),
-             friction(table, "x"), friction(table, "y"), nearly_airborne(table, weight), support(table, skeleton, weight)]
+             friction(table, "x", facts.friction, weight), friction(table, "y", facts.friction, weight), nearly_airborne(table, weight), support(table, skeleton, weight)]
     if load_name is not None:
         if facts.grip:
             found.append(load_speed(table, load_name, "grip"))
@@ -344,10 +335,10 @@ def phase_checks(table: Mapping[str, np.ndarray], skeleton: Skeleton, load_name:
     return [c for c in found if c is not None]
 
 
-def motion_checks(columns: Mapping[str, np.ndarray], seam_times: Sequence[float], skeleton: Skeleton,
+def motion_checks(columns: Mapping[str, np.ndarray], seam_records: Sequence[dict], skeleton: Skeleton,
                   load_name: str | None = None) -> list[dict]:
     """Checks of the stitched motion: seams, the load at the motion's two ends, limits on the whole grid."""
-    found = [*seams(columns, seam_times, skeleton), limits_between_nodes(columns, skeleton)]
+    found = [*seams(seam_records, skeleton), limits_between_nodes(columns, skeleton)]
     if load_name is not None:
         found += [load_speed(columns, load_name, "grip"), load_speed(columns, load_name, "release")]
     return [c for c in found if c is not None]
@@ -365,15 +356,9 @@ def phase_facts(task, phase: str, load=None) -> PhaseFacts:
     joined = {end for edge in task.graph.edges for end in (edge.source, edge.target)}
     has_load = task.load is not None
     spec = task.phases[phase]
-    contact = tuple((body, float(np.interp(0.0, *zip(*_share_points(v))))) for body, v in spec.ground_contact.items())
+    mu = spec.ground_contact.friction if spec.ground_contact is not None else FRICTION_MU
     return PhaseFacts(grip=has_load and f"{phase}.start" not in joined,
-                      release=has_load and f"{phase}.end" not in joined, load=load, contact=contact)
-
-
-def _share_points(value) -> list[tuple[float, float]]:
-    from motionspec.spec.models import share_points
-
-    return share_points(value)
+                      release=has_load and f"{phase}.end" not in joined, load=load, friction=mu)
 
 
 # ------------------------------------------------------------------ a results directory
@@ -401,7 +386,7 @@ def check_directory(directory: Path) -> dict:
     motion: list[dict] = []
     if (directory / "trajectory.csv").exists() and "timeline" in summary:
         columns = read_csv(directory / "trajectory.csv")  # its text column 'phase' names the slots
-        motion = motion_checks(columns, [s["start_s"] for s in summary["timeline"][1:]], skeleton, load_name)
+        motion = motion_checks(columns, summary.get("seams", []), skeleton, load_name)
     return {"phases": phases, "motion": motion, "warnings": warnings(phases, motion)}
 
 
@@ -420,8 +405,7 @@ def add_checks(summary: dict, task, outcomes: Sequence, stitched=None) -> dict:
                                             phase_facts(task, outcome.name, problem.load))
     motion: list[dict] = []
     if stitched is not None and outcomes:
-        seam_times = [t for _, t in stitched.boundaries[1:]]
-        motion = motion_checks(stitched.columns, seam_times, outcomes[0].problem.skeleton, load_name)
+        motion = motion_checks(stitched.columns, stitched.seams, outcomes[0].problem.skeleton, load_name)
     for entry in summary.get("phases", []):
         if entry.get("name") in phases:
             entry["checks"] = phases[entry["name"]]

@@ -389,7 +389,7 @@ def write_contents(directory: Path, task, outcomes: list[PhaseOutcome], total_ti
         "status": overall_status(outcomes).value,
         "total_wall_time_s": total_time,
         "python": platform.python_version(),
-        "strategy": task.solve.strategy,
+        "strategy": task.solve.resolved(task),
         "phases": [phase_summary(o, dict(task.phases[o.name].reference)) for o in outcomes],
     }
     if stitched is not None:

@@ -100,12 +100,23 @@ class Foot:
     ``bodies`` are the body names a phase's ``ground_contact`` may load;
     ``sole`` names points (heel, ball, toe ...) from the rear to the front —
     the stick figure draws the sole through them and the ground-reaction plot
-    shades the span from the first to the last.
+    shades the span from the first to the last.  ``supports`` gives, per
+    body, the points whose hull on the floor is where that body can press:
+    its centre of pressure stays inside it (rear and front point in 2D, a
+    convex polygon, counter-clockwise seen from above, in 3D); by default the
+    whole sole for a one-body foot.
     """
 
     name: str
     bodies: tuple[str, ...]
     sole: tuple[str, ...] = ()
+    supports: tuple[tuple[str, ...], ...] = ()
+
+    def support_of(self, body: str) -> tuple[str, ...]:
+        """The support points of one of this foot's bodies."""
+        if self.supports:
+            return self.supports[self.bodies.index(body)]
+        return self.sole if len(self.bodies) == 1 else ()
 
 
 @dataclass(frozen=True)
@@ -147,6 +158,13 @@ class SkeletonRoles:
     def contact_bodies(self) -> tuple[str, ...]:
         """Every foot's contact bodies, in declaration order."""
         return tuple(b for foot in self.feet for b in foot.bodies)
+
+    def support_of(self, body: str) -> tuple[str, ...]:
+        """The support points of a contact body (``Foot.supports``); () for a body of no foot."""
+        for foot in self.feet:
+            if body in foot.bodies:
+                return foot.support_of(body)
+        return ()
 
 
 class Skeleton:
@@ -308,26 +326,26 @@ class Skeleton:
         q, qd, qdd = self._coords(q, qd, qdd)
         return forward_kinematics(self, list(q), list(qd), list(qdd), numpy_ops())
 
-    def inverse_dynamics(
-        self, q, qd, qdd, loads: Sequence["Load"] = (), ground_contact: Mapping[str, float] | None = None
-    ) -> np.ndarray:
+    def inverse_dynamics(self, q, qd, qdd, loads: Sequence["Load"] = (), contact: Sequence = ()) -> np.ndarray:
         """Generalized forces (N m / N) in ``dof_names`` order for numeric q, qd, qdd.
 
-        Without ``ground_contact`` the floating-base entries are the residual
+        Without ``contact`` the floating-base entries are the residual
         generalized forces the environment must supply and the legs move as in
-        the air.  With ``ground_contact={body: share, ...}`` that residual (the
-        ground reaction) is applied at the zero-moment point on the listed
-        bodies in the given shares — the two-step inverse procedure — so stance
-        legs carry it and the residual vanishes.  Inputs may carry a trailing
-        node axis, shape (n_dof, n_nodes); the output then has the same shape.
+        the air.  ``contact`` lists ``dynamics.contact.ContactWrench`` objects
+        (force and moment about the world origin on a body): the joints between
+        the root and each body carry its wrench, and when the wrenches add up
+        to the ground reaction the residual vanishes.  Inputs may carry a
+        trailing node axis, shape (n_dof, n_nodes); the output then has the
+        same shape.
         """
         from motionspec.dynamics.algebra import numpy_ops
-        from motionspec.dynamics.inverse import distribute_ground_reaction, inverse_dynamics
+        from motionspec.dynamics.contact import apply_contact_wrenches
+        from motionspec.dynamics.inverse import inverse_dynamics
 
         q, qd, qdd = self._coords(q, qd, qdd)
         result = inverse_dynamics(self, list(q), list(qd), list(qdd), loads, numpy_ops())
-        if ground_contact:
-            result = distribute_ground_reaction(self, result, list(ground_contact.items()))
+        if contact:
+            result = apply_contact_wrenches(self, result, list(contact))
         return stack(result.tau, q.shape[1:])
 
     def point_position(self, name: str, q) -> np.ndarray:
@@ -392,9 +410,11 @@ def _checked_roles(skeleton: Skeleton, roles: SkeletonRoles) -> SkeletonRoles:
         if name not in places:
             raise SkeletonError(f"stick-figure segment names unknown body or point {name!r}")
     for foot in roles.feet:
-        for name in (*foot.bodies, *foot.sole):
+        for name in (*foot.bodies, *foot.sole, *(p for support in foot.supports for p in support)):
             if name not in places:
                 raise SkeletonError(f"foot {foot.name!r} names unknown body or point {name!r}")
+        if foot.supports and len(foot.supports) != len(foot.bodies):
+            raise SkeletonError(f"foot {foot.name!r} needs one support per contact body")
     if roles.forward is not None:
         joint = skeleton.joint(roles.forward)
         if joint.kind is not JointKind.PRISMATIC or joint.parent != WORLD or roles.forward not in roles.floating_base:

@@ -147,7 +147,7 @@ def _phase_infos(raw: dict, skeleton: "Skeleton") -> dict[str, Any]:
         nodes = _nodes(phase.get("nodes", 40))
         infos[name] = PhaseInfo(
             name=str(name), skeleton=skeleton, load=load,
-            contact=tuple(str(b) for b in contact) if isinstance(contact, dict) else (),
+            contact=_contact_bodies(contact),
             transcription=next(iter(transcription), "") if isinstance(transcription, dict) else "",
             n_nodes=nodes,
             s=tuple(float(x) for x in node_grid(nodes)) if nodes else (),
@@ -210,17 +210,33 @@ def _check_one(term, phase, base: PathKey, add, fail) -> None:
         add((*base, "params", *issue.path), issue.message, issue.hint)
 
 
+def _contact_bodies(contact: Any) -> tuple[str, ...]:
+    """The body names of a raw ``ground_contact`` section (a list, or a mapping with ``bodies:``)."""
+    if isinstance(contact, dict):
+        contact = contact.get("bodies")
+    if isinstance(contact, dict):
+        return tuple(str(b) for b in contact)
+    if isinstance(contact, list):
+        return tuple(str(b) for b in contact)
+    return ()
+
+
 def _check_contacts(raw_phases: Any, skeleton: "Skeleton", add) -> None:
+    """Every ``ground_contact`` body is a contact body of one of the skeleton's feet, with a support."""
     if not isinstance(raw_phases, dict):
         return
+    allowed = [b for b in skeleton.roles.contact_bodies if skeleton.roles.support_of(b)]
     for name, phase in raw_phases.items():
         contact = phase.get("ground_contact") if isinstance(phase, dict) else None
-        if not isinstance(contact, dict):
-            continue
-        for body in contact:
-            if body not in skeleton.bodies:
-                add(("phases", name, "ground_contact", body), f"unknown body {body!r}",
-                    did_you_mean(body, list(skeleton.bodies), "body"))
+        path = ("phases", name, "ground_contact") + (("bodies",) if isinstance(contact, dict) else ())
+        for body in _contact_bodies(contact):
+            if body in allowed:
+                continue
+            if body in skeleton.bodies:
+                add((*path, body), f"body {body!r} is not a contact body of the skeleton's feet",
+                    f"contact bodies: {', '.join(allowed) or 'none (this skeleton declares no feet)'}")
+            else:
+                add((*path, body), f"unknown body {body!r}", did_you_mean(body, allowed, "contact body"))
 
 
 def _check_graph(raw: dict, add) -> None:
@@ -259,6 +275,6 @@ def _check_strategy(raw: dict, add, where) -> None:
             add(("solve", "strategy"),
                 f"the simultaneous strategy does not support anchor normalization, which phase {name!r} uses "
                 f"({at}): the anchors are single-phase solves",
-                "use 'strategy: sequential' (the default), or give the scales yourself: 'normalize: {<term>: "
+                "use 'strategy: sequential' (or 'auto', the default), or give the scales yourself: 'normalize: {<term>: "
                 "<scale>, ...}' (max - min of each term in 'anchors' of a sequential run's summary.json: the same "
                 "optimum)")

@@ -354,31 +354,69 @@ class ConstraintSpec(TermSpec):
     pass
 
 
-def share_points(value) -> list[tuple[float, float]]:
-    """A ground-contact share as (s, share) breakpoints."""
-    if isinstance(value, ShareRamp):
-        return [(0.0, value.start), (1.0, value.end)]
-    if isinstance(value, (int, float)):
-        return [(0.0, float(value)), (1.0, float(value))]
-    return sorted((float(s), float(v)) for s, v in value)
-
-
-def _share_at(points: list[tuple[float, float]], s: float) -> float:
-    import numpy as np
-
-    xs, ys = zip(*points)
-    return float(np.interp(s, xs, ys))
-
-
-Share = Annotated[float, Field(ge=0.0, le=1.0)]
 Fraction = Annotated[float, Field(ge=0.0, le=1.0)]
+ContactWindow = tuple[Fraction, Fraction]
 
 
-class ShareRamp(Strict):
-    """A contact share changing linearly over the phase (weight transfer in double support)."""
+class GroundContactSpec(Strict):
+    """Which bodies touch the floor when, and the friction between them and it.
 
-    start: float = Field(ge=0.0, le=1.0)
-    end: float = Field(ge=0.0, le=1.0)
+    Each body in contact carries its own ground reaction, found by the
+    optimizer together with the motion (design variables at the nodes; the
+    last body in contact carries the rest, so the floating-base equations of
+    motion hold by construction): normal force >= 0,
+    inside the friction pyramid, centre of pressure inside that body's
+    support (``Foot.supports`` of the skeleton: heel-ball for a hindfoot,
+    ball-toe for a forefoot), support points on the floor.  See docs/lift.md.
+    """
+
+    bodies: dict[str, Literal["always"] | ContactWindow | list[ContactWindow]] = Field(
+        min_length=1,
+        description="Contact body -> when it touches the floor: 'always', a normalized-time window [s0, s1] "
+        "(both ends included), or a list of windows. Only the bodies of the skeleton's feet (roles.feet) qualify.",
+    )
+    friction: float = Field(0.5, gt=0.0, le=2.0, description="Coefficient of static friction mu: |F_t| <= mu F_n "
+                            "(a pyramid in 3D). 0.5 is a conservative shoe-on-floor value.")
+    margin: Length = Field(0.0, ge=0, description="At the nodes each centre of pressure stays this far inside its "
+                           "support (m): a safety band for what the transcription does between the nodes (like "
+                           "zmp_in_support's margin, paper 000 eq. 14). The result samples are judged without it.")
+    tolerance: Length = Field(0.004, gt=0, description="A body in contact keeps its support points within this "
+                              "height of the floor (m); twice foot_contact's default band, so the two never "
+                              "coincide where both hold a point.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_list(cls, value: Any) -> Any:
+        if isinstance(value, (list, tuple)):
+            return {"bodies": {str(b): "always" for b in value}}
+        if isinstance(value, dict) and "bodies" not in value:
+            raise ValueError(
+                "ground_contact needs 'bodies:' (it no longer takes shares of the ground reaction: each body's "
+                "force is found by the optimizer). Write when each body touches the floor, e.g. "
+                "'ground_contact: {bodies: {hindfoot_r: always, forefoot_r: [0, 0.6]}, friction: 0.5}', or a list "
+                "of the bodies in contact for the whole phase")
+        return value
+
+    def windows(self) -> dict[str, list[tuple[float, float]]]:
+        """Each body's contact windows as a list of (s0, s1)."""
+        out = {}
+        for body, when in self.bodies.items():
+            if when == "always":
+                out[body] = [(0.0, 1.0)]
+            elif isinstance(when, tuple):
+                out[body] = [(float(when[0]), float(when[1]))]
+            else:
+                out[body] = [(float(a), float(b)) for a, b in when]
+        return out
+
+    @field_validator("bodies")
+    @classmethod
+    def _ordered_windows(cls, bodies: dict) -> dict:
+        for body, when in bodies.items():
+            for window in ([when] if isinstance(when, tuple) else when if isinstance(when, list) else []):
+                if window[0] > window[1]:
+                    raise ValueError(f"contact window of {body!r} ends before it starts: {list(window)}")
+        return bodies
 
 
 class WeightedSum(Strict):
@@ -417,28 +455,15 @@ class PhaseSpec(Strict):
     duration: Duration = Field(description="Fixed ('1.2 s') or free: {free: {lower, upper, initial}}.")
     transcription: TranscriptionSpec = Field(description="How joint trajectories are parameterized.")
     nodes: int = Field(40, ge=2, le=5000, description="Evaluation nodes (constraints and quadrature).")
-    ground_contact: dict[str, Share | ShareRamp | list[tuple[Fraction, Share]]] = Field(
-        default_factory=dict,
-        description="Bodies in contact with the floor and the share of the ground reaction each carries: a "
-        "number, {start, end} for a linear transfer, or [[s, share], ...] breakpoints over normalized time "
-        "(linear between them, constant outside). Shares sum to 1 at every time. The reaction is applied at the "
-        "zero-moment point (two-step inverse dynamics), so stance legs carry it. Empty: no contact, the "
-        "floating-base residual is left unapplied.",
+    ground_contact: GroundContactSpec | None = Field(
+        None,
+        description="Bodies in contact with the floor, when, and the friction coefficient (see GroundContactSpec); "
+        "a list of bodies means all of them for the whole phase. Without it a floating-base model gets no ground "
+        "reaction (its base residual is reported, not applied).",
     )
     costs: list[CostSpec] = Field(default_factory=list)
     objective: ObjectiveSpec = Field(default_factory=ObjectiveSpec)
     constraints: list[ConstraintSpec] = Field(default_factory=list)
-
-    @field_validator("ground_contact")
-    @classmethod
-    def _shares_sum_to_one(cls, shares: dict) -> dict:
-        points = {body: share_points(v) for body, v in shares.items()}
-        times = sorted({s for pts in points.values() for s, _ in pts} | {0.0, 1.0})
-        for s in times if shares else []:
-            total = sum(_share_at(pts, s) for pts in points.values())
-            if abs(total - 1.0) > 1e-9:
-                raise ValueError(f"contact shares must sum to 1 at every time; at s = {s:g} they sum to {total:g}")
-        return shares
 
     reference: dict[str, float | int | str] = Field(
         default_factory=dict,
@@ -471,7 +496,7 @@ class EdgeSpec(Strict):
                                       "a self-edge (eq. 21), no between two phases (sequential strategy; the "
                                       "simultaneous strategy always matches it).")
     qdd_tolerance: AngularAcceleration | None = Field(
-        None, ge=0, description="Allowed q-ddot mismatch (rad/s^2, m/s^2); default 1e-3 between phases, 1.0 for a "
+        None, ge=0, description="Allowed q-ddot mismatch (rad/s^2, m/s^2); default 1e-3 between phases, 0.05 for a "
         "self-edge (eq. 21's epsilon).")
 
     @property
@@ -496,12 +521,23 @@ class TimelineEntry(Strict):
 class SolveSpec(Strict):
     """How a phase graph is solved."""
 
-    strategy: Literal["sequential", "simultaneous"] = Field(
-        "sequential",
-        description="'sequential': phases one by one in dependency order, each edge imposing the source's solved "
-        "boundary state (the paper's subtask method); 'simultaneous': all phases in one NLP, edges as constraints "
-        "with acceleration continuity at every seam.",
+    strategy: Literal["auto", "sequential", "simultaneous"] = Field(
+        "auto",
+        description="'simultaneous': all phases in one NLP, edges as constraints with q, q-dot, q-ddot and the "
+        "feet's ground reactions continuous at every seam; 'sequential': phases one by one in dependency order, "
+        "each edge imposing the source's solved boundary state (the paper's subtask method: faster, but the "
+        "seams jump in acceleration and torque, and a phase may be unable to reach the state another chose); "
+        "'auto' (default): simultaneous when edges join different phases, unless a phase uses anchor "
+        "normalization; sequential otherwise (one phase, or phases joined only to themselves).",
     )
+
+    def resolved(self, task) -> str:
+        """The strategy 'auto' stands for in ``task`` (see ``strategy``)."""
+        if self.strategy != "auto":
+            return self.strategy
+        between = any(e.phases[0] != e.phases[1] for e in task.graph.edges)
+        anchors = any(task.objective_of(name).normalization() == "anchor" for name in task.phases)
+        return "simultaneous" if between and not anchors else "sequential"
 
 
 class SweepSpec(Strict):

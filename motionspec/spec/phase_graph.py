@@ -25,7 +25,9 @@ from motionspec.registry.suggest import did_you_mean
 from motionspec.spec.yamlio import PathKey
 
 BETWEEN_PHASES_QDD_TOLERANCE = 1e-3  # rad/s^2 (m/s^2): q-ddot match of an edge with 'acceleration: true'
-PERIODIC_QDD_TOLERANCE = 1.0  # rad/s^2 (m/s^2): eq. 21's epsilon for a phase joined to itself
+# rad/s^2 (m/s^2): eq. 21's epsilon for a phase joined to itself; 1.0 let the vertical ground reaction jump by
+# 46 N (6 % of body weight) between two carrying steps, 0.05 keeps it below 4 N
+PERIODIC_QDD_TOLERANCE = 0.05
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ import numpy as np
 from motionspec.dynamics.spatial import Placement
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
-from motionspec.skeleton.model import (WORLD, Body, Foot, Joint, JointKind, Point, Skeleton,
+from motionspec.skeleton.model import (WORLD, DerivedAngle, Body, Foot, Joint, JointKind, Point, Skeleton,
                                        SkeletonRoles)
 from motionspec.skeleton.segments import Part, as_body, compose
 from motionspec.skeleton.subject import Subject
@@ -142,6 +142,11 @@ def _build(stature: float, mass: float, sex: str) -> Skeleton:
         joints,
         points,
         mirror_pairs=mirror,
+        derived_angles={
+            "trunk_pitch": DerivedAngle(0.0, {"pelvis_tilt": 1.0, "lumbar": 1.0},
+                                        "forward pitch of the trunk from upright (pelvis_tilt + lumbar)"),
+            "pelvis_pitch": DerivedAngle(0.0, {"pelvis_tilt": 1.0}, "forward pitch of the pelvis from upright"),
+        },
         roles=_roles(),
         description=f"sagittal-14dof scaled to {H:.4g} m, {mass:.4g} kg, {sex}",
         sources=(
@@ -166,7 +171,8 @@ def _roles() -> SkeletonRoles:
         segments += [(f"thigh_{side}", f"shank_{side}"), (f"shank_{side}", f"hindfoot_{side}"),
                      (f"hindfoot_{side}", f"forefoot_{side}")]
         feet.append(Foot(label, (f"hindfoot_{side}", f"forefoot_{side}"),
-                         (f"heel_{side}", f"ball_{side}", f"toe_{side}")))
+                         (f"heel_{side}", f"ball_{side}", f"toe_{side}"),
+                         supports=((f"heel_{side}", f"ball_{side}"), (f"ball_{side}", f"toe_{side}"))))
     return SkeletonRoles(
         floating_base=("pelvis_tx", "pelvis_tz", "pelvis_tilt"), forward="pelvis_tx", mirror_names=tuple(sides),
         segments=tuple(segments), feet=tuple(feet),

@@ -37,7 +37,7 @@ phases:
     nodes: 21
     # Both feet on the floor; in the symmetric sagittal model they coincide, so each carries half of
     # the ground reaction, applied at the zero-moment point (the paper's two-step inverse procedure).
-    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    ground_contact: [hindfoot_r, forefoot_r, hindfoot_l, forefoot_l]
     # Table 2 of paper 000 for this subtask (SNOPT on an i5-1035G4 laptop).
     reference: {design_variables: 56, constraints: 217, cpu_time_s: 0.99, source: "paper 000, Table 2"}
     costs:
@@ -111,7 +111,7 @@ phases:
     duration: 0.5 s
     transcription: {bspline: {control_points: 4}}
     nodes: 5
-    ground_contact: {hindfoot_r: 0.5, hindfoot_l: 0.5}
+    ground_contact: [hindfoot_r, forefoot_r, hindfoot_l, forefoot_l]
     costs: [{name: torque_squared}]
 
 graph:

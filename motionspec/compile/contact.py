@@ -1,0 +1,393 @@
+"""Ground contact of a phase: which bodies touch the floor when, their wrench variables and their rows.
+
+Formulation (docs/lift.md, "Contact").  At every node, each body in contact
+carries its own ground wrench.  The wrenches of all but the last body in
+contact are design variables (in units of the subject's weight W, moments in
+W m); the last one carries the rest of what the floating base needs, so the
+floating-base equations of motion hold exactly without equality rows.  The
+framework-made constraint term ``ground_contact`` then requires, per body in
+contact and node:
+
+* unilateral contact: F_z >= 0, and F_z = 0 at a body's last node before it
+  lifts off (a foot leaves the floor unloaded);
+* friction: |F_x| <= mu F_z (and |F_y| <= mu F_z / sqrt 2 in 3D, the pyramid
+  inscribed in the cone);
+* centre of pressure inside the body's support (``Foot.supports``), by
+  ``margin`` at the nodes: in 2D between its rear and front points, x_rear F_z <= x_cop F_z <= x_front F_z
+  with x_cop F_z = -M_y; in 3D inside the convex support polygon;
+* its support points on the floor, |z| <= tolerance;
+
+and at a node where nothing touches the floor, a zero residual (flight).  A
+body not in contact carries nothing.  Between the nodes (the result files'
+100 Hz samples) ``sample_table`` interpolates every body's wrench and
+``project_table`` moves them, per sample, to the nearest wrenches that obey
+the contact conditions and add up to the total, so the equations of motion
+hold at every sample; ``results.checks`` reports any sample where a contact
+condition cannot hold.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from motionspec.dynamics.contact import COMPONENTS, ContactWrench, spanned_components
+from motionspec.registry.plugin import ConstraintTerm, Row
+
+WINDOW_SLACK = 1e-9  # a node at a window's end is in contact
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """The contact bodies of a phase, when they touch the floor, and the friction (see module docstring)."""
+
+    bodies: tuple[str, ...]
+    windows: tuple[tuple[tuple[float, float], ...], ...]  # per body
+    supports: tuple[tuple[str, ...], ...]  # per body: skeleton point names
+    friction: float
+    tolerance: float  # support points within this height of the floor (m)
+    components: tuple[int, ...]  # indices into COMPONENTS that carry load (the floating base's span)
+    weight: float  # W (N): the scale of the wrench variables
+    margin: float = 0.0  # the centres of pressure this far inside their supports at the nodes (m)
+
+    @property
+    def planar(self) -> bool:
+        """A sagittal model: forces in x and z, moments about y only."""
+        return set(self.components) <= {0, 2, 4}
+
+    def active(self, s: float) -> tuple[int, ...]:
+        """Indices of the bodies in contact at normalized time s."""
+        return tuple(b for b, windows in enumerate(self.windows)
+                     if any(a - WINDOW_SLACK <= s <= e + WINDOW_SLACK for a, e in windows))
+
+    def layout(self, s_nodes: Sequence[float]) -> list[tuple[int, int, int]]:
+        """(node, body index, component) of each wrench variable, node-major: all but the last body in contact."""
+        out = []
+        for k, s in enumerate(s_nodes):
+            for b in self.active(float(s))[:-1]:
+                out += [(k, b, c) for c in self.components]
+        return out
+
+    def variable_names(self, s_nodes: Sequence[float]) -> list[str]:
+        return [f"W[{k},{self.bodies[b]},{COMPONENTS[c]}]" for k, b, c in self.layout(s_nodes)]
+
+
+def contact_model(spec, skeleton, load_mass: float = 0.0) -> ContactModel | None:
+    """The ``ContactModel`` of a phase's validated ``ground_contact`` section (None without one)."""
+    if spec is None:
+        return None
+    windows = spec.windows()
+    bodies = tuple(windows)
+    weight = (skeleton.total_mass + load_mass) * skeleton.gravity
+    return ContactModel(bodies, tuple(tuple(windows[b]) for b in bodies),
+                        tuple(skeleton.roles.support_of(b) for b in bodies), float(spec.friction),
+                        float(spec.tolerance), spanned_components(skeleton), float(weight), float(spec.margin))
+
+
+# ------------------------------------------------------------------ wrenches at nodes
+def node_wrenches(model: ContactModel, active: Sequence[int], free: Sequence[Sequence], total_force,
+                  total_moment) -> list[ContactWrench]:
+    """The wrenches of the bodies ``active`` at one node: ``free`` values (in W, W m) for all but the last,
+    the last body carrying the rest of the total ground wrench."""
+    if not active:
+        return []
+    W = model.weight
+    wrenches = []
+    rest = list(total_force) + list(total_moment)
+    for b, values in zip(active[:-1], free):
+        full: list = [0.0] * 6
+        for c, v in zip(model.components, values):
+            full[c] = W * v
+            rest[c] = rest[c] - full[c]
+        wrenches.append(ContactWrench(model.bodies[b], tuple(full[:3]), tuple(full[3:])))
+    wrenches.append(ContactWrench(model.bodies[active[-1]], tuple(rest[:3]), tuple(rest[3:])))
+    return wrenches
+
+
+def table_wrenches(model: ContactModel, s: np.ndarray, table: np.ndarray, total_force, total_moment
+                   ) -> list[ContactWrench]:
+    """Per-body wrench arrays over all nodes from ``table`` (n_nodes, n_bodies, 6) of wrenches in N, N m.
+
+    Only the active, non-last bodies' entries are read: at each node the last
+    body in contact gets the rest of the total ground wrench, and bodies not
+    in contact get nothing.
+    """
+    n = len(s)
+    out = np.zeros((n, len(model.bodies), 6))
+    totals = _totals(total_force, total_moment, n)
+    for k, sk in enumerate(s):
+        active = model.active(float(sk))
+        if not active:
+            continue
+        free = list(active[:-1])
+        out[k, free] = table[k, free]
+        out[k, active[-1]] = totals[k] - out[k, free].sum(axis=0)
+    return [ContactWrench(body, tuple(out[:, b, j] for j in range(3)), tuple(out[:, b, j] for j in range(3, 6)))
+            for b, body in enumerate(model.bodies)]
+
+
+def wrench_table(model: ContactModel, wrenches: dict, n: int) -> np.ndarray:
+    """(n, n_bodies, 6) array of per-body ``ContactWrench`` values (zeros for a body without one)."""
+    table = np.zeros((n, len(model.bodies), 6))
+    for b, body in enumerate(model.bodies):
+        w = wrenches.get(body)
+        if w is not None:
+            table[:, b] = np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in (*w.force, *w.moment)],
+                                   axis=1)
+    return table
+
+
+def sample_table(model: ContactModel, s_nodes: np.ndarray, node_table: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Every body's wrench at the samples ``s``, linear between the nodes (the last body in contact is then
+    given the rest of the total by ``table_wrenches``, so the equations of motion hold at each sample)."""
+    out = np.zeros((len(s), *node_table.shape[1:]))
+    for b in range(node_table.shape[1]):
+        for c in range(6):
+            out[:, b, c] = np.interp(s, s_nodes, node_table[:, b, c])
+    return out
+
+
+def free_table(model: ContactModel, s_nodes: Sequence[float], values: np.ndarray) -> np.ndarray:
+    """(n_nodes, n_bodies, 6) wrenches (N, N m) of the free bodies from the design vector's wrench part."""
+    table = np.zeros((len(s_nodes), len(model.bodies), 6))
+    W = model.weight
+    for (k, b, c), v in zip(model.layout(s_nodes), values):
+        table[k, b, c] = W * v
+    return table
+
+
+def free_values(model: ContactModel, s_nodes: Sequence[float], table: np.ndarray) -> np.ndarray:
+    """The design vector's wrench part from a (n_nodes, n_bodies, 6) table (the inverse of ``free_table``)."""
+    return np.array([table[k, b, c] / model.weight for k, b, c in model.layout(s_nodes)])
+
+
+def support_positions(model: ContactModel, skeleton, kinematics, n: int) -> list[np.ndarray]:
+    """Per body: world positions of its support points at ``n`` nodes, shape (n_points, 3, n)."""
+    from motionspec.dynamics.kinematics import point_kinematics
+
+    out = []
+    for support in model.supports:
+        corners = []
+        for name in support:
+            point = skeleton.points[name]
+            p = point_kinematics(kinematics, point.body, point.position).p
+            corners.append([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in p])
+        out.append(np.array(corners, dtype=float).reshape(len(support), 3, n))
+    return out
+
+
+def static_table(model: ContactModel, s: np.ndarray, supports: list[np.ndarray], total_force, total_moment
+                 ) -> np.ndarray:
+    """A plausible split of the total ground wrench at each node (the initial guess of the wrench variables).
+
+    Non-negative vertical forces at the support points of the bodies in
+    contact that add up to the total force and moment (non-negative least
+    squares, drawn towards an even split); each body's horizontal force and
+    free moment in proportion to its vertical force.
+    """
+    from scipy.optimize import nnls
+
+    n = len(s)
+    totals = _totals(total_force, total_moment, n)
+    table = np.zeros((n, len(model.bodies), 6))
+    for k, sk in enumerate(s):
+        active = model.active(float(sk))
+        fx, fy, fz, mx, my, mz = totals[k]
+        points = [(b, supports[b][i, :, k]) for b in active for i in range(supports[b].shape[0])]
+        if not points or fz <= 0:
+            continue
+        xy = np.array([p[:2] for _, p in points])
+        m = len(points)
+        rows = [np.ones(m), xy[:, 0]] + ([] if model.planar else [xy[:, 1]])
+        rhs = [fz, -my] + ([] if model.planar else [mx])
+        lam = 1e-6  # the even split only breaks ties: the totals dominate
+        A = np.vstack([np.array(rows), np.sqrt(lam) * np.eye(m)])
+        b = np.concatenate([rhs, np.sqrt(lam) * np.full(m, fz / m)])
+        f, _ = nnls(A, b / fz)  # in units of the total vertical force
+        f = f * fz
+        for b_index in active:
+            mine = [i for i, (owner, _) in enumerate(points) if owner == b_index]
+            fz_b = float(f[mine].sum())
+            if fz_b <= 0.0:
+                continue
+            x_b, y_b = (f[mine] @ xy[mine]) / fz_b
+            share = fz_b / fz
+            table[k, b_index] = (share * fx, share * fy, fz_b, y_b * fz_b, -x_b * fz_b,
+                                 share * mz)
+    return table
+
+
+def project_table(model: ContactModel, s: np.ndarray, table: np.ndarray, supports: list[np.ndarray],
+                  total_force, total_moment) -> np.ndarray:
+    """The wrenches nearest to ``table`` that obey the contact conditions and add up to the total, per sample.
+
+    Used between the nodes: linear interpolation of the node wrenches alone
+    would leave the last body in contact whatever the interpolation misses
+    (its centre of pressure ran 10 cm off its support in the lift).  A small
+    QP per sample (Clarabel through qpsolvers): minimize the scaled distance
+    to the interpolated wrenches subject to the rows of ``GroundContact`` and
+    to the floating-base equations, the latter with a heavily penalized slack
+    so that a motion no contact can carry still gets its nearest wrenches
+    (and the plausibility report says where).
+    """
+    from qpsolvers import solve_qp
+    from scipy.sparse import csc_matrix
+
+    n = len(s)
+    totals = _totals(total_force, total_moment, n)
+    out = table.copy()
+    comps = list(model.components)
+    sigma = np.array([model.weight if c < 3 else 0.1 * model.weight for c in comps])
+    for k, sk in enumerate(s):
+        active = model.active(float(sk))
+        if not active:
+            continue
+        nb, nc = len(active), len(comps)
+        nv = nb * nc + nc  # wrenches, then the slack of the equations
+        P = np.diag(np.concatenate([np.tile(1.0 / sigma**2, nb), 1e6 / sigma**2]))
+        target = np.concatenate([table[k, b, comps] for b in active] + [np.zeros(nc)])
+        A = np.hstack([np.tile(np.eye(nc), nb), np.eye(nc)])
+        G = np.vstack([_contact_inequalities(model, supports[b][:, :, k], j * nc, nv) for j, b in enumerate(active)])
+        with warnings.catch_warnings():  # an inexact QP ("almost solved") is still the nearest we have
+            warnings.simplefilter("ignore")
+            x = solve_qp(csc_matrix(P), -P @ target, csc_matrix(G), np.zeros(len(G)), csc_matrix(A),
+                         totals[k, comps], solver="clarabel")
+        if x is None:
+            continue
+        for j, b in enumerate(active):
+            out[k, b, comps] = x[j * nc:(j + 1) * nc]
+    return out
+
+
+def _contact_inequalities(model: ContactModel, corners: np.ndarray, offset: int, nv: int) -> np.ndarray:
+    """Rows G of G w <= 0 for one body's wrench at ``offset`` (the rows of ``GroundContact``, linear in w)."""
+    col = {c: offset + j for j, c in enumerate(model.components)}
+    rows = []
+
+    def row(**coefs) -> None:
+        r = np.zeros(nv)
+        for name, value in coefs.items():
+            c = COMPONENTS.index(name)
+            if c in col:
+                r[col[c]] += value
+        rows.append(r)
+
+    mu_t = model.friction if model.planar else model.friction / np.sqrt(2.0)
+    row(fz=-1.0)
+    row(fx=1.0, fz=-mu_t)
+    row(fx=-1.0, fz=-mu_t)
+    if not model.planar:
+        row(fy=1.0, fz=-mu_t)
+        row(fy=-1.0, fz=-mu_t)
+        for i in range(len(corners)):
+            a, b = corners[i], corners[(i + 1) % len(corners)]
+            nx, ny = b[1] - a[1], a[0] - b[0]
+            row(my=-nx, mx=ny, fz=-(nx * a[0] + ny * a[1]))
+    else:
+        row(my=1.0, fz=corners[0][0])  # My + x_rear Fz <= 0
+        row(my=-1.0, fz=-corners[-1][0])  # -My - x_front Fz <= 0
+    return np.array(rows)
+
+
+def _totals(total_force, total_moment, n: int) -> np.ndarray:
+    """(n, 6) total ground wrench over the nodes or samples."""
+    return np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in (*total_force, *total_moment)],
+                    axis=1)
+
+
+# ------------------------------------------------------------------ seams
+MIRROR_SIGNS = (1.0, -1.0, 1.0, -1.0, 1.0, -1.0)  # a wrench seen in the sagittal mirror: fy, mx, mz flip
+
+
+def seam_wrench(ctx, k: int, body: str) -> list:
+    """The spanned components of ``body``'s ground wrench at node k in units of W (moments in W m about the
+    body's origin, so a phase solved in a shifted frame compares alike)."""
+    model = ctx.contact
+    force, moment = ctx.contact_wrench(k, body)
+    origin = ctx.body_point(k, body, (0.0, 0.0, 0.0)).p
+    lever = [moment[i] - (origin[(i + 1) % 3] * force[(i + 2) % 3] - origin[(i + 2) % 3] * force[(i + 1) % 3])
+             for i in range(3)]
+    full = list(force) + lever
+    return [full[c] / model.weight for c in model.components]
+
+
+def wrench_seam_rows(target, k_target: int, source, k_source: int, rename, mirror: bool):
+    """(label, expression) rows: each body's wrench at the target end equal to its counterpart's at the source end.
+
+    ``rename`` maps a target body to the source body it continues (its mirror
+    image across a mirrored edge).  Bodies in contact at only one of the two
+    ends are left free (a foot landing or lifting off at the seam), and so is
+    one of the shared bodies: the total ground wrench is already continuous
+    through q, q-dot, q-ddot, so the last body's equations would repeat them.
+    """
+    if target.contact is None or source.contact is None:
+        return []
+    there = set(source.contact_bodies(k_source))
+    shared = [b for b in target.contact_bodies(k_target) if rename(b) in there]
+    rows = []
+    for body in shared[:-1]:
+        signs = [MIRROR_SIGNS[c] if mirror else 1.0 for c in target.contact.components]
+        here, other = seam_wrench(target, k_target, body), seam_wrench(source, k_source, rename(body))
+        for c, a, b, sign in zip(target.contact.components, here, other, signs):
+            rows.append((f"wrench.{body}.{COMPONENTS[c]}", a - sign * b))
+    return rows
+
+
+# ------------------------------------------------------------------ the constraint term
+class GroundContact(ConstraintTerm):
+    """Contact physics of the phase's ``ground_contact`` bodies (framework-made; see the module docstring).
+
+    Rows per node and body in contact, in units of the subject's weight W:
+    normal force >= 0, friction pyramid, centre of pressure inside the body's
+    support, support points on the floor; a zero ground wrench where nothing
+    touches the floor.
+    """
+
+    def rows(self, ctx):
+        model = ctx.contact
+        if model is None:
+            return
+        W = model.weight
+        for k in range(ctx.n_nodes):
+            active = ctx.contact_bodies(k)
+            s = float(ctx.s[k])
+            if not active:
+                force, moment = ctx.ground_wrench(k)
+                for c in model.components:
+                    value = force[c] if c < 3 else moment[c - 3]
+                    yield Row(f"flight.{COMPONENTS[c]}@{k}", value / W, 0.0, 0.0, s=s)
+                continue
+            leaving = set(active) - set(ctx.contact_bodies(k + 1)) if k + 1 < ctx.n_nodes else set()
+            for body in active:
+                yield from self._body_rows(ctx, model, k, body, s, body in leaving)
+
+    def _body_rows(self, ctx, model: ContactModel, k: int, body: str, s: float, leaving: bool):
+        """``leaving``: the body's last node in contact before it lifts off, where its force has fallen to zero
+        (a foot leaves the floor unloaded; with friction and the CoP rows its whole wrench is then zero)."""
+        W, mu = model.weight, model.friction
+        (fx, fy, fz), (mx, my, _) = ctx.contact_wrench(k, body)
+        yield Row(f"{body}.normal@{k}", fz / W, 0.0, 0.0 if leaving else None, s=s)
+        mu_t = mu if model.planar else mu / np.sqrt(2.0)  # the pyramid inside the cone in 3D
+        for axis, f in (("x", fx),) + (() if model.planar else (("y", fy),)):
+            yield Row(f"{body}.friction_{axis}+@{k}", (mu_t * fz - f) / W, 0.0, None, s=s)
+            yield Row(f"{body}.friction_{axis}-@{k}", (mu_t * fz + f) / W, 0.0, None, s=s)
+        support = model.supports[model.bodies.index(body)]
+        corners = [ctx.point(k, name).p for name in support]
+        # x_cop F_z = -M_y and y_cop F_z = M_x on the floor z = 0 (dynamics.contact)
+        d = model.margin
+        if model.planar:
+            yield Row(f"{body}.cop_rear@{k}", (-my - (corners[0][0] + d) * fz) / W, 0.0, None, s=s)
+            yield Row(f"{body}.cop_front@{k}", ((corners[-1][0] - d) * fz + my) / W, 0.0, None, s=s)
+        else:
+            for i, a in enumerate(corners):
+                b = corners[(i + 1) % len(corners)]
+                nx, ny = b[1] - a[1], a[0] - b[0]  # outward normal of a counter-clockwise edge
+                inside = nx * (-my) + ny * mx - (nx * a[0] + ny * a[1]) * fz
+                if d:
+                    inside = inside + d * ctx.ops.sqrt(nx * nx + ny * ny) * fz
+                yield Row(f"{body}.cop_edge{i}@{k}", inside / W, None, 0.0, s=s)
+        for name, p in zip(support, corners):
+            yield Row(f"{body}.{name}.z@{k}", p[2], -model.tolerance, model.tolerance, s=s)

@@ -1,0 +1,180 @@
+"""The contact model on its own (issue 10, item 2): wrench layout, rows, the static split, the per-sample QP.
+
+The solve tests check the physics on the bundled specs; these pin the pieces,
+including the 3D branch (support polygons, the friction pyramid), which no
+bundled spec uses yet.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from motionspec.compile.contact import (
+    ContactModel, GroundContact, project_table, static_table, table_wrenches, wrench_table,
+)
+from motionspec.dynamics.contact import COMPONENTS, spanned_components
+
+W = 800.0
+
+
+def _planar(windows=(((0.0, 1.0),), ((0.0, 1.0),)), margin: float = 0.0) -> ContactModel:
+    return ContactModel(("heel_part", "toe_part"), windows, (("a", "b"), ("b", "c")), 0.5, 0.004, (0, 2, 4), W,
+                        margin)
+
+
+def _supports(n: int, xs=((-0.06, 0.13), (0.13, 0.20))) -> list[np.ndarray]:
+    """(n_points, 3, n) support positions on the floor, fixed over the samples."""
+    return [np.repeat(np.array([[x, 0.0, 0.0] for x in pair])[:, :, None], n, axis=2) for pair in xs]
+
+
+def _cop(table, k, b):
+    return -table[k, b, 4] / table[k, b, 2]
+
+
+def test_spanned_components_follow_the_floating_base():
+    from motionspec import Skeleton
+
+    sagittal = Skeleton.from_preset("sagittal-14dof", stature=1.75, mass=70.0, sex="male")
+    assert [COMPONENTS[c] for c in spanned_components(sagittal)] == ["fx", "fz", "my"]
+    fixed = Skeleton.from_preset("sagittal-5link", stature=1.75, mass=70.0, sex="male")
+    assert spanned_components(fixed) == ()
+
+
+def test_the_last_body_in_contact_carries_the_rest():
+    model = _planar(windows=(((0.0, 0.5),), ((0.0, 1.0),)))
+    s = np.array([0.0, 0.5, 1.0])
+    assert model.layout(s) == [(0, 0, 0), (0, 0, 2), (0, 0, 4), (1, 0, 0), (1, 0, 2), (1, 0, 4)]
+    table = np.zeros((3, 2, 6))
+    table[:, 0] = (10.0, 0.0, 300.0, 0.0, -3.0, 0.0)
+    total_f, total_m = (np.full(3, 20.0), np.zeros(3), np.full(3, W)), (np.zeros(3), np.full(3, -40.0), np.zeros(3))
+    wrenches = {w.body: w for w in table_wrenches(model, s, table, total_f, total_m)}
+    out = wrench_table(model, wrenches, 3)
+    np.testing.assert_allclose(out.sum(axis=1)[:, [0, 2, 4]], [[20.0, W, -40.0]] * 3)
+    assert out[2, 0].tolist() == [0.0] * 6  # off the floor after s = 0.5: nothing
+    np.testing.assert_allclose(out[0, 1, [0, 2, 4]], [10.0, W - 300.0, -37.0])
+
+
+def test_static_split_keeps_each_centre_of_pressure_on_its_own_part():
+    model = _planar()
+    s = np.linspace(0.0, 1.0, 5)
+    zmp = np.linspace(-0.05, 0.19, 5)  # from the heel to the toes
+    total_f = (np.zeros(5), np.zeros(5), np.full(5, W))
+    total_m = (np.zeros(5), -zmp * W, np.zeros(5))
+    table = static_table(model, s, _supports(5), total_f, total_m)
+    np.testing.assert_allclose(table[:, :, 2].sum(axis=1), W, rtol=1e-4)
+    np.testing.assert_allclose(table[:, :, 4].sum(axis=1), -zmp * W, atol=1e-4 * W)  # CoP within 0.1 mm: a guess
+    for k in range(5):
+        for b, (lo, hi) in enumerate(((-0.06, 0.13), (0.13, 0.20))):
+            if table[k, b, 2] > 1e-6:
+                assert lo - 1e-9 <= _cop(table, k, b) <= hi + 1e-9
+
+
+def test_projection_moves_a_centre_of_pressure_back_onto_its_support_and_keeps_the_total():
+    model = _planar()
+    n = 3
+    table = np.zeros((n, 2, 6))
+    table[:, 0] = (0.0, 0.0, 400.0, 0.0, -0.25 * 400.0, 0.0)  # the heel part pressing 25 cm ahead: impossible
+    table[:, 1] = (0.0, 0.0, 400.0, 0.0, -0.05 * 400.0, 0.0)  # the toe part 5 cm ahead: behind the ball
+    total_f, total_m = (np.zeros(n), np.zeros(n), np.full(n, W)), (np.zeros(n), np.full(n, -0.15 * W), np.zeros(n))
+    out = project_table(model, np.linspace(0, 1, n), table, _supports(n), total_f, total_m)
+    np.testing.assert_allclose(out[:, :, 2].sum(axis=1), W, rtol=1e-5)
+    np.testing.assert_allclose(out[:, :, 4].sum(axis=1), -0.15 * W, rtol=1e-5)
+    assert -0.06 - 1e-6 <= _cop(out, 0, 0) <= 0.13 + 1e-6
+    assert 0.13 - 1e-6 <= _cop(out, 0, 1) <= 0.20 + 1e-6
+
+
+def test_projection_respects_the_friction_pyramid():
+    model = _planar()
+    n = 1
+    table = np.zeros((n, 2, 6))
+    table[0, 0] = (350.0, 0.0, 400.0, 0.0, 0.0, 0.0)  # 0.875 x the normal force on one part
+    table[0, 1] = (50.0, 0.0, 400.0, 0.0, -0.15 * 400.0, 0.0)
+    total_f, total_m = (np.full(n, 400.0), np.zeros(n), np.full(n, W)), (np.zeros(n), np.full(n, -0.06 * W), np.zeros(n))
+    out = project_table(model, np.zeros(1), table, _supports(n), total_f, total_m)
+    assert out[0, :, 0].sum() == pytest.approx(400.0, rel=1e-5)
+    assert (np.abs(out[0, :, 0]) <= 0.5 * out[0, :, 2] + 1e-6).all()
+
+
+def test_three_dimensional_supports_are_polygons_and_friction_a_pyramid():
+    model = ContactModel(("foot",), (((0.0, 1.0),),), (("p1", "p2", "p3", "p4"),), 0.6, 0.004, tuple(range(6)), W)
+    square = np.array([[-0.05, -0.05, 0.0], [0.15, -0.05, 0.0], [0.15, 0.05, 0.0], [-0.05, 0.05, 0.0]])
+    supports = [square[:, :, None]]
+    table = np.zeros((1, 1, 6))
+    # one body: the projection cannot move the wrench, so a wrench inside stays and one outside is reported
+    inside = ((0.0, 0.0, W), (0.02 * W, -0.1 * W, 0.0))  # CoP (0.1, 0.02)
+    out = project_table(model, np.zeros(1), table, supports, *inside)
+    assert -out[0, 0, 4] / out[0, 0, 2] == pytest.approx(0.1) and out[0, 0, 3] / out[0, 0, 2] == pytest.approx(0.02)
+    rows = list(GroundContact().rows(_Ctx3D(model, square, *inside)))
+    labels = [r.label for r in rows]
+    assert sum(lab.startswith("foot.cop_edge") for lab in labels) == 4
+    assert {"foot.friction_y+@0", "foot.friction_y-@0"} <= set(labels)
+    assert all(_holds(r) for r in rows)
+    outside = ((0.0, 0.0, W), (0.08 * W, -0.1 * W, 0.0))  # CoP y = 0.08: 3 cm beyond the lateral edge
+    rows = list(GroundContact().rows(_Ctx3D(model, square, *outside)))
+    broken = [r.label for r in rows if not _holds(r)]
+    assert broken == ["foot.cop_edge2@0"]
+    sliding = ((0.5 * W, 0.0, W), (0.0, -0.05 * W, 0.0))  # 0.5 > 0.6 / sqrt 2 of the normal force
+    assert [r.label for r in GroundContact().rows(_Ctx3D(model, square, *sliding)) if not _holds(r)] == [
+        "foot.friction_x+@0"]
+
+
+def test_a_body_leaves_the_floor_unloaded():
+    model = _planar(windows=(((0.0, 0.5),), ((0.0, 1.0),)))
+    ctx = _Ctx2D(model, np.array([0.0, 0.5, 1.0]))
+    rows = {r.label: r for r in GroundContact().rows(ctx)}
+    assert rows["heel_part.normal@1"].upper == 0.0  # its last node before lift-off
+    assert rows["heel_part.normal@0"].upper is None
+    assert "heel_part.normal@2" not in rows and rows["toe_part.normal@2"].upper is None
+
+
+def _holds(row) -> bool:
+    value = float(row.expr)
+    return (row.lower is None or value >= row.lower - 1e-9) and (row.upper is None or value <= row.upper + 1e-9)
+
+
+class _Point:
+    def __init__(self, p):
+        self.p = tuple(float(v) for v in p)
+
+
+class _Ctx3D:
+    """The part of the plugin context the contact rows read, for one body on a square support at one node."""
+
+    def __init__(self, model, corners, force, moment):
+        self.contact, self.n_nodes, self.s = model, 1, np.zeros(1)
+        self._corners = {f"p{i + 1}": c for i, c in enumerate(corners)}
+        self._wrench = (tuple(force), tuple(moment))
+        import math
+
+        self.ops = type("Ops", (), {"sqrt": staticmethod(math.sqrt)})()
+
+    def contact_bodies(self, k):
+        return ("foot",)
+
+    def contact_wrench(self, k, body):
+        return self._wrench
+
+    def point(self, k, name):
+        return _Point(self._corners[name])
+
+    def ground_wrench(self, k):
+        return self._wrench
+
+
+class _Ctx2D:
+    def __init__(self, model, s):
+        self.contact, self.n_nodes, self.s = model, len(s), s
+        self._points = {"a": (-0.06, 0.0, 0.0), "b": (0.13, 0.0, 0.0), "c": (0.20, 0.0, 0.0)}
+
+    def contact_bodies(self, k):
+        return tuple(self.contact.bodies[b] for b in self.contact.active(float(self.s[k])))
+
+    def contact_wrench(self, k, body):
+        return (0.0, 0.0, 100.0), (0.0, -10.0, 0.0)
+
+    def point(self, k, name):
+        return _Point(self._points[name])
+
+    def ground_wrench(self, k):
+        return (0.0, 0.0, W), (0.0, 0.0, 0.0)
