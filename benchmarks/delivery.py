@@ -2,9 +2,9 @@
 
 Runs, each in a fresh process (imports timed apart):
 
+* simultaneous (all phases in one NLP: the spec's default 'auto' strategy), cold;
 * sequential, cold (no derivative cache) and warm (cache filled by the cold run), 3 carrying steps;
 * sequential, cold, with 1, 3 and 7 carrying steps (the step repeats on itself: same solve time);
-* simultaneous (all phases in one NLP), cold;
 * with --slsqp: the sequential strategy with scipy-slsqp, for the per-subtask ratio.
 
 Prints per-phase solve times next to the paper's SNOPT CPU times and the end-to-end totals
@@ -75,26 +75,28 @@ def main(argv=None) -> int:
     parser.add_argument("--no-simultaneous", action="store_true")
     args = parser.parse_args(argv)
     report = {}
+    sequential = ["solve.strategy=sequential"]
     with tempfile.TemporaryDirectory() as cache:
-        report["cold"] = _child([], cache)
-        report["warm"] = _child([], cache)
+        report["cold"] = _child(sequential, cache)
+        report["warm"] = _child(sequential, cache)
     _table("sequential, cold", report["cold"])
     _table("sequential, warm cache", report["warm"])
     print("\ncarrying steps vs time (sequential, cold):")
     for steps in (1, 3, 7):
         with tempfile.TemporaryDirectory() as cache:
-            r = _child([f"graph.timeline[2].repeat={steps}"], cache)
+            r = _child([*sequential, f"graph.timeline[2].repeat={steps}"], cache)
         report[f"steps_{steps}"] = r
-        print(f"  {steps} steps: {r['total_s']:.2f} s, carry solve {r['phases']['carry']['solve_s']:.2f} s")
+        print(f"  {steps} steps: {r['total_s']:.2f} s, carry solve {r['phases']['carry']['solve_s']:.2f} s, "
+              + ", ".join(f"{n} {p['status']}" for n, p in r["phases"].items()))
     if not args.no_simultaneous:
         report["simultaneous"] = _child(["solve.strategy=simultaneous"], None)
         r = report["simultaneous"]
         p = next(iter(r["phases"].values()))
-        print(f"\nsimultaneous: {r['total_s']:.2f} s end to end, {p['iterations']} iterations, "
-              f"objective total {sum(q['objective'] for q in r['phases'].values()):.4f} "
+        print(f"\nsimultaneous (the default): {r['total_s']:.2f} s end to end, {p['iterations']} iterations, "
+              f"status {p['status']}, objective total {sum(q['objective'] for q in r['phases'].values()):.4f} "
               f"(sequential {sum(q['objective'] for q in report['cold']['phases'].values()):.4f})")
     if args.slsqp:
-        report["slsqp"] = _child(["solver.name=scipy-slsqp"], None)
+        report["slsqp"] = _child([*sequential, "solver.name=scipy-slsqp"], None)
         _table("sequential, scipy-slsqp", report["slsqp"])
         print("\nper subtask, solve-phase total: slsqp / ipopt cold")
         for name, p in report["slsqp"]["phases"].items():

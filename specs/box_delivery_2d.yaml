@@ -170,6 +170,9 @@ phases:
       - {name: ground_clearance}                          # eq. 13; eq. 14 follows from ground_contact
       - {name: box_body_clearance}                        # eq. 15
       - {name: knee_flexion, params: {joint: knee_r, at: 0.6}}      # eq. 17
+      - name: knee_flexion                                # the stance knee yields in loading response, peaking
+        label: loading_response                           # at ~15 % of the gait cycle (30 % of this step) at
+        params: {joint: knee_l, at: 0.3, angle: 15 deg, tolerance: 5 deg}   # 15-20 deg (docs/delivery.md)
       - name: tracking                                    # eq. 18: upper body at the carrying posture
         params: {values: {lumbar: 8 deg, shoulder: 5 deg, elbow: 67 deg}}
       - name: angle_limits                                # trunk and pelvis near upright, as in normal gait

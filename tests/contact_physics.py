@@ -21,7 +21,7 @@ def contact_bodies(table) -> list[str]:
     return sorted({name.split(".")[1] for name in table if name.startswith("cop.") and name.endswith(".x")})
 
 
-def assert_contact_physics(table, skeleton, mu: float = 0.5, mask=None) -> None:
+def assert_contact_physics(table, skeleton, mu: float = 0.5, mask=None, cop_tolerance: float = COP_TOLERANCE_M) -> None:
     """The contact conditions at every sample (``mask`` selects samples, e.g. one phase of a stitched table)."""
     weight = skeleton.total_mass * skeleton.gravity
     n = len(table["time"])
@@ -41,7 +41,7 @@ def assert_contact_physics(table, skeleton, mu: float = 0.5, mask=None) -> None:
         xs = np.array([table[f"{p}.x"][mask] for p in support])
         cop = table[f"cop.{body}.x"][mask]
         outside = np.maximum(xs.min(axis=0) - cop, cop - xs.max(axis=0))[loaded]
-        assert not loaded.any() or outside.max() < COP_TOLERANCE_M, (body, outside.max())
+        assert not loaded.any() or outside.max() < cop_tolerance, (body, outside.max())
         zs = np.array([table[f"{p}.z"][mask] for p in support])
         airborne = zs.min(axis=0) > 0.01  # the whole support 1 cm above the floor
         assert np.abs(fz[airborne]).max(initial=0.0) < 1e-6 * weight, body

@@ -18,9 +18,10 @@ from motionspec.dynamics.contact import COMPONENTS, spanned_components
 W = 800.0
 
 
-def _planar(windows=(((0.0, 1.0),), ((0.0, 1.0),)), margin: float = 0.0) -> ContactModel:
+def _planar(windows=(((0.0, 1.0),), ((0.0, 1.0),)), margin: float = 0.0, between: bool = False) -> ContactModel:
+    """One foot of two parts: heel-ball and ball-toe."""
     return ContactModel(("heel_part", "toe_part"), windows, (("a", "b"), ("b", "c")), 0.5, 0.004, (0, 2, 4), W,
-                        margin)
+                        margin, ((0, 0), (0, 1)), between)
 
 
 def _supports(n: int, xs=((-0.06, 0.13), (0.13, 0.20))) -> list[np.ndarray]:
@@ -128,6 +129,17 @@ def test_a_body_leaves_the_floor_unloaded():
     assert "heel_part.normal@2" not in rows and rows["toe_part.normal@2"].upper is None
 
 
+def test_between_nodes_the_whole_reaction_stays_under_the_one_foot_in_contact():
+    assert not [r for r in GroundContact().rows(_Ctx2D(_planar(), np.array([0.0, 1.0]))) if r.label.startswith("betw")]
+    model = _planar(between=True)
+    ctx = _Ctx2D(model, np.array([0.0, 0.5, 1.0]), zmp_between=0.19)
+    rows = [r for r in GroundContact().rows(ctx) if r.label.startswith("between.")]
+    assert [r.s for r in rows[::5]] == [0.25, 0.75] and all(_holds(r) for r in rows)
+    ctx = _Ctx2D(model, np.array([0.0, 0.5, 1.0]), zmp_between=0.22)  # 2 cm past the toe between the nodes
+    broken = {r.label for r in GroundContact().rows(ctx) if r.label.startswith("between.") and not _holds(r)}
+    assert broken == {"between.heel_part.cop_front@0+", "between.heel_part.cop_front@1+"}
+
+
 def _holds(row) -> bool:
     value = float(row.expr)
     return (row.lower is None or value >= row.lower - 1e-9) and (row.upper is None or value <= row.upper + 1e-9)
@@ -163,9 +175,16 @@ class _Ctx3D:
 
 
 class _Ctx2D:
-    def __init__(self, model, s):
+    def __init__(self, model, s, zmp_between: float = 0.05):
         self.contact, self.n_nodes, self.s = model, len(s), s
         self._points = {"a": (-0.06, 0.0, 0.0), "b": (0.13, 0.0, 0.0), "c": (0.20, 0.0, 0.0)}
+        self._zmp = zmp_between
+
+    def ground_wrench_at(self, s):
+        return (0.0, 0.0, W), (0.0, -self._zmp * W, 0.0)
+
+    def point_at(self, s, name):
+        return self._points[name]
 
     def contact_bodies(self, k):
         return tuple(self.contact.bodies[b] for b in self.contact.active(float(self.s[k])))

@@ -172,7 +172,7 @@ def test_a_repeated_timeline_entry_gets_its_periodicity_from_the_graph():
 
     graph = PhaseGraph.from_task(load_spec(SPECS / "box_delivery_2d.yaml"))
     own = graph.own["carry"]
-    assert own.mirror and own.shift == ("pelvis_tx",) and own.acceleration and own.qdd_tolerance == 1.0
+    assert own.mirror and own.shift == ("pelvis_tx",) and own.acceleration and own.qdd_tolerance == 0.05
     assert (own.source_end, own.target_end) == ("end", "start")
     assert set(graph.own) == {"carry"}
     assert all(not e.own for e in graph.edges)

@@ -223,7 +223,8 @@ def _solve_and_signal(tmp_path, signum, spec="box_delivery_2d.yaml", phase_index
     """
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONUNBUFFERED": "1", "COLUMNS": "200", "MOTIONSPEC_CACHE_DIR": str(tmp_path / "cache")}
-    proc = subprocess.Popen([sys.executable, "-m", "motionspec", "solve", str(SPECS / spec), "-o", str(out)],
+    proc = subprocess.Popen([sys.executable, "-m", "motionspec", "solve", str(SPECS / spec), "-o", str(out),
+                             "--set", "solve.strategy=sequential"],  # one solve per phase
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
     lines, solves, sent = [], 0, None
     deadline = time.monotonic() + 300

@@ -16,6 +16,9 @@ contact and node:
   ``margin`` at the nodes: in 2D between its rear and front points, x_rear F_z <= x_cop F_z <= x_front F_z
   with x_cop F_z = -M_y; in 3D inside the convex support polygon;
 * its support points on the floor, |z| <= tolerance;
+* optionally (``between_nodes``), between two nodes on a single foot, the
+  whole reaction pushing, within friction and inside that foot (dynamics at
+  the midpoint: ``_between_rows``);
 
 and at a node where nothing touches the floor, a zero residual (flight).  A
 body not in contact carries nothing.  Between the nodes (the result files'
@@ -52,6 +55,8 @@ class ContactModel:
     components: tuple[int, ...]  # indices into COMPONENTS that carry load (the floating base's span)
     weight: float  # W (N): the scale of the wrench variables
     margin: float = 0.0  # the centres of pressure this far inside their supports at the nodes (m)
+    feet: tuple[tuple[int, int], ...] = ()  # per body: (index of its foot, its place in the foot, rear first)
+    between_nodes: bool = False  # rows on the total reaction between the nodes in single support
 
     @property
     def planar(self) -> bool:
@@ -82,9 +87,11 @@ def contact_model(spec, skeleton, load_mass: float = 0.0) -> ContactModel | None
     windows = spec.windows()
     bodies = tuple(windows)
     weight = (skeleton.total_mass + load_mass) * skeleton.gravity
+    feet = {body: (i, foot.bodies.index(body)) for i, foot in enumerate(skeleton.roles.feet) for body in foot.bodies}
     return ContactModel(bodies, tuple(tuple(windows[b]) for b in bodies),
                         tuple(skeleton.roles.support_of(b) for b in bodies), float(spec.friction),
-                        float(spec.tolerance), spanned_components(skeleton), float(weight), float(spec.margin))
+                        float(spec.tolerance), spanned_components(skeleton), float(weight), float(spec.margin),
+                        tuple(feet.get(b, (-1 - i, 0)) for i, b in enumerate(bodies)), bool(spec.between_nodes))
 
 
 # ------------------------------------------------------------------ wrenches at nodes
@@ -246,17 +253,21 @@ def project_table(model: ContactModel, s: np.ndarray, table: np.ndarray, support
         if not active:
             continue
         nb, nc = len(active), len(comps)
-        nv = nb * nc + nc  # wrenches, then the slack of the equations
-        P = np.diag(np.concatenate([np.tile(1.0 / sigma**2, nb), 1e6 / sigma**2]))
-        target = np.concatenate([table[k, b, comps] for b in active] + [np.zeros(nc)])
+        nv = nb * nc + nc  # wrenches, then the slack of the equations, all in units of sigma (W, 0.1 W m)
+        scale = np.tile(sigma, nb + 1)
+        P = np.diag(np.concatenate([np.ones(nb * nc), np.full(nc, 1e6)]))
+        target = np.concatenate([table[k, b, comps] for b in active] + [np.zeros(nc)]) / scale
         A = np.hstack([np.tile(np.eye(nc), nb), np.eye(nc)])
         G = np.vstack([_contact_inequalities(model, supports[b][:, :, k], j * nc, nv) for j, b in enumerate(active)])
+        G = G * scale[None, :]
+        G /= np.maximum(np.abs(G).max(axis=1, keepdims=True), 1e-12)  # each row of order one
         with warnings.catch_warnings():  # an inexact QP ("almost solved") is still the nearest we have
             warnings.simplefilter("ignore")
             x = solve_qp(csc_matrix(P), -P @ target, csc_matrix(G), np.zeros(len(G)), csc_matrix(A),
-                         totals[k, comps], solver="clarabel")
+                         totals[k, comps] / sigma, solver="clarabel")
         if x is None:
             continue
+        x = x * scale
         for j, b in enumerate(active):
             out[k, b, comps] = x[j * nc:(j + 1) * nc]
     return out
@@ -363,6 +374,34 @@ class GroundContact(ConstraintTerm):
             leaving = set(active) - set(ctx.contact_bodies(k + 1)) if k + 1 < ctx.n_nodes else set()
             for body in active:
                 yield from self._body_rows(ctx, model, k, body, s, body in leaving)
+            if model.between_nodes and k + 1 < ctx.n_nodes:
+                yield from self._between_rows(ctx, model, k, 0.5 * (s + float(ctx.s[k + 1])))
+
+    def _between_rows(self, ctx, model: ContactModel, k: int, s: float):
+        """Between nodes k and k+1, on one foot: the whole reaction pushes, within friction, inside that foot.
+
+        The wrench variables live at the nodes only, but the motion between them
+        still needs a ground reaction the feet can give.  With every body in
+        contact on one foot (single support, the case where the nodes alone let
+        the centre of pressure run 1.6 cm off the toes between them), that
+        exists exactly when the total's centre of pressure lies between the
+        foot's rear-most and front-most support points.  (With two feet on the
+        floor the region spans both and is rarely binding; 3D is not done yet.)
+        """
+        active = model.active(s)
+        if not active or not model.planar or not model.feet or len({model.feet[b][0] for b in active}) != 1:
+            return
+        W, mu = model.weight, model.friction
+        (fx, _, fz), (_, my, _) = ctx.ground_wrench_at(s)
+        ordered = sorted(active, key=lambda b: model.feet[b][1])
+        rear = ctx.point_at(s, model.supports[ordered[0]][0])
+        front = ctx.point_at(s, model.supports[ordered[-1]][-1])
+        label = f"between.{model.bodies[ordered[0]]}"
+        yield Row(f"{label}.normal@{k}+", fz / W, 0.0, None, s=s)
+        yield Row(f"{label}.friction_x+@{k}+", (mu * fz - fx) / W, 0.0, None, s=s)
+        yield Row(f"{label}.friction_x-@{k}+", (mu * fz + fx) / W, 0.0, None, s=s)
+        yield Row(f"{label}.cop_rear@{k}+", (-my - rear[0] * fz) / W, 0.0, None, s=s)
+        yield Row(f"{label}.cop_front@{k}+", (front[0] * fz + my) / W, 0.0, None, s=s)
 
     def _body_rows(self, ctx, model: ContactModel, k: int, body: str, s: float, leaving: bool):
         """``leaving``: the body's last node in contact before it lifts off, where its force has fallen to zero

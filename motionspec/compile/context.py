@@ -166,6 +166,30 @@ class PhaseContext(ABC):
             return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
         return self._pick_vec(wrench.force, k), self._pick_vec(wrench.moment, k)
 
+    def ground_wrench_at(self, s: float) -> tuple[Vec3, Vec3]:
+        """(force, moment about the origin) the ground must apply at normalized time s (need not be a node)."""
+        dyn = self._dynamics_at(s)
+        return dyn.ground_force, dyn.ground_moment
+
+    def point_at(self, s: float, name: str) -> Vec3:
+        """World position of a named skeleton point at normalized time s (need not be a node)."""
+        point = self.skeleton.points[name]
+        return point_kinematics(self._dynamics_at(s).kinematics, point.body, point.position).p
+
+    def _dynamics_at(self, s: float) -> DynamicsResult:
+        """Inverse dynamics (no contact applied) from q, q-dot, q-ddot at normalized time s, memoized."""
+        key = float(s)
+        cache = self.__dict__.setdefault("_at_dynamics", {})
+        if key not in cache:
+            names = self.skeleton.dof_names
+            q, qd, qdd = ([read(key, d) for d in names] for read in (self.q_at, self.qd_at, self.qdd_at))
+            cache[key] = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self._ops_at(key))
+        return cache[key]
+
+    def _ops_at(self, s: float) -> Ops:
+        """The backend functions for quantities at a time that is not a node."""
+        return self.ops
+
     def _apply(self, result: DynamicsResult, key, wrenches) -> DynamicsResult:
         """Record the contact wrenches of node ``key`` and let the joints carry them."""
         from motionspec.dynamics.contact import apply_contact_wrenches
@@ -257,6 +281,11 @@ class NumericPhaseContext(PhaseContext):
                         for w in wrenches]
             self._per_node[k] = self._apply(result, k, wrenches)
         return self._per_node[k]
+
+    def _ops_at(self, s: float) -> Ops:
+        from motionspec.dynamics.algebra import ops_for
+
+        return ops_for(0.0)  # q_at and friends give floats
 
     def _numeric_wrenches(self, result: DynamicsResult, s: np.ndarray, table: np.ndarray | None) -> list:
         """Per-body contact wrench arrays over ``s``: the given free wrenches, or a static split of the total."""

@@ -128,6 +128,9 @@ class PyomoPhaseContext(PhaseContext):
         return self._dyn[k]
 
 
+    def _ops_at(self, s: float) -> "PyomoOps":
+        return PyomoOps(self.model, ("s", float(s)))  # intermediates named kin[('s', s), label]
+
     def _node_wrenches(self, result: DynamicsResult, k: int, ops: "PyomoOps") -> list:
         """Contact wrenches at node k: the wrench variables of the free bodies, the rest on the last body."""
         from motionspec.compile.contact import node_wrenches

@@ -380,6 +380,10 @@ class GroundContactSpec(Strict):
     margin: Length = Field(0.0, ge=0, description="At the nodes each centre of pressure stays this far inside its "
                            "support (m): a safety band for what the transcription does between the nodes (like "
                            "zmp_in_support's margin, paper 000 eq. 14). The result samples are judged without it.")
+    between_nodes: bool = Field(False, description="Also require, at the midpoint between nodes wherever a single "
+                                "foot is on the floor, that the whole reaction pushes, within friction and inside that "
+                                "foot (dynamics evaluated there). Stricter between the nodes, but a harder NLP: the "
+                                "bundled delivery then stops at 1000 iterations.")
     tolerance: Length = Field(0.004, gt=0, description="A body in contact keeps its support points within this "
                               "height of the floor (m); twice foot_contact's default band, so the two never "
                               "coincide where both hold a point.")

@@ -33,7 +33,7 @@ class Periodic(ConstraintTerm):
         mirror: bool = Field(True, description="Swap left and right DOFs (a walking step); false: plain cycle.")
         advancing: list[str] | None = Field(None, description="DOFs that advance over the step (no position "
                                             "condition); default: the skeleton's walking (forward) DOF.")
-        qdd_tolerance: AngularAcceleration = Field(1.0, ge=0, description="epsilon for accelerations (rad/s^2, m/s^2).")
+        qdd_tolerance: AngularAcceleration = Field(0.05, ge=0, description="epsilon for accelerations (rad/s^2, m/s^2), as the graph's.")
 
     def check(self, skeleton):
         issues = check_dofs(self.params.advancing, skeleton, field="advancing")
