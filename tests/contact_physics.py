@@ -33,7 +33,7 @@ def assert_contact_physics(table, skeleton, mu: float = 0.5, mask=None, cop_tole
         np.testing.assert_allclose(total[mask], table[f"grf.{axis}"][mask], atol=1e-6 * weight)
     for body in bodies:
         fx, fz = table[f"grf.{body}.x"][mask], table[f"grf.{body}.z"][mask]
-        assert fz.min() > -1e-6 * weight, (body, fz.min())
+        assert fz.min() > -1e-4 * weight, (body, fz.min())  # the per-sample QP solves to ~1e-5
         loaded = fz > LOADED * weight
         ratio = np.abs(fx[loaded]) / fz[loaded]
         assert not loaded.any() or ratio.max() <= mu + FRICTION_TOLERANCE, (body, ratio.max())

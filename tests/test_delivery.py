@@ -45,7 +45,7 @@ def test_all_five_phases_are_optimal(delivery):
                                                           "transition_2", "unload"]
     for phase in summary["phases"]:
         assert phase["reference"]["source"] == "paper 000, Table 2"
-        assert phase["max_constraint_violation"] < 1e-6
+        assert phase["max_constraint_violation"] < 1e-5  # IPOPT stops at 1e-6 scaled
 
 
 def test_seams_are_continuous_in_q_and_qd(delivery):

@@ -352,3 +352,22 @@ def test_docs_list_the_exit_codes_that_happen():
     table = dict(re.findall(r"^\| (\d+) \| (.+) \|$", text, flags=re.M))
     assert set(table) == {"0", "1", "2", "3", "4", "70", "130", "143"}
     assert "--phase" in table["2"] and "exception" in table["4"]
+
+
+# ------------------------------------------------------------ ground contact (issue 10, item 2)
+@pytest.mark.parametrize("override, expected", [
+    ("phases.lift.ground_contact={hindfoot_r: 0.5, hindfoot_l: 0.5}", "no longer takes shares"),
+    ("phases.lift.ground_contact=[hindfoot_r, shank_r]", "'shank_r' is not a contact body"),
+    ("phases.lift.ground_contact=[heel_r]", "unknown body 'heel_r'"),
+    ("phases.lift.ground_contact={bodies: {hindfoot_r: [0.6, 0.2]}}", "ends before it starts"),
+    ("phases.lift.ground_contact={bodies: {hindfoot_r: always}, friction: -1}", "friction"),
+])
+def test_a_wrong_ground_contact_is_a_located_spec_error(override, expected):
+    """The old shares, bodies that are not feet, reversed windows, a negative friction: exit 1 before solving."""
+    code, out = run("check", SPECS / "lift_2d.yaml", "--set", override)
+    assert code == 1 and expected in out and "phases.lift.ground_contact" in out, out  # located at the --set
+
+
+def test_ground_contact_on_a_fixed_base_is_a_spec_error():
+    code, out = run("check", SPECS / "lift_2d_moo.yaml", "--set", "phases.lift.ground_contact=[foot]")
+    assert code == 1 and "has no floating base" in out, out

@@ -255,9 +255,13 @@ def project_table(model: ContactModel, s: np.ndarray, table: np.ndarray, support
         nb, nc = len(active), len(comps)
         nv = nb * nc + nc  # wrenches, then the slack of the equations, all in units of sigma (W, 0.1 W m)
         scale = np.tile(sigma, nb + 1)
-        P = np.diag(np.concatenate([np.ones(nb * nc), np.full(nc, 1e6)]))
+        # Slack (used only when no contact can carry the motion) on the tangential forces and the moments, not
+        # on F_z: the report then shows friction beyond mu or a centre of pressure off the foot, never a foot
+        # pulling on the floor (a negative total F_z has no solution: the interpolation is kept and reported).
+        slack = np.array([0.0 if c == 2 else 1e8 for c in comps])
+        P = np.diag(np.concatenate([np.ones(nb * nc), np.where(slack > 0, slack, 1.0)]))
         target = np.concatenate([table[k, b, comps] for b in active] + [np.zeros(nc)]) / scale
-        A = np.hstack([np.tile(np.eye(nc), nb), np.eye(nc)])
+        A = np.hstack([np.tile(np.eye(nc), nb), np.diag((slack > 0).astype(float))])
         G = np.vstack([_contact_inequalities(model, supports[b][:, :, k], j * nc, nv) for j, b in enumerate(active)])
         G = G * scale[None, :]
         G /= np.maximum(np.abs(G).max(axis=1, keepdims=True), 1e-12)  # each row of order one

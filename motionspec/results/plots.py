@@ -136,6 +136,10 @@ def _ground(table, bounds, feet):
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True, constrained_layout=True)
     a1.plot(table["percent"], table["grf.z"], label="vertical")
     a1.plot(table["percent"], table["grf.x"], label="antero-posterior")
+    for n, foot in enumerate(feet):  # each foot's share, where the table has per-body reactions
+        parts = [table[f"grf.{b}.z"] for b in foot.bodies if f"grf.{b}.z" in table]
+        if parts:
+            a1.plot(table["percent"], sum(parts), color=f"C{3 + n}", lw=1.0, ls="--", label=f"vertical, {foot.name}")
     a1.set_ylabel("ground reaction (N)")
     a1.legend(fontsize=8)
     a2.plot(table["percent"], table["zmp.x"], color="k", lw=1.6, label="ZMP")
@@ -144,6 +148,9 @@ def _ground(table, bounds, feet):
         if rear in table and front in table:
             a2.fill_between(table["percent"], table[rear], table[front], color=f"C{3 + n}", alpha=0.15,
                             label=f"foot {foot.name} ({foot.sole[0]} to {foot.sole[-1]})")
+        for body in foot.bodies:  # each contact body's centre of pressure (gaps where it carries nothing)
+            if f"cop.{body}.x" in table:
+                a2.plot(table["percent"], table[f"cop.{body}.x"], color=f"C{3 + n}", lw=0.8, label=f"CoP {body}")
     a2.set_ylabel("x (m)")
     a2.set_xlabel("task (%)")
     if a2.get_legend_handles_labels()[0]:

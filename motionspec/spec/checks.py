@@ -228,6 +228,11 @@ def _check_contacts(raw_phases: Any, skeleton: "Skeleton", add) -> None:
     allowed = [b for b in skeleton.roles.contact_bodies if skeleton.roles.support_of(b)]
     for name, phase in raw_phases.items():
         contact = phase.get("ground_contact") if isinstance(phase, dict) else None
+        if contact and not skeleton.floating_dofs:
+            add(("phases", name, "ground_contact"), f"skeleton {skeleton.name!r} has no floating base: it is fixed "
+                "to the world, which carries it, so there is no ground reaction to give to its feet",
+                "remove 'ground_contact' (or use a floating-base preset such as sagittal-14dof)")
+            continue
         path = ("phases", name, "ground_contact") + (("bodies",) if isinstance(contact, dict) else ())
         for body in _contact_bodies(contact):
             if body in allowed:
@@ -236,7 +241,7 @@ def _check_contacts(raw_phases: Any, skeleton: "Skeleton", add) -> None:
                 add((*path, body), f"body {body!r} is not a contact body of the skeleton's feet",
                     f"contact bodies: {', '.join(allowed) or 'none (this skeleton declares no feet)'}")
             else:
-                add((*path, body), f"unknown body {body!r}", did_you_mean(body, allowed, "contact body"))
+                add((*path, body), f"unknown body {body!r}", did_you_mean(body, allowed, "contact-body name"))
 
 
 def _check_graph(raw: dict, add) -> None:
