@@ -107,7 +107,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     recorder = Recorder(Path(tempfile.mkdtemp()))
-    solve_task(load_spec(args.spec, []), cache=recorder)
+    # the sequential strategy: the cache holds per-phase oracles (the simultaneous route builds its one NLP anew)
+    solve_task(load_spec(args.spec, ["solve.strategy=sequential"]), cache=recorder)
     for name, make in (("pickle (format 1)", PickleFormat), ("format 3", lambda d: OracleCache(d, max_bytes=10**10))):
         print(json.dumps({"format": name, **_bench(make, recorder.stored, args.repeat)}), flush=True)
 
