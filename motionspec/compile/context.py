@@ -42,6 +42,7 @@ class PhaseContext(ABC):
         self.skeleton = skeleton
         self.contact = contact  # the phase's ground contact (bodies, windows, friction), or None
         self._wrenches: dict = {}  # node key -> {body: ContactWrench}
+        self._at_dynamics: dict[float, DynamicsResult] = {}  # normalized time (not a node) -> dynamics
         self.load = load
         self.s = np.asarray(s_nodes, dtype=float)
         self.transcription = transcription
@@ -179,12 +180,11 @@ class PhaseContext(ABC):
     def _dynamics_at(self, s: float) -> DynamicsResult:
         """Inverse dynamics (no contact applied) from q, q-dot, q-ddot at normalized time s, memoized."""
         key = float(s)
-        cache = self.__dict__.setdefault("_at_dynamics", {})
-        if key not in cache:
+        if key not in self._at_dynamics:
             names = self.skeleton.dof_names
             q, qd, qdd = ([read(key, d) for d in names] for read in (self.q_at, self.qd_at, self.qdd_at))
-            cache[key] = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self._ops_at(key))
-        return cache[key]
+            self._at_dynamics[key] = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self._ops_at(key))
+        return self._at_dynamics[key]
 
     def _ops_at(self, s: float) -> Ops:
         """The backend functions for quantities at a time that is not a node."""
@@ -300,6 +300,17 @@ class NumericPhaseContext(PhaseContext):
             else:
                 table = project_table(self.contact, s, table, supports, result.ground_force, result.ground_moment)
         return table_wrenches(self.contact, s, table, result.ground_force, result.ground_moment)
+
+    def wrench_table(self) -> np.ndarray:
+        """(n_nodes, n_bodies, 6) every contact body's wrench (N, N m about the origin) at every node, all at once."""
+        from motionspec.compile.contact import wrench_table
+
+        return wrench_table(self.contact, self.contact_wrenches(), self.n_nodes)
+
+    def contact_wrenches(self) -> dict:
+        """{body: ContactWrench} with arrays over all nodes (vectorized context; empty without contact)."""
+        self._all
+        return self._wrenches["all"]
 
     def _node_key(self, k):
         return "all" if self.vectorized else k

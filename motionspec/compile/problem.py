@@ -252,16 +252,14 @@ def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | None) -> N
 
 def _initial_wrenches(problem: PhaseProblem, P: np.ndarray) -> np.ndarray:
     """Contact wrenches of the initial motion: the total ground wrench split statically over the supports."""
-    from motionspec.compile.contact import free_values, wrench_table
+    from motionspec.compile.contact import free_values
     from motionspec.compile.context import NumericPhaseContext
 
     if problem.contact is None:
         return np.zeros(0)
     ctx = NumericPhaseContext(problem.skeleton, problem.load, problem.s_nodes, problem.transcription, P,
                               problem.duration, problem.contact)
-    ctx._dynamics(0)
-    table = wrench_table(problem.contact, ctx._wrenches["all"], len(problem.s_nodes))
-    return free_values(problem.contact, problem.s_nodes, table)
+    return free_values(problem.contact, problem.s_nodes, ctx.wrench_table())
 
 
 def initial_parameters(problem: PhaseProblem) -> np.ndarray:

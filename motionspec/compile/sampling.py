@@ -47,12 +47,7 @@ def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None 
     tau = stack(dyn.tau, (n,))
     for i, dof in enumerate(sk.dof_names):
         cols[f"tau.{dof}"] = tau[i]
-    force = stack(dyn.ground_force, (n,))
-    moment = stack(dyn.ground_moment, (n,))
-    for axis, j in (("x", 0), ("y", 1), ("z", 2)):
-        cols[f"grf.{axis}"] = force[j]
-    for axis, j in (("x", 0), ("y", 1), ("z", 2)):
-        cols[f"grm.{axis}"] = moment[j]
+    cols.update(_wrench_columns("", dyn.ground_force, dyn.ground_moment, n))
     cols.update(_contact_columns(problem, ctx, n))
     zx, zy = zero_moment_point(dyn.ground_force, dyn.ground_moment)
     cols["zmp.x"], cols["zmp.y"] = stack([zx, zy], (n,))
@@ -74,14 +69,11 @@ def trajectory_table(problem: PhaseProblem, x: np.ndarray, s: np.ndarray | None 
 
 def _sample_contact(problem: PhaseProblem, x: np.ndarray, s: np.ndarray) -> np.ndarray | None:
     """Every contact body's wrench at the samples, linear between the solved node values."""
-    from motionspec.compile.contact import sample_table, wrench_table
+    from motionspec.compile.contact import sample_table
 
     if problem.contact is None:
         return None
-    nodes = problem.numeric_context(x)
-    nodes._dynamics(0)
-    table = wrench_table(problem.contact, nodes._wrenches["all"], len(problem.s_nodes))
-    return sample_table(problem.contact, problem.s_nodes, table, s)
+    return sample_table(problem.contact, problem.s_nodes, problem.numeric_context(x).wrench_table(), s)
 
 
 def _contact_columns(problem: PhaseProblem, ctx: NumericPhaseContext, n: int) -> dict[str, np.ndarray]:
@@ -89,18 +81,22 @@ def _contact_columns(problem: PhaseProblem, ctx: NumericPhaseContext, n: int) ->
     (on the floor; NaN where the body carries less than 0.1 % of the weight)."""
     if problem.contact is None:
         return {}
-    ctx._dynamics(0)
     cols = {}
-    for body, wrench in ctx._wrenches["all"].items():
-        force = stack(wrench.force, (n,))
-        moment = stack(wrench.moment, (n,))
-        for axis, j in (("x", 0), ("y", 1), ("z", 2)):
-            cols[f"grf.{body}.{axis}"] = force[j]
-        for axis, j in (("x", 0), ("y", 1), ("z", 2)):
-            cols[f"grm.{body}.{axis}"] = moment[j]
-        loaded = force[2] > 1e-3 * problem.contact.weight  # a centre of pressure of almost no force is noise
-        fz = np.where(loaded, force[2], 1.0)
-        cols[f"cop.{body}.x"] = np.where(loaded, -moment[1] / fz, np.nan)
-        cols[f"cop.{body}.y"] = np.where(loaded, moment[0] / fz, np.nan)
+    for body, wrench in ctx.contact_wrenches().items():
+        cols.update(_wrench_columns(f".{body}", wrench.force, wrench.moment, n))
+        fz, mx, my = cols[f"grf.{body}.z"], cols[f"grm.{body}.x"], cols[f"grm.{body}.y"]
+        loaded = fz > 1e-3 * problem.contact.weight  # a centre of pressure of almost no force is noise
+        safe = np.where(loaded, fz, 1.0)
+        cols[f"cop.{body}.x"] = np.where(loaded, -my / safe, np.nan)
+        cols[f"cop.{body}.y"] = np.where(loaded, mx / safe, np.nan)
         cols[f"cop.{body}.z"] = np.where(loaded, 0.0, np.nan)
+    return cols
+
+
+def _wrench_columns(suffix: str, force, moment, n: int) -> dict[str, np.ndarray]:
+    """grf<suffix>.{x,y,z} and grm<suffix>.{x,y,z} of one wrench (the total: suffix ''; a body: '.<body>')."""
+    cols = {}
+    for kind, vec in (("grf", force), ("grm", moment)):
+        for axis, value in zip("xyz", stack(vec, (n,))):
+            cols[f"{kind}{suffix}.{axis}"] = value
     return cols
