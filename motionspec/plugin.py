@@ -17,7 +17,10 @@ Contents:
 * parameter pieces and helpers the built-ins use: ``PhaseTime``/``fraction``,
   ``Window``/``nodes_in``/``check_window``, ``check_dofs``, ``check_points``,
   ``unknown_names``, ``dof_quantity``, ``BetweenNodes``/``limit_rows`` (bounds that
-  hold between the nodes too).
+  hold between the nodes too);
+* inverse kinematics of a task posture: ``PostureGoal``, ``solve_posture``,
+  ``PostureNotFound`` (``motionspec.skeleton.ik``), and the subject's
+  ``landmarks``/``standing_pose`` (``motionspec.skeleton.landmarks``).
 """
 
 from __future__ import annotations
@@ -43,15 +46,19 @@ from motionspec.registry.routes import SolverCapabilities, SolverPlugin, Transcr
 from motionspec.registry.types import (
     Context, Expression, GroundContactInfo, HeldLoad, MathOps, PhaseInfo, Scalar, Vec3,
 )
+from motionspec.skeleton.ik import PostureGoal, PostureNotFound, PostureSolution, solve_posture
+from motionspec.skeleton.landmarks import landmarks, standing_pose
 from motionspec.skeleton.model import Body, Joint, JointKind, Point, Skeleton
 
 __all__ = [
     "BetweenNodes", "Body", "ConstraintTerm", "Context", "CostTerm", "Expression", "GroundContactInfo", "HeldLoad",
     "Issue", "Joint", "JointKind",
-    "MathOps", "PhaseInfo", "PhaseTime", "Plugin", "PluginParams", "Point", "PointState", "Row", "Scalar", "Scenery",
+    "MathOps", "PhaseInfo", "PhaseTime", "Plugin", "PluginParams", "Point", "PointState", "PostureGoal",
+    "PostureNotFound", "PostureSolution", "Row", "Scalar", "Scenery",
     "Skeleton", "SkeletonPreset", "SolverCapabilities", "SolverPlugin", "TranscriptionPlugin", "Vec3", "Window",
     "check_dofs", "check_points", "check_window",
-    "dof_quantity", "fraction", "limit_rows", "nodes_in", "unknown_names",
+    "dof_quantity", "fraction", "landmarks", "limit_rows", "nodes_in", "solve_posture", "standing_pose",
+    "unknown_names",
 ]
 
 # ------------------------------------------------------------------ times

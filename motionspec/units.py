@@ -3,15 +3,20 @@
 A spec may write ``10 deg``, ``0.17 rad``, ``175 cm``, ``1.2 s``, ``10.16 kg``;
 inside motionspec everything is SI (rad, m, kg, s, N, N m).  A bare number is
 taken as already SI.  Parsing uses pint; its registry is built on first use so
-that importing motionspec stays fast.
+that importing motionspec stays fast.  While a spec is loaded, a quantity may
+also be an expression of the subject's landmarks and the spec's named
+quantities (``0.274 stature``, ``toe_x + 8 cm``; ``motionspec.spec.quantities``):
+the validation context carries them.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import re
 from functools import lru_cache
 from pathlib import Path
+from collections.abc import Mapping
 from typing import Annotated, Any
 
 from pydantic import AfterValidator, BeforeValidator, WithJsonSchema
@@ -63,13 +68,49 @@ def registry():
     return pint.UnitRegistry()
 
 
-def to_si(value: Any, si_unit: str) -> float:
-    """Convert a number or a '<number> <unit>' string to a finite float in ``si_unit``.
+def to_si(value: Any, si_unit: str, references: Mapping[str, Any] | None = None) -> float:
+    """Convert a number, a '<number> <unit>' string or an expression of ``references`` to a finite float in ``si_unit``.
 
     NaN, infinities and magnitudes above ``MAX_MAGNITUDE[si_unit]`` are refused
     here, the one place every physical quantity of a spec passes through.
+    ``references`` (name -> pint quantity: landmarks, load size, the spec's
+    ``quantities:``) are the names an expression such as ``toe_x + 8 cm`` may use.
     """
-    return _bounded(_convert(value, si_unit), value, si_unit)
+    if uses_references(value, references):
+        return _bounded(_expression_si(value, si_unit, references), value, si_unit)
+    try:
+        return _bounded(_convert(value, si_unit), value, si_unit)
+    except ValueError as exc:
+        if not isinstance(value, str) or "registry" not in str(exc) or references is None:
+            raise
+        note = unavailable_note(references)
+        if note:
+            raise ValueError(str(exc) + note) from None
+        unknown = next((n for n in sorted(names_in(value)) if n not in registry()), None)
+        if unknown is None:
+            raise
+        raise ValueError(f"unknown name {unknown!r} in {value!r}: not a unit, landmark or quantity of this spec; "
+                         f"{_suggest(unknown, references)}") from None
+
+
+def _expression_si(text: str, si_unit: str, references) -> float:
+    """An expression over landmarks and named quantities in ``si_unit``."""
+    import pint
+
+    quantity = evaluate(text, references)
+    try:
+        return float(quantity.to(si_unit).magnitude)
+    except pint.errors.DimensionalityError:
+        raise ValueError(
+            f"{text!r} is not {_NAMES[si_unit]} (it evaluates to {quantity:~.4g}); "
+            f"write an expression with the units of {_NAMES[si_unit]}, for example {_EXAMPLES[si_unit]!r}"
+        ) from None
+
+
+def references_of(info) -> Mapping[str, Any] | None:
+    """The reference names of the spec being validated (``info.context``), if any."""
+    context = getattr(info, "context", None) or {}
+    return context.get(CONTEXT_KEY)
 
 
 def _bounded(si: float, given: Any, si_unit: str) -> float:
@@ -127,13 +168,31 @@ _SYMBOLS = {
 
 def _quantity(si_unit: str, symbol: str):
     schema = {
-        "anyOf": [
-            {"type": "number"},
-            {"type": "string", "pattern": r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[^\s\d].*$"},
-        ],
-        "description": f"{_NAMES[si_unit].capitalize()}: a number in {symbol} (SI) or a string with units, e.g. {_EXAMPLES[si_unit]!r}",
+        "anyOf": [{"type": "number"}, {"type": "string", "minLength": 1}],
+        "description": f"{_NAMES[si_unit].capitalize()}: a number in {symbol} (SI), a string with units, e.g. "
+                       f"{_EXAMPLES[si_unit]!r}, or an expression of landmarks and named quantities "
+                       "(e.g. '0.27 stature', 'toe_x + 8 cm')",
     }
-    return Annotated[float, BeforeValidator(lambda v: to_si(v, si_unit)), WithJsonSchema(schema)]
+    return Annotated[float, BeforeValidator(lambda v, info: to_si(v, si_unit, references_of(info))),
+                     WithJsonSchema(schema)]
+
+
+def _resolved_dof_value(value: Any, info) -> Any:
+    """A DOF value (angle or length, read later per joint): an expression over references becomes SI text."""
+    references = references_of(info)
+    if not uses_references(value, references):
+        return value
+    quantity = evaluate(value, references).to_base_units()
+    return f"{float(quantity.magnitude)!r} {quantity.units}"
+
+
+DofValue = Annotated[
+    str | float,
+    BeforeValidator(_resolved_dof_value),
+    WithJsonSchema({"anyOf": [{"type": "number"}, {"type": "string", "minLength": 1}],
+                    "description": "A joint value: an angle ('35 deg') for a revolute DOF, a length ('0.93 m') "
+                                   "for a prismatic one, or an expression of landmarks ('hip_height')."}),
+]
 
 
 Angle = _quantity("radian", "rad")
@@ -146,6 +205,90 @@ AngularVelocity = _quantity("radian / second", "rad/s")
 Velocity = _quantity("meter / second", "m/s")
 Acceleration = _quantity("meter / second ** 2", "m/s^2")
 AngularAcceleration = _quantity("radian / second ** 2", "rad/s^2")
+
+
+# ------------------------------------------------------------------ expressions of named quantities
+CONTEXT_KEY = "references"  # the validation-context key of a spec's reference names
+NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+class References(dict):
+    """Reference name -> pint quantity.
+
+    ``user`` lists the spec's own ``quantities:`` names in order, ``failed``
+    those that could not be evaluated (their own diagnostic says why; a use
+    of them elsewhere says so instead of "not defined"); ``available`` is
+    False when the skeleton or load section is itself invalid, so no
+    landmark is known.
+    """
+
+    user: tuple[str, ...] = ()
+    failed: frozenset[str] = frozenset()
+    available: bool = True
+
+    def resolved_user(self) -> dict[str, dict[str, Any]]:
+        """The spec's quantities as {name: {value, unit}} in SI base units (for summary.json)."""
+        out = {}
+        for name in self.user:
+            q = self[name].to_base_units()
+            out[name] = {"value": float(q.magnitude), "unit": f"{q.units:~}" or "1"}
+        return out
+
+
+def names_in(text: str) -> set[str]:
+    """The identifiers an expression uses."""
+    return set(NAME.findall(text))
+
+
+def evaluate(value: Any, refs: Mapping[str, Any]):
+    """The pint quantity of an expression over ``refs`` (a number is dimensionless); ValueError with a hint."""
+    import pint
+
+    if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+        raise ValueError(f"expected an expression such as '0.27 stature', got {type(value).__name__}; "
+                         "write a number with a unit or an expression of landmarks")
+    if not isinstance(value, str):
+        return registry().Quantity(float(value))
+    broken = sorted(names_in(value) & set(getattr(refs, "failed", ())))
+    if broken:
+        raise ValueError(f"{value!r} uses the quantity {broken[0]!r}, which has an error of its own; "
+                         f"fix 'quantities.{broken[0]}' (reported separately)")
+    used = {name: refs[name] for name in names_in(value) if name in refs}
+    try:
+        result = registry().parse_expression(value, **used)
+    except pint.errors.UndefinedUnitError as exc:
+        unknown = str(exc.unit_names[0] if isinstance(exc.unit_names, (list, tuple)) else exc.unit_names)
+        raise ValueError(f"unknown name {unknown!r} in {value!r}; {_suggest(unknown, refs)}") from None
+    except Exception as exc:  # pint's tokenizer raises assorted errors on garbage
+        raise ValueError(f"cannot read {value!r}: {exc}; write e.g. '0.27 stature' or 'toe_x + 8 cm'") from None
+    return result if hasattr(result, "units") else registry().Quantity(float(result))
+
+
+def _suggest(name: str, refs: Mapping[str, Any]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(name, list(refs), n=3, cutoff=0.6)
+    hint = f"did you mean {' or '.join(repr(c) for c in close)}?" if close else "no landmark or quantity is close"
+    return hint + " ('motionspec skeleton landmarks SPEC' lists them with their values)"
+
+
+def uses_references(value: Any, refs: Mapping[str, Any] | None) -> bool:
+    """True when ``value`` is a string that names a landmark, a load dimension or a spec quantity."""
+    if not isinstance(value, str) or refs is None:
+        return False
+    names = names_in(value)
+    return not names.isdisjoint(refs) or not names.isdisjoint(getattr(refs, "failed", ()))
+
+
+UNAVAILABLE_NOTE = ("; if it names a landmark or the load's size: those are unknown until the skeleton and load "
+                    "sections are valid (fix their errors first)")
+
+
+def unavailable_note(refs: Any) -> str:
+    """A note for a quantity that could not be read while no landmark is known (invalid skeleton or load)."""
+    if refs is not None and not getattr(refs, "available", True):
+        return UNAVAILABLE_NOTE
+    return ""
 
 
 # ------------------------------------------------------------------ files a spec names

@@ -3,17 +3,17 @@
 # three carrying steps, a final transition step) and set it on a 0.5 m table.
 #
 # Given data not in the paper's text are assumptions, marked "assumed" below:
-#   step length 0.48 m  (five steps over "about 2.4 m": the feet end 4 x 0.48 = 1.92 m ahead, the box travels
-#                        about 2.1 m from the floor to the table)
+#   step length 0.2736 x stature = 0.48 m for the paper's subject (five steps over "about 2.4 m": the feet end
+#                        4 x 0.48 = 1.92 m ahead, the box travels about 2.1 m from the floor to the table)
 #   step time 0.50 s    (0.96 m/s, a typical loaded walking speed)
 #   double support 10 % of a carrying step (25 % in the transitions), mid-swing at 60 % of the step
 #   (knee flexion, eq. 17: 60 +- 10 deg)
 #   carrying posture: the upper body at the lift's end posture (lumbar 8, shoulder 5, elbow 67 deg)
-#   boundary postures (lift start/end, unload start/end): inverse kinematics of this skeleton for the box
-#         and foot targets below, nearest to the postures of the earlier hip-centred spine joint, box clear
-#         of the body, static COM of body + box 2 cm inside the foot; `python specs/boundary_postures.py`
-#   feet: heel 0.23 and ball 0.50 foot lengths behind/in front of the ankle (foot = 0.152 x stature);
-#         with this subject heel -0.0613 m, ball +0.1334 m, toe tip +0.2054 m from the ankle
+#   boundary postures (lift start/end, unload start/end): inverse kinematics of this subject for the box
+#         and foot targets below (posture 'ik'), nearest to the preset's reference postures, box clear
+#         of the body, static COM of body + box 2 cm inside the foot
+#   feet: the landmarks heel_x, ball_x (0.23 and 0.50 foot lengths behind/in front of the ankle, foot =
+#         0.152 x stature; with this subject heel -0.0613 m, ball +0.1334 m, toe tip +0.2054 m)
 version: 1
 name: box_delivery_2d
 description: Lift, transition step, three carrying steps, transition step, unload (paper 000, Figure 3).
@@ -21,6 +21,20 @@ description: Lift, transition step, three carrying steps, transition step, unloa
 skeleton:
   preset: sagittal-14dof
   subject: {stature: 175.46 cm, mass: 71.77 kg, sex: male}   # paper 000, Section 3.1
+
+# The task relative to the subject (docs/subjects.md); values for 175.46 cm in comments.
+# The table is where it is (world coordinates); the box on the floor, the waist and the steps follow the subject.
+quantities:
+  step: 0.2736 stature                            # assumed step length (0.48 m)
+  walking_speed: step / (0.5 s)                   # one step per carry phase (0.96 m/s)
+  box_floor_x: toe_x + 0.5 load_depth + 7.5 cm    # 7.5 cm in front of the toe tips (0.40 m)
+  box_floor_z: 0.5 load_height                    # on the floor (0.13 m)
+  box_waist_x: 0.1995 stature                     # (0.35 m)
+  box_waist_z: 0.5414 stature                     # waist height, 2 cm above the hip-joint centres (0.95 m)
+  table_top: 0.5 m
+  table_edge_x: 0.36 m
+  box_table_x: 0.50 m                             # 2 cm past the table's edge
+  box_table_z: table_top + 0.5 load_height        # resting on it (0.63 m)
 
 load:
   name: box
@@ -47,37 +61,33 @@ phases:
       - name: foot_contact                                # eq. 12
         params:
           targets:
-            - {point: heel_r, x: -0.0613 m}
-            - {point: ball_r, x: 0.1334 m}
-            - {point: heel_l, x: -0.0613 m}
-            - {point: ball_l, x: 0.1334 m}
+            - {point: heel_r, x: heel_x}
+            - {point: ball_r, x: ball_x}
+            - {point: heel_l, x: heel_x}
+            - {point: ball_l, x: ball_x}
       - {name: ground_clearance}                          # eq. 13
       - {name: zmp_in_support, params: {rear: heel_r, front: toe_r, margin: 1 cm}}   # eq. 14
       - {name: box_body_clearance}                        # eq. 15
       - name: load_position
         label: box_on_floor
-        params: {at: start, x: 0.40 m, z: 0.13 m}
+        params: {at: start, x: box_floor_x, z: box_floor_z}
       - name: load_position
         label: box_at_waist
-        params: {at: end, x: 0.35 m, z: 0.95 m, tolerance: 2 cm}
-      - name: posture                                     # eq. 16; specs/boundary_postures.py (trunk 89 deg)
-        params:
+        params: {at: end, x: box_waist_x, z: box_waist_z, tolerance: 2 cm}
+      - name: posture                                     # eq. 16: inverse kinematics of the task for this
+        params:                                           # subject (docs/lift.md, "Postures from the task")
           at: start
-          values: {pelvis_tilt: 47 deg, lumbar: 42 deg, shoulder: 88 deg, elbow: 15 deg, hip_r: 104 deg,
-                   knee_r: 87 deg, ankle_r: 30 deg, mtp_r: 0 deg, hip_l: 104 deg, knee_l: 87 deg,
-                   ankle_l: 30 deg, mtp_l: 0 deg}
+          ik: {x: box_floor_x, z: box_floor_z, reference: squat}
       - name: posture
         label: posture_end
         params:
           at: end
-          values: {pelvis_tilt: 1 deg, lumbar: 8 deg, shoulder: 5 deg, elbow: 67 deg, hip_r: 2 deg,
-                   knee_r: 4 deg, ankle_r: 3 deg, mtp_r: 0 deg, hip_l: 2 deg, knee_l: 4 deg,
-                   ankle_l: 3 deg, mtp_l: 0 deg}
+          ik: {x: box_waist_x, z: box_waist_z, reference: stand_holding}
       - {name: rest, params: {at: [start]}}               # the box rests on the floor at the grip
 
   # ---------------------------------------------------------------------------------- transition 1
   transition_1:
-    description: From standing to the carrying gait - the left foot steps 0.48 m forward (Section 4.3).
+    description: From standing to the carrying gait - the left foot steps one step forward (Section 4.3).
     # assumed: 0.8 s - starting from the feet together, the body needs about that long to reach walking
     # speed with the ZMP under the stance foot (inverted-pendulum estimate; 0.6 s is infeasible)
     duration: 0.8 s
@@ -109,18 +119,18 @@ phases:
       - name: foot_contact
         label: stance_right
         params:
-          targets: [{point: heel_r, x: -0.0613 m}, {point: ball_r, x: 0.1334 m}]
+          targets: [{point: heel_r, x: heel_x}, {point: ball_r, x: ball_x}]
           during: [0, 0.8]
       - name: foot_contact
         label: right_heel_off
-        params: {targets: [{point: ball_r, x: 0.1334 m}], during: [0.8, 1]}
+        params: {targets: [{point: ball_r, x: ball_x}], during: [0.8, 1]}
       - name: foot_contact
         label: left_push_off
-        params: {targets: [{point: ball_l, x: 0.1334 m}], during: [0, 0.25]}
+        params: {targets: [{point: ball_l, x: ball_x}], during: [0, 0.25]}
       - name: foot_contact                                # lands flat at s = 0.9: double support into the carry
         label: left_landing
         params:
-          targets: [{point: heel_l, x: 0.4187 m}, {point: ball_l, x: 0.6134 m}]
+          targets: [{point: heel_l, x: heel_x + step}, {point: ball_l, x: ball_x + step}]
           during: [0.9, 1]
       - {name: ground_clearance}
       # eq. 14 (ZMP in the support) follows from ground_contact here: each foot's centre of pressure stays in
@@ -154,18 +164,18 @@ phases:
       - name: foot_contact
         label: stance_left
         params:
-          targets: [{point: heel_l, x: -0.0613 m}, {point: ball_l, x: 0.1334 m}]
+          targets: [{point: heel_l, x: heel_x}, {point: ball_l, x: ball_x}]
           during: [0, 0.6]
       - name: foot_contact
         label: left_heel_off
-        params: {targets: [{point: ball_l, x: 0.1334 m}], during: [0.6, 1]}
+        params: {targets: [{point: ball_l, x: ball_x}], during: [0.6, 1]}
       - name: foot_contact
         label: right_push_off
-        params: {targets: [{point: ball_r, x: -0.3466 m}], during: [0, 0.1]}
+        params: {targets: [{point: ball_r, x: ball_x - step}], during: [0, 0.1]}
       - name: foot_contact
         label: right_landing
         params:
-          targets: [{point: heel_r, x: 0.4187 m}, {point: ball_r, x: 0.6134 m}]
+          targets: [{point: heel_r, x: heel_x + step}, {point: ball_r, x: ball_x + step}]
           during: [1, 1]
       - {name: ground_clearance}                          # eq. 13; eq. 14 follows from ground_contact
       - {name: box_body_clearance}                        # eq. 15
@@ -180,7 +190,7 @@ phases:
         params: {limits: {trunk_pitch: [-10 deg, 10 deg], pelvis_pitch: [-10 deg, 10 deg]}}
       - name: tracking                                    # the measured walking speed (assumed 0.96 m/s) +- 25 %
         label: walking_speed
-        params: {values: {pelvis_tx: 0.96 m/s}, tolerance: 0.24 m/s, quantity: qd}
+        params: {values: {pelvis_tx: walking_speed}, tolerance: 0.25 walking_speed, quantity: qd}
 
   # --------------------------------------------------------------------------------- transition 2
   transition_2:
@@ -207,14 +217,14 @@ phases:
       - name: foot_contact                                # right foot, just landed, flat at x = 0
         label: stance_right
         params:
-          targets: [{point: heel_r, x: -0.0613 m}, {point: ball_r, x: 0.1334 m}]
+          targets: [{point: heel_r, x: heel_x}, {point: ball_r, x: ball_x}]
       - name: foot_contact                                # left foot pushes off one step behind...
         label: left_push_off
-        params: {targets: [{point: ball_l, x: -0.3466 m}], during: [0, 0.25]}
+        params: {targets: [{point: ball_l, x: ball_x - step}], during: [0, 0.25]}
       - name: foot_contact                                # ...and lands beside the right
         label: left_landing
         params:
-          targets: [{point: heel_l, x: -0.0613 m}, {point: ball_l, x: 0.1334 m}]
+          targets: [{point: heel_l, x: heel_x}, {point: ball_l, x: ball_x}]
           during: [1, 1]
       - {name: ground_clearance}                          # eq. 14 follows from ground_contact
       - {name: box_body_clearance}
@@ -236,33 +246,29 @@ phases:
       - name: foot_contact
         params:
           targets:
-            - {point: heel_r, x: -0.0613 m}
-            - {point: ball_r, x: 0.1334 m}
-            - {point: heel_l, x: -0.0613 m}
-            - {point: ball_l, x: 0.1334 m}
+            - {point: heel_r, x: heel_x}
+            - {point: ball_r, x: ball_x}
+            - {point: heel_l, x: heel_x}
+            - {point: ball_l, x: ball_x}
       - {name: ground_clearance}
       - {name: zmp_in_support, params: {rear: heel_r, front: toe_r, margin: 1 cm}}
       - {name: box_body_clearance}
       - name: load_position
         label: box_at_waist
-        params: {at: start, x: 0.35 m, z: 0.95 m, tolerance: 2 cm}
+        params: {at: start, x: box_waist_x, z: box_waist_z, tolerance: 2 cm}
       - name: load_position                               # on the table: bottom at 0.5 m, 2 cm past its edge
         label: box_on_table
-        params: {at: end, x: 0.50 m, z: 0.63 m, tolerance: 5 mm}
-      - {name: box_table_clearance, params: {edge_x: 0.36 m, top_z: 0.5 m}}
+        params: {at: end, x: box_table_x, z: box_table_z, tolerance: 5 mm}
+      - {name: box_table_clearance, params: {edge_x: table_edge_x, top_z: table_top}}
       - name: posture                                     # eq. 16: standing, as at the end of the lift
         params:
           at: start
-          values: {pelvis_tilt: 1 deg, lumbar: 8 deg, shoulder: 5 deg, elbow: 67 deg, hip_r: 2 deg,
-                   knee_r: 4 deg, ankle_r: 3 deg, mtp_r: 0 deg, hip_l: 2 deg, knee_l: 4 deg,
-                   ankle_l: 3 deg, mtp_l: 0 deg}
+          ik: {x: box_waist_x, z: box_waist_z, reference: stand_holding}
       - name: posture                                     # inverse kinematics for the box on the table
         label: posture_end
         params:
           at: end
-          values: {pelvis_tilt: 29 deg, lumbar: 25 deg, shoulder: 50 deg, elbow: 42 deg, hip_r: 52 deg,
-                   knee_r: 39 deg, ankle_r: 16 deg, mtp_r: 0 deg, hip_l: 52 deg, knee_l: 39 deg,
-                   ankle_l: 16 deg, mtp_l: 0 deg}
+          ik: {x: box_table_x, z: box_table_z, reference: semi_squat}
       - {name: rest, params: {at: [end]}}                 # the box comes to rest on the table
 
 graph:

@@ -14,6 +14,14 @@ skeleton:
     mass: 71.77 kg
     sex: male
 
+# Where the box is, relative to this subject (docs/subjects.md): a shorter person's
+# box sits nearer and their waist lower.  The values for the paper's mean subject are in the comments.
+quantities:
+  box_floor_x: toe_x + 0.5 load_depth + 7.5 cm   # 7.5 cm between the toe tips and the box (0.40 m)
+  box_floor_z: 0.5 load_height                    # on the floor (0.13 m)
+  box_waist_x: 0.1995 stature                     # 0.35 m in front of the ankles
+  box_waist_z: 0.5414 stature                     # waist height, 2 cm above the hip-joint centres (0.95 m)
+
 load:
   # Paper 000, Fig. 2c: 10.16 kg with the external load.  The box dimensions are not given in the
   # text; assumed equal to the box of paper 002 (0.34 x 0.24 x 0.26 m).
@@ -50,66 +58,42 @@ phases:
       - name: torque_limits           # eq. 11
       - name: foot_contact            # eq. 12: both feet flat, ankles at x = 0 (the paper's measured footprint)
         params:
-          # Heel and ball positions of this skeleton standing with the ankles at x = 0:
-          # heel 0.23 and ball 0.50 foot lengths behind/in front of the ankle (foot = 0.152 x stature).
+          # heel and ball where this subject stands with the ankles at x = 0 (landmarks: 0.23 and 0.50 foot
+          # lengths behind/in front of the ankle, foot = 0.152 x stature; -6.13 and +13.34 cm for 175.46 cm)
           targets:
-            - {point: heel_r, x: -0.0613 m}
-            - {point: ball_r, x: 0.1334 m}
-            - {point: heel_l, x: -0.0613 m}
-            - {point: ball_l, x: 0.1334 m}
+            - {point: heel_r, x: heel_x}
+            - {point: ball_r, x: ball_x}
+            - {point: heel_l, x: heel_x}
+            - {point: ball_l, x: ball_x}
           tolerance: 2 mm
       - name: ground_clearance        # eq. 13: toes (and every other contact point) not below the floor
       - name: zmp_in_support          # eq. 14: both feet coincide in the sagittal plane
         params: {rear: heel_r, front: toe_r, margin: 1 cm}
       - name: box_body_clearance      # eq. 15: circles at hip, thigh, knee, shank, ankle, low/high spine
-      - name: load_position           # the box starts on the floor: centre 0.40 m ahead of the ankles, 0.13 m up
+      - name: load_position           # the box starts on the floor in front of the toes
         label: box_on_floor
-        params: {at: start, x: 0.40 m, z: 0.13 m, tolerance: 1 cm}
+        params: {at: start, x: box_floor_x, z: box_floor_z, tolerance: 1 cm}
       - name: load_position           # ... and ends at waist height
         label: box_at_waist
-        params: {at: end, x: 0.35 m, z: 0.95 m, tolerance: 2 cm}
+        params: {at: end, x: box_waist_x, z: box_waist_z, tolerance: 2 cm}
       - name: posture                 # eq. 16 at t = 0, epsilon = 10 deg
-        # Start posture: not tabulated in the paper; computed by inverse kinematics of this skeleton for
-        # the box centre 0.40 m in front of the ankles and 0.13 m high (box on the floor), feet flat, box
-        # clear of the body, static COM of body + box 2 cm inside the foot, nearest to a squat-stoop with
-        # knee flexion ~85 deg and ankle dorsiflexion ~25 deg: `python specs/boundary_postures.py`.
-        # The trunk pitches 89 deg forward in the world (pelvis_tilt + lumbar).
+        # Start posture: not tabulated in the paper; computed for this subject by inverse kinematics of the
+        # task (docs/lift.md, "Postures from the task"): the box centre at the grip, feet flat where they stand,
+        # the box clear of the body, the static COM of body + box 2 cm inside the feet, nearest to the preset's
+        # 'squat' (a squat-stoop, knees ~85 deg).  For 175.46 cm: trunk 89 deg forward in the world, hips 104,
+        # knees 87, ankles 30 deg ('motionspec skeleton landmarks specs/lift_2d.yaml' prints it).
         params:
           at: start
           tolerance: 10 deg
-          values:
-            pelvis_tilt: 47 deg
-            lumbar: 42 deg
-            shoulder: 88 deg
-            elbow: 15 deg
-            hip_r: 104 deg
-            knee_r: 87 deg
-            ankle_r: 30 deg
-            mtp_r: 0 deg
-            hip_l: 104 deg
-            knee_l: 87 deg
-            ankle_l: 30 deg
-            mtp_l: 0 deg
+          ik: {x: box_floor_x, z: box_floor_z, reference: squat}
       - name: posture                 # eq. 16 at t = T
         label: posture_end
-        # End posture: upright, box centre 0.35 m in front of the ankles at 0.95 m (waist height),
-        # again from inverse kinematics of this skeleton (specs/boundary_postures.py).
+        # End posture: upright holding the box at the waist, again by inverse kinematics (reference
+        # 'stand_holding'; lumbar 8, shoulder 5, elbow 67 deg for every stature of the sweep test).
         params:
           at: end
           tolerance: 10 deg
-          values:
-            pelvis_tilt: 1 deg
-            lumbar: 8 deg
-            shoulder: 5 deg
-            elbow: 67 deg
-            hip_r: 2 deg
-            knee_r: 4 deg
-            ankle_r: 3 deg
-            mtp_r: 0 deg
-            hip_l: 2 deg
-            knee_l: 4 deg
-            ankle_l: 3 deg
-            mtp_l: 0 deg
+          ik: {x: box_waist_x, z: box_waist_z, reference: stand_holding}
       - name: rest                    # the box rests on the floor at the grip and is held still at the end:
         params: {at: [start, end]}    # every q-dot = 0 (not in the paper's Table 1; see docs/lift.md)
 

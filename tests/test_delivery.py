@@ -1,4 +1,9 @@
-"""The complete 2D box delivery (paper 000): solved sequentially, stitched, and checked physically."""
+"""The complete 2D box delivery (paper 000): solved, stitched, and checked physically.
+
+Every check runs on the bundled subject (paper 000's mean participant); with ``pytest -m study``
+also on statures 155, 175 and 190 cm of both sexes (issue 10, item 6: about 4 minutes each, so
+not part of the default run; docs/subjects.md has the measured results).
+"""
 
 from __future__ import annotations
 
@@ -21,15 +26,34 @@ def _read_stitched(path):
     return table, table.pop("phase")
 
 
-@pytest.fixture(scope="module")
-def delivery(tmp_path_factory, run_cli):
+def _subjects():
+    from test_subject_scaling import SUBJECTS, subject_id, subject_overrides
+
+    yield pytest.param((), id="paper-subject")
+    for case in SUBJECTS:
+        yield pytest.param(tuple(subject_overrides(*case)), id=subject_id(case), marks=pytest.mark.study)
+
+
+@pytest.fixture(scope="module", params=list(_subjects()))
+def delivery(request, tmp_path_factory, run_cli):
+    overrides = request.param
     out = tmp_path_factory.mktemp("delivery") / "out"
     cache = tmp_path_factory.mktemp("cache")
-    result = run_cli("solve", str(SPEC), "-o", str(out), "-q", env={"MOTIONSPEC_CACHE_DIR": str(cache)})
+    args = [a for o in overrides for a in ("--set", o)]
+    result = run_cli("solve", str(SPEC), "-o", str(out), "-q", *args, env={"MOTIONSPEC_CACHE_DIR": str(cache)},
+                     timeout=1200)
     assert result.returncode == 0, result.stdout + result.stderr
     summary = json.loads((out / "summary.json").read_text())
     table, phases = _read_stitched(out / "trajectory.csv")
     return out, summary, table, phases
+
+
+def _task(summary):
+    """The spec as solved (the subject of the summary)."""
+    from motionspec.spec.loader import load_spec
+
+    subject = summary["subject"]
+    return load_spec(SPEC, [f"skeleton.subject.{key}={value}" for key, value in subject.items()])
 
 
 def test_all_five_phases_are_optimal(delivery):
@@ -56,9 +80,11 @@ def test_seams_are_continuous_in_q_and_qd(delivery):
         assert seam["max_jump"]["qd"] < 1e-6, seam
     dt = np.diff(table["time"])
     assert (dt > 0).all()
-    # five steps: the left foot 0.48 m, then 0.96 m per foot each step after -> both feet 4 x 0.48 m ahead
+    # five steps: the left foot one step (0.48 m for the paper's subject), then two per foot each step after ->
+    # both feet 4 steps ahead
+    step = summary["quantities"]["step"]["value"]
     for side in "rl":
-        assert table[f"heel_{side}.x"][-1] - table[f"heel_{side}.x"][0] == pytest.approx(4 * 0.48, abs=0.01)
+        assert table[f"heel_{side}.x"][-1] - table[f"heel_{side}.x"][0] == pytest.approx(4 * step, abs=0.01)
 
 
 def test_feet_never_below_the_floor(delivery):
@@ -90,13 +116,12 @@ def test_contact_rows_hold_at_every_node(delivery):
 
 def test_every_foot_obeys_contact_physics_at_every_sample(delivery):
     from motionspec.skeleton.build import build_skeleton
-    from motionspec.spec.loader import load_spec
 
-    _, _, table, _ = delivery
+    _, summary, table, _ = delivery
     # Between the nodes, where one foot alone is on the floor just before the other lands, the whole reaction's
     # centre of pressure runs up to 1.6 cm past that foot (the rows hold at the nodes; the plausibility report
     # warns; 'ground_contact.between_nodes' closes it but the delivery's NLP then stops at 1000 iterations).
-    assert_contact_physics(table, build_skeleton(load_spec(SPEC).skeleton), mu=0.5, cop_tolerance=0.02)
+    assert_contact_physics(table, build_skeleton(_task(summary).skeleton), mu=0.5, cop_tolerance=0.02)
 
 
 def test_seams_continue_the_motion_and_the_ground_reaction(delivery):
@@ -141,10 +166,9 @@ def test_stitched_torques_match_mujoco(delivery):
     """tau.* of the stitched motion = MuJoCo inverse dynamics minus J^T of the box and every foot's wrench."""
     mujoco = pytest.importorskip("mujoco")
     from motionspec.skeleton.build import build_load, build_skeleton
-    from motionspec.spec.loader import load_spec
 
-    _, _, table, _ = delivery
-    task = load_spec(SPEC)
+    _, summary, table, _ = delivery
+    task = _task(summary)
     sk = build_skeleton(task.skeleton)
     box = build_load(task.load, sk)
     model = mujoco.MjModel.from_xml_string(sk.to_mjcf())

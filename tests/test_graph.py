@@ -20,8 +20,9 @@ TWO_PHASES = (SPECS / "lift_2d.yaml").read_text().replace("\nsolver:", """
     constraints:
       - name: foot_contact
         params:
-          targets: [{point: heel_r, x: -0.0613 m}, {point: ball_r, x: 0.1334 m},
-                    {point: heel_l, x: -0.0613 m}, {point: ball_l, x: 0.1334 m}]
+          targets: [{point: heel_r, x: heel_x}, {point: ball_r, x: ball_x},
+                    {point: heel_l, x: heel_x}, {point: ball_l, x: ball_x}]
+          tolerance: 5 mm   # the lift may end its feet anywhere in its own 2 mm band
       - {name: zmp_in_support, params: {rear: heel_r, front: toe_r}}
 graph:
   edges:

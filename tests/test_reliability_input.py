@@ -347,7 +347,7 @@ def test_no_number_of_a_bundled_spec_may_be_nan_or_infinite(spec, bad):
     data, smap = read_yaml_file(SPECS / spec)
     validate_data(data, smap)  # valid as bundled: each failure below is the replaced number's
     numbers = [(path, unit) for path, unit in _numbers(data) if path[:2] != ("sweep", "couple")]  # expressions
-    assert len(numbers) > 40
+    assert len(numbers) > 25  # the lift's postures come from inverse kinematics, its targets from quantities
     passed = []
     for path, unit in numbers:
         try:

@@ -95,12 +95,19 @@ def test_feet_stay_on_the_floor_and_the_zmp_under_them(solved):
 
 
 def test_start_and_end_postures_within_tolerance(solved):
+    """Every revolute DOF within 10 deg of the posture the spec computes by inverse kinematics."""
+    from motionspec.skeleton.build import build_load, build_skeleton
+    from motionspec.spec.loader import load_spec
+
     _, _, table, _ = solved
-    start = {"lumbar": 42, "hip_r": 104, "knee_r": 87, "elbow": 15}  # specs/lift_2d.yaml
-    end = {"lumbar": 8, "hip_r": 2, "knee_r": 4, "elbow": 67}
-    for values, i in ((start, 0), (end, -1)):
-        for dof, deg in values.items():
-            assert abs(math.degrees(table[f"q.{dof}"][i]) - deg) <= 10.0 + 1e-6
+    task = load_spec(SPECS / "lift_2d.yaml")
+    sk = build_skeleton(task.skeleton)
+    load = build_load(task.load, sk)
+    postures = [t for t in task.phases["lift"].constraints if t.name == "posture"]
+    assert [t.params.at for t in postures] == ["start", "end"]
+    for term, i in zip(postures, (0, -1)):
+        for dof, (target, tolerance) in term.plugin().targets(sk, load).items():
+            assert abs(table[f"q.{dof}"][i] - target) <= tolerance + 1e-6, dof
 
 
 def test_box_rises_from_the_floor(solved):

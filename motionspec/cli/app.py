@@ -488,6 +488,67 @@ def skeleton_show(
         out.print(f"source: {source}", style="dim")
 
 
+@skeleton_app.command("landmarks")
+@handle_errors
+def skeleton_landmarks(
+    spec: SpecArg,
+    set_: SetOpt = None,
+    allow_path: AllowPathOpt = None,
+) -> None:
+    """The landmarks and named quantities a spec's values may use, and its inverse-kinematics postures."""
+    from motionspec.spec.loader import load_spec
+
+    task = load_spec(spec, set_ or (), allow_paths=allow_path or ())
+    out = console()
+    _print_references(out, task)
+    _print_ik_postures(out, task)
+
+
+def _print_references(out, task) -> None:
+    from rich.table import Table
+
+    from motionspec.skeleton.landmarks import describe
+
+    refs = task.references
+    subject = task.skeleton.subject
+    if subject is not None:
+        out.print(f"[bold]subject[/bold]: {subject.stature:.4g} m, {subject.mass:.4g} kg, {subject.sex}")
+    table = Table("name", "value", "meaning", box=None, title="landmarks (standing, ankles at x = 0 for the presets)")
+    for name in sorted(n for n in refs if n not in refs.user):
+        value = refs[name]
+        meaning = "the held load" if name.startswith("load_") else describe(name)
+        table.add_row(name, f"{value:~.4g}", meaning)
+    out.print(table)
+    if refs.user:
+        mine = Table("name", "value (SI)", "written as", box=None, title="quantities of the spec")
+        for name, resolved in refs.resolved_user().items():
+            mine.add_row(name, f"{resolved['value']:.6g} {resolved['unit']}", str(task.quantities[name]))
+        out.print(mine)
+
+
+def _print_ik_postures(out, task) -> None:
+    import math
+
+    from motionspec.skeleton.build import build_load, build_skeleton
+
+    skeleton = build_skeleton(task.skeleton)
+    load = build_load(task.load, skeleton) if task.load is not None else None
+    if skeleton.roles.postures:
+        out.print("reference postures: " + ", ".join(skeleton.roles.postures))
+    for phase_name, phase in task.phases.items():
+        for term in phase.constraints:
+            params = getattr(term, "params", None)
+            if getattr(params, "ik", None) is None:  # a posture term computed by inverse kinematics
+                continue
+            plugin = term.plugin()
+            q = plugin.guess(skeleton, load)[0][1]
+            angles = ", ".join(f"{dof}: {math.degrees(q[dof]):.1f} deg" for dof in skeleton.dof_names
+                               if skeleton.joint(dof).kind.value == "revolute")
+            out.print(f"[bold]{phase_name}.{term.key}[/bold] at {params.at} (ik, reference "
+                      f"{params.ik.reference if isinstance(params.ik.reference, str) else 'given'}): {angles}",
+                      highlight=False)
+
+
 @skeleton_app.command("mjcf")
 @handle_errors
 def skeleton_mjcf(

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from motionspec.compile.contact import ContactModel
+from motionspec.registry.plugin import term_guess
 from motionspec.skeleton.model import Skeleton
 from motionspec.transcription.base import Transcription, node_grid, transcription_for, trapezoid_weights
 
@@ -275,7 +276,7 @@ def initial_parameters(problem: PhaseProblem) -> np.ndarray:
     hints: dict[str, list[tuple[float, float]]] = {d: [] for d in sk.dof_names}
     for term in problem.constraints:
         with term_call(term, problem.name, "guess"):  # also a hint for a DOF the skeleton does not have
-            for s, values in term.plugin.guess(sk):
+            for s, values in term_guess(term.plugin, sk, problem.load):
                 for dof, value in values.items():
                     hints[dof].append((float(s), float(value)))
     default = np.array([_neutral(j) for j in sk.joints])

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict
 
-from motionspec.registry.types import Context, PhaseInfo, Scalar
+from motionspec.registry.types import Context, HeldLoad, PhaseInfo, Scalar
 
 if TYPE_CHECKING:
     from motionspec.skeleton.model import Skeleton
@@ -122,8 +122,10 @@ class Scenery:
 class ConstraintTerm(Plugin):
     """A constraint: ``rows(ctx)`` yields ``Row`` objects (bounds in SI).
 
-    ``guess(skeleton)`` may return [(s, {dof: value})] hints for the initial
-    guess (e.g. prescribed postures); the framework interpolates them.
+    ``guess(skeleton, load)`` may return [(s, {dof: value})] hints for the
+    initial guess (e.g. prescribed postures); the framework interpolates them.
+    ``load`` is the held load (``ctx.load``, None without one); the older
+    one-argument form ``guess(self, skeleton)`` is still called as such.
     ``scenery()`` may return the fixed objects the constraint is about (the
     table a box is set on), which the figures draw; the framework knows no
     plugin by name, so this is how a term's geometry reaches the plots.
@@ -134,7 +136,7 @@ class ConstraintTerm(Plugin):
     def rows(self, ctx: Context) -> Iterable[Row]:
         raise TypeError(f"{type(self).__name__} does not define rows()")
 
-    def guess(self, skeleton: Skeleton) -> list[tuple[float, dict[str, float]]]:  # noqa: ARG002
+    def guess(self, skeleton: Skeleton, load: HeldLoad | None = None) -> list[tuple[float, dict[str, float]]]:  # noqa: ARG002
         return []
 
     def scenery(self) -> list[Scenery]:
@@ -174,6 +176,14 @@ def check_term(plugin: Plugin, phase: PhaseInfo) -> list[Issue]:
     if _positional_arity(method) >= 2:
         return list(method(phase.skeleton, phase))
     return list(method(phase.skeleton))  # type: ignore[call-arg]
+
+
+def term_guess(plugin: ConstraintTerm, skeleton: Skeleton, load: HeldLoad | None) -> list:
+    """``plugin.guess`` with the arguments its signature takes (``(skeleton, load)`` or ``(skeleton)``)."""
+    method = plugin.guess
+    if _positional_arity(method) >= 2:
+        return list(method(skeleton, load))
+    return list(method(skeleton))  # type: ignore[call-arg]
 
 
 def _positional_arity(method: object) -> int:

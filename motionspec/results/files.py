@@ -377,6 +377,17 @@ def write_results(out: Path, task, outcomes: list[PhaseOutcome], total_time: flo
         release_output(out)
 
 
+def _subject_summary(task) -> dict:
+    """The subject (stature m, mass kg, sex) and the spec's named quantities resolved for it (SI)."""
+    out: dict = {}
+    if task.skeleton.subject is not None:
+        out["subject"] = task.skeleton.subject.model_dump(mode="json")
+    references = task.references
+    if references is not None and references.user:
+        out["quantities"] = references.resolved_user()
+    return out
+
+
 def write_contents(directory: Path, task, outcomes: list[PhaseOutcome], total_time: float,
                    spec_path: str | None, stitched=None) -> None:
     """Every result file into ``directory``; ``summary.json`` with the manifest last."""
@@ -392,6 +403,7 @@ def write_contents(directory: Path, task, outcomes: list[PhaseOutcome], total_ti
         "strategy": task.solve.resolved(task),
         "phases": [phase_summary(o, dict(task.phases[o.name].reference)) for o in outcomes],
     }
+    summary.update(_subject_summary(task))
     if stitched is not None:
         summary["timeline"] = [{"slot": label, "start_s": t} for label, t in stitched.boundaries]
         summary["duration_s"] = float(stitched.columns["time"][-1])

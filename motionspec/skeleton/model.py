@@ -141,7 +141,14 @@ class SkeletonRoles:
       (paper figures usually show a few, not all);
     * ``lumbar_joint``: the DOF reported as the lumbar joint (L5/S1), whose moment
       the plausibility report compares with the static one; None when the
-      model has no lumbar joint.
+      model has no lumbar joint;
+    * ``landmark_aliases``: (alias, point) pairs giving everyday names to points
+      for the spec's landmark references (``knuckle`` for ``grip``:
+      ``knuckle_height``; see ``skeleton.landmarks``);
+    * ``postures``: named reference postures (DOF -> value, SI) that an
+      inverse-kinematics posture starts from and stays near (``squat``,
+      ``stand_holding`` ...; see ``skeleton.ik``), so a spec names a style
+      instead of typing angles.
     """
 
     floating_base: tuple[str, ...] = ()
@@ -153,6 +160,8 @@ class SkeletonRoles:
     plot_angles: tuple[str, ...] = ()
     plot_torques: tuple[str, ...] = ()
     lumbar_joint: str | None = None
+    landmark_aliases: tuple[tuple[str, str], ...] = ()
+    postures: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
 
     @property
     def contact_bodies(self) -> tuple[str, ...]:
@@ -415,6 +424,13 @@ def _checked_roles(skeleton: Skeleton, roles: SkeletonRoles) -> SkeletonRoles:
                 raise SkeletonError(f"foot {foot.name!r} names unknown body or point {name!r}")
         if foot.supports and len(foot.supports) != len(foot.bodies):
             raise SkeletonError(f"foot {foot.name!r} needs one support per contact body")
+    for alias, point in roles.landmark_aliases:
+        if point not in skeleton.points:
+            raise SkeletonError(f"landmark alias {alias!r} names unknown point {point!r}")
+    for style, values in roles.postures.items():
+        for dof in values:
+            if dof not in dofs:
+                raise SkeletonError(f"reference posture {style!r} names unknown DOF {dof!r}")
     if roles.forward is not None:
         joint = skeleton.joint(roles.forward)
         if joint.kind is not JointKind.PRISMATIC or joint.parent != WORLD or roles.forward not in roles.floating_base:

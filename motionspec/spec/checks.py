@@ -24,10 +24,16 @@ class PluginFailure(Diagnostic):
     """A problem caused by a plugin's own code, not by the spec: loading the spec then exits 4, not 1."""
 
 
-def semantic_diagnostics(raw: dict, smap: SourceMap, task_model: type[BaseModel]) -> list[Diagnostic]:
-    """Every cross-reference problem in the parts of ``raw`` that are valid on their own."""
+def semantic_diagnostics(raw: dict, smap: SourceMap, task_model: type[BaseModel],
+                         context: dict | None = None) -> list[Diagnostic]:
+    """Every cross-reference problem in the parts of ``raw`` that are valid on their own.
+
+    ``context`` is the validation context of the spec (file access, landmark references); by default the
+    file-access part of ``smap``.
+    """
     out: list[Diagnostic] = []
-    _CONTEXT.update(smap.path_context())  # spec_dir, allow_paths: where files the spec names may be
+    _CONTEXT.clear()
+    _CONTEXT.update(context if context is not None else smap.path_context())
 
     def add(path: PathKey, message: str, hint: str = "") -> None:
         line, col = smap.locate(path)

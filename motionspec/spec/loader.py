@@ -51,6 +51,7 @@ def validate_data(raw: Any, smap: SourceMap, overrides: Sequence[str] = (), *, c
                   allow_paths: PathList = ()) -> TaskSpec:
     from motionspec.spec.errors_pydantic import diagnostics_from_validation
     from motionspec.spec.overrides import apply_overrides
+    from motionspec.spec.quantities import CONTEXT_KEY, spec_references, without_unavailable
     from motionspec.spec.terms import models_for, named_terms, resolve_plugins
 
     if raw is None:
@@ -65,18 +66,23 @@ def validate_data(raw: Any, smap: SourceMap, overrides: Sequence[str] = (), *, c
     raw, override_problems = apply_overrides(raw, overrides, smap)
     plugins, failures = resolve_plugins(named_terms(raw))
     model = models_for(plugins["cost"], plugins["constraint"])
-    diagnostics = list(override_problems)
+    references, quantity_problems = spec_references(raw, smap)
+    diagnostics = list(override_problems) + quantity_problems
+    context = {"plugin_failures": failures, **smap.path_context(), CONTEXT_KEY: references}
     task = None
     try:
-        task = model.model_validate(raw, context={"plugin_failures": failures, **smap.path_context()})
+        task = model.model_validate(raw, context=context)
     except ValidationError as exc:
         diagnostics += diagnostics_from_validation(exc, raw, smap, model)
     if check:
         from motionspec.spec.checks import semantic_diagnostics
 
-        diagnostics += semantic_diagnostics(raw, smap, model)
+        diagnostics += semantic_diagnostics(raw, smap, model, context)
+    if not references.available:
+        diagnostics = without_unavailable(diagnostics) or diagnostics
     if task is not None:
         task._source = smap
+        task._references = references
         if check and not diagnostics:
             diagnostics += _graph_diagnostics(task)
     if diagnostics or task is None:

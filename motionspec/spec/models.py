@@ -633,6 +633,12 @@ class TaskSpec(Strict):
     description: str = Field("", description="Free text: the task, its sources and assumptions.")
     skeleton: SkeletonSpec = Field(description="Who moves: a preset scaled to a subject, or an inline tree.")
     load: LoadSpec | None = Field(None, description="What the hands hold; omit for no load.")
+    quantities: dict[str, str | float] = Field(
+        default_factory=dict,
+        description="Named quantities the rest of the spec may use by name, evaluated in order: expressions of the "
+                    "subject's landmarks (stature, foot_length, knuckle_height, toe_x ...; 'motionspec skeleton "
+                    "landmarks SPEC' lists them), the load's size and earlier quantities, e.g. "
+                    "'step: 0.274 stature', 'speed: step / (0.5 s)'. See docs/subjects.md.")
     phases: dict[str, PhaseSpec] = Field(min_length=1, description="Subtasks by name, each its own optimal control problem.")
     graph: GraphSpec = Field(default_factory=GraphSpec, description="Boundary-condition edges between phases and the stitching order.")
     solver: SolverSpec = Field(default_factory=SolverSpec, description="Solver and its options.")
@@ -649,6 +655,12 @@ class TaskSpec(Strict):
         return self.objective
 
     _source: Any = PrivateAttr(None)
+    _references: Any = PrivateAttr(None)
+
+    @property
+    def references(self):
+        """The landmark, load and named-quantity values this spec was validated with (``spec.quantities``)."""
+        return self._references
 
     @field_validator("phases")
     @classmethod

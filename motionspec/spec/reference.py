@@ -8,7 +8,9 @@ HEADER = """# Spec reference
 
 Generated from the JSON Schema by `motionspec schema --markdown --builtin`; do not edit by hand
 (`tests/test_generated_docs.py` fails when it is out of date). Quantities accept a number in SI
-units or a string with units (`10 deg`, `175 cm`, `1.2 s`). Unknown keys are errors everywhere.
+units or a string with units (`10 deg`, `175 cm`, `1.2 s`), or an expression of the subject's
+landmarks and the spec's `quantities` (`0.274 stature`, `toe_x + 8 cm`; docs/subjects.md).
+Unknown keys are errors everywhere.
 """
 
 

@@ -10,6 +10,7 @@ from motionspec.plugin import (
     ConstraintTerm, Issue, JointKind, PluginParams, Row, Window, check_dofs, check_window, dof_quantity,
     nodes_in,
 )
+from motionspec.units import DofValue
 
 
 class Tracking(ConstraintTerm):
@@ -22,8 +23,8 @@ class Tracking(ConstraintTerm):
     """
 
     class Params(PluginParams):
-        values: dict[str, str | float] = Field(min_length=1, description="DOF -> value to stay near (SI or units).")
-        tolerance: float | str = Field(0.17453292519943295, description="epsilon (default 10 deg); units allowed.")
+        values: dict[str, DofValue] = Field(min_length=1, description="DOF -> value to stay near (SI or units).")
+        tolerance: DofValue = Field(0.17453292519943295, description="epsilon (default 10 deg); units allowed.")
         quantity: Literal["q", "qd"] = Field("q", description="Track positions (q) or velocities (qd).")
         during: Window | None = Field(None, description="Normalized-time window; default: the whole phase.")
 

@@ -179,7 +179,31 @@ def _roles() -> SkeletonRoles:
         plot_angles=("lumbar", "shoulder", "elbow", "hip_r", "knee_r"),  # paper 000, Fig. 5 ("spine")
         plot_torques=("lumbar", "shoulder", "hip_r"),  # paper 000, Fig. 6 ("spine")
         lumbar_joint="lumbar",
+        landmark_aliases=(("knuckle", "grip"),),
+        postures={name: _both_legs(values) for name, values in REFERENCE_POSTURES_DEG.items()},
     )
+
+
+# Reference postures (deg; leg angles for both legs) an inverse-kinematics posture starts from and stays
+# near (skeleton.ik): the style of a posture, not the posture.  squat: the squat-stoop of paper 000's
+# floor lifts (knees ~85 deg, trunk ~80 deg forward); stand_holding: upright with the forearms forward,
+# holding a box at the waist; semi_squat: half squat reaching forward and down (a box onto a low table).
+REFERENCE_POSTURES_DEG = {
+    "stand": {},
+    "squat": {"pelvis_tilt": 43, "lumbar": 35, "shoulder": 78, "elbow": 12, "hip": 100, "knee": 86, "ankle": 26},
+    "stand_holding": {"lumbar": 8, "shoulder": 4, "elbow": 67, "hip": 2, "knee": 4, "ankle": 3},
+    "semi_squat": {"pelvis_tilt": 27, "lumbar": 21, "shoulder": 43, "elbow": 42, "hip": 50, "knee": 39,
+                   "ankle": 15},
+}
+
+
+def _both_legs(values_deg: dict[str, float]) -> dict[str, float]:
+    """DOF -> rad, a leg angle ('knee') given once for both legs."""
+    out = {}
+    for name, deg in values_deg.items():
+        for dof in ((f"{name}_r", f"{name}_l") if name in ("hip", "knee", "ankle", "mtp") else (name,)):
+            out[dof] = math.radians(deg)
+    return out
 
 
 def _segment_counts_mass(table) -> list[float]:
