@@ -101,12 +101,6 @@ class GroupClass:
         self._w = np.tile(self._weights[:, None], (1, self.n_members))
         self._first_at = None
 
-    def jac_mask(self) -> np.ndarray:
-        """(members, n_rows, n_cols) structural nonzeros of the chain-ruled Jacobian."""
-        S = np.zeros((self.n_rows, self.n_z))
-        S[self.jac_nz] = 1.0
-        return np.matmul(S[None], (self.A != 0).astype(float)) > 0
-
     def z(self, x: np.ndarray) -> np.ndarray:
         """(n_z, members) local inputs of every member."""
         return (np.einsum("mzc,mc->mz", self.A, x[self.cols]) + self.C).T
@@ -116,22 +110,52 @@ class GroupClass:
         return f, g.reshape(self.n_members, self.n_rows)
 
     def eval_first(self, z):
-        """(grad, J) per member; IPOPT asks for both at the same point, so the last result is reused."""
+        """(grad (members, n_z), Jacobian nonzeros (members, len(jac_nz[0]))); IPOPT asks for both at the same
+        point, so the last result is reused."""
         key = z.tobytes()
         if self._first_at is not None and self._first_at[0] == key:
             return self._first_at[1]
         grad, jnz = self._first(z, self._w)
-        Jz = np.zeros((self.n_members, self.n_rows, self.n_z))
-        Jz[:, self.jac_nz[0], self.jac_nz[1]] = jnz.reshape(self.n_members, -1)
-        result = (grad.reshape(self.n_members, self.n_z).copy(), Jz)
+        result = (grad.reshape(self.n_members, self.n_z).copy(), jnz.reshape(self.n_members, -1).copy())
         self._first_at = (key, result)
         return result
 
-    def eval_second(self, z, sigma: float, lam: np.ndarray):
+    def eval_second(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
+        """Local Hessian nonzeros (members, len(hess_nz[0])) of sigma * w . f + lam . g."""
         (hnz,) = self._second(z, sigma * self._w, lam)
-        Hz = np.zeros((self.n_members, self.n_z, self.n_z))
-        Hz[:, self.hess_nz[0], self.hess_nz[1]] = hnz.reshape(self.n_members, -1)
-        return Hz
+        return hnz.reshape(self.n_members, -1)
+
+
+@dataclass
+class _Scatter:
+    """A fixed sparse linear map out = M v (M given by its triplets), applied with one gather and one bincount.
+
+    The chain rule through z = A x + C is linear in the local derivatives with the constant A, so every
+    global gradient, Jacobian or Hessian entry is a fixed weighted sum of local ones.
+    """
+
+    dest: np.ndarray
+    src: np.ndarray
+    coef: np.ndarray
+    size: int
+
+    def __call__(self, values: np.ndarray) -> np.ndarray:
+        return np.bincount(self.dest, weights=self.coef * values[self.src], minlength=self.size)
+
+
+def _pairs(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For boolean (k, a) and (k, b) masks: every (k, a, b) with left[k, a] and right[k, b] (a k-wise product)."""
+    kl, al = np.nonzero(left)
+    kr, br = np.nonzero(right)
+    nl = np.bincount(kl, minlength=left.shape[0])
+    nr = np.bincount(kr, minlength=right.shape[0])
+    start_l = np.concatenate([[0], np.cumsum(nl)[:-1]])
+    start_r = np.concatenate([[0], np.cumsum(nr)[:-1]])
+    counts = nl * nr
+    k = np.repeat(np.arange(left.shape[0]), counts)
+    p = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    width = nr[k]
+    return k, al[start_l[k] + p // np.maximum(width, 1)], br[start_r[k] + p % np.maximum(width, 1)]
 
 
 class Oracle:
@@ -162,33 +186,90 @@ class Oracle:
 
     # ------------------------------------------------------------ patterns
     def _jac_pattern(self) -> None:
-        rows, cols, self._jac_where = [], [], []
+        """Jacobian nonzeros (class by class, member by member) and the maps from the local derivatives.
+
+        Row rho of member m is sum_i J_z[rho, i] A[m, i, :]: each local nonzero (rho, i) feeds the nonzero
+        columns of A[m, i].  The gradient is sum_m A_m^T grad_z the same way.
+        """
+        rows, cols, jac, grad = [], [], [], []
+        offset = 0
         for cls in self.classes:
-            m_idx, r_idx, c_idx = np.nonzero(cls.jac_mask())
-            rows.append(cls.rows[m_idx, r_idx])
-            cols.append(cls.cols[m_idx, c_idx])
-            self._jac_where.append((m_idx, r_idx, c_idx))
+            used = cls.A != 0  # (members, n_z, n_cols)
+            m, i, c = np.nonzero(used)
+            grad.append((cls.cols[m, c], m * cls.n_z + i, cls.A[m, i, c], cls.n_members * cls.n_z))
+            if not cls.n_rows:
+                jac.append(None)
+                continue
+            rho, i_nz = cls.jac_nz
+            k_count = len(rho)
+            members = np.repeat(np.arange(cls.n_members), k_count)
+            k_all = np.tile(np.arange(k_count), cls.n_members)
+            e, c = np.nonzero(used[members, i_nz[k_all]])
+            entry_m, entry_k = members[e], k_all[e]
+            keys = (entry_m * cls.n_rows + rho[entry_k]) * cls.A.shape[2] + c
+            unique, dest = np.unique(keys, return_inverse=True)
+            um, rest = np.divmod(unique, cls.n_rows * cls.A.shape[2])
+            ur, uc = np.divmod(rest, cls.A.shape[2])
+            rows.append(cls.rows[um, ur])
+            cols.append(cls.cols[um, uc])
+            jac.append((offset + dest, entry_m * k_count + entry_k, cls.A[entry_m, i_nz[entry_k], c],
+                        cls.n_members * k_count))
+            offset += len(unique)
         self.jac_rows = np.concatenate(rows).astype(int) if rows else np.zeros(0, int)
         self.jac_cols = np.concatenate(cols).astype(int) if cols else np.zeros(0, int)
+        self._jac_classes = [index for index, part in enumerate(jac) if part is not None]
+        self._jac_map = self._scatter([part for part in jac if part is not None], len(self.jac_rows))
+        self._grad_map = self._scatter(grad, self.n_x)
+
+    @staticmethod
+    def _scatter(parts: list[tuple], size: int) -> _Scatter:
+        """One map over the classes' concatenated local values: parts are (dest, src, coef, number of local
+        values), each part's sources offset by the local values of the parts before it."""
+        dest, src, coef, offset = [], [], [], 0
+        for d, s, c, length in parts:
+            dest.append(d)
+            src.append(s + offset)
+            coef.append(c)
+            offset += length
+        if not dest:
+            return _Scatter(np.zeros(0, int), np.zeros(0, int), np.zeros(0), size)
+        return _Scatter(np.concatenate(dest), np.concatenate(src), np.concatenate(coef), size)
 
     def _hess_pattern(self) -> None:
-        """Lower triangle of the union of each member's column block, and per class where each entry of its
-        local blocks goes: (entries with global row >= column, their index among the nonzeros).
+        """Lower triangle of the structural nonzeros of every member's A^T H A, and the map from the local
+        Hessians' nonzeros to them.
 
-        No n x n array is formed (the assembly used to accumulate one per class: 0.2 s per Hessian of the
-        1091-variable delivery); keys are sorted flat indices r * n + c.
+        A local nonzero (i, j) of member m feeds (cols[m, r], cols[m, c]) with weight A[m, i, r] A[m, j, c] for
+        every nonzero A[m, i, r], A[m, j, c]; only the lower triangle (global row >= column) is kept (the local
+        Hessians are stored full, so both (i, j) and (j, i) contribute).  Forming the dense A^T H A per member
+        and a pattern of every member's whole column block (as before) cost 58 ms per Hessian of the
+        delivery's one NLP with 167 031 entries, 113 175 of them structural zeros that MUMPS factorized at
+        every iteration.  Classes without second derivatives (rows linear in z) contribute nothing.
+        No n x n array is formed; keys are sorted flat indices r * n + c.
         """
         n = self.n_x
-        lower = []
-        for cls in self.classes:
-            r = np.broadcast_to(cls.cols[:, :, None], (*cls.cols.shape, cls.cols.shape[1])).ravel()
-            c = np.broadcast_to(cls.cols[:, None, :], (*cls.cols.shape, cls.cols.shape[1])).ravel()
-            keep = np.flatnonzero(r >= c)
-            lower.append((keep, r[keep].astype(np.int64) * n + c[keep]))
-        keys = np.unique(np.concatenate([flat for _, flat in lower])) if lower else np.zeros(0, np.int64)
+        parts = []
+        self._hess_classes = []
+        for index, cls in enumerate(self.classes):
+            hi, hj = cls.hess_nz
+            if not len(hi):
+                continue
+            used = cls.A != 0
+            k_count = len(hi)
+            members = np.repeat(np.arange(cls.n_members), k_count)
+            k_all = np.tile(np.arange(k_count), cls.n_members)
+            pair, r, c = _pairs(used[members, hi[k_all]], used[members, hj[k_all]])
+            m, k = members[pair], k_all[pair]
+            gr, gc = cls.cols[m, r], cls.cols[m, c]
+            keep = gr >= gc
+            m, k, r, c = m[keep], k[keep], r[keep], c[keep]
+            parts.append((gr[keep].astype(np.int64) * n + gc[keep], m * k_count + k,
+                          cls.A[m, hi[k], r] * cls.A[m, hj[k], c], cls.n_members * k_count))
+            self._hess_classes.append(index)
+        keys = np.unique(np.concatenate([flat for flat, _, _, _ in parts])) if parts else np.zeros(0, np.int64)
         self.hess_rows, self.hess_cols = keys // n, keys % n
-        self._hess_where = [(keep, np.searchsorted(keys, flat)) for keep, flat in lower]
-        self._hess_dest = np.concatenate([dest for _, dest in self._hess_where]) if lower else np.zeros(0, int)
+        self._hess_map = self._scatter([(np.searchsorted(keys, flat), s, c, length) for flat, s, c, length in parts],
+                                       len(keys))
 
     def jacobian_structure(self) -> tuple[np.ndarray, np.ndarray]:
         return self.jac_rows, self.jac_cols
@@ -208,28 +289,16 @@ class Oracle:
         return g
 
     def gradient(self, x: np.ndarray) -> np.ndarray:
-        grad = np.zeros(self.n_x)
-        for cls in self.classes:
-            gz, _ = cls.eval_first(cls.z(x))
-            np.add.at(grad, cls.cols, np.einsum("mzc,mz->mc", cls.A, gz))
-        return grad
+        local = [cls.eval_first(cls.z(x))[0].ravel() for cls in self.classes]
+        return self._grad_map(np.concatenate(local)) if local else np.zeros(self.n_x)
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
-        parts = []
-        for cls, (m_idx, r_idx, c_idx) in zip(self.classes, self._jac_where):
-            if not cls.n_rows:
-                continue
-            _, Jz = cls.eval_first(cls.z(x))
-            parts.append(np.matmul(Jz, cls.A)[m_idx, r_idx, c_idx])
-        return np.concatenate(parts) if parts else np.zeros(0)
+        local = [self.classes[i].eval_first(self.classes[i].z(x))[1].ravel() for i in self._jac_classes]
+        return self._jac_map(np.concatenate(local)) if local else np.zeros(0)
 
     def hessian(self, x: np.ndarray, lagrange: np.ndarray, obj_factor: float) -> np.ndarray:
-        values = []
-        for cls, (keep, _) in zip(self.classes, self._hess_where):
+        local = []
+        for cls in (self.classes[i] for i in self._hess_classes):
             lam = lagrange[cls.rows].T if cls.n_rows else np.zeros((0, cls.n_members))
-            Hz = cls.eval_second(cls.z(x), obj_factor, lam)
-            local = np.matmul(np.matmul(cls.A.transpose(0, 2, 1), Hz), cls.A)
-            values.append(local.ravel()[keep])
-        if not values:
-            return np.zeros(0)
-        return np.bincount(self._hess_dest, weights=np.concatenate(values), minlength=len(self.hess_rows))
+            local.append(cls.eval_second(cls.z(x), obj_factor, lam).ravel())
+        return self._hess_map(np.concatenate(local)) if local else np.zeros(0)
