@@ -45,6 +45,9 @@ IPOPT_DEFAULTS: dict[str, Any] = {
     # linear-algebra time of the lift, same iterations); IPOPT's gradient-based NLP scaling stays on.
     "mumps_permuting_scaling": 0,
     "mumps_scaling": 0,
+    # AMD ordering: on the delivery's one NLP (13 921 x 13 921 KKT system) 28 % less factorization time per
+    # iteration than MUMPS' automatic choice (METIS/PORD measured slower too); the lift is unchanged.
+    "mumps_pivot_order": 0,
 }
 
 Progress = Callable[[int, float, float], None]  # (iteration, objective, primal infeasibility)
