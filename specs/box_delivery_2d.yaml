@@ -26,7 +26,11 @@ skeleton:
 # The table is where it is (world coordinates); the box on the floor, the waist and the steps follow the subject.
 quantities:
   step: 0.2736 stature                            # assumed step length (0.48 m)
-  walking_speed: step / (0.5 s)                   # one step per carry phase (0.96 m/s)
+  # Dynamic similarity (equal Froude numbers, Alexander 1989): the times of the gait scale with the square root
+  # of the subject's size, so a taller subject walks the same motion, not a faster one (1 for 175.46 cm)
+  gait_time_scale: (stature / (175.46 cm)) ** 0.5
+  step_time: 0.5 s * gait_time_scale              # one step per carry phase (0.5 s)
+  walking_speed: step / step_time                 # (0.96 m/s)
   box_floor_x: toe_x + 0.5 load_depth + 7.5 cm    # 7.5 cm in front of the toe tips (0.40 m)
   box_floor_z: 0.5 load_height                    # on the floor (0.13 m)
   box_waist_x: 0.1995 stature                     # (0.35 m)
@@ -90,7 +94,7 @@ phases:
     description: From standing to the carrying gait - the left foot steps one step forward (Section 4.3).
     # assumed: 0.8 s - starting from the feet together, the body needs about that long to reach walking
     # speed with the ZMP under the stance foot (inverted-pendulum estimate; 0.6 s is infeasible)
-    duration: 0.8 s
+    duration: 0.8 s * gait_time_scale
     # Table 2 uses 6 control points; with q and q-dot fixed at both ends (eq. 23) that leaves 2 free
     # control points per DOF, too few for the stance foot, push-off, swing and landing constraints at all
     # 21 nodes (measured: locally infeasible with 6 and 8, optimal with 10). See docs/delivery.md.
@@ -141,13 +145,16 @@ phases:
   # ---------------------------------------------------------------------------------------- carry
   carry:
     description: One carrying step (the right leg swings); repeated mirrored for the following steps (Section 4.2).
-    duration: 0.5 s       # assumed
+    duration: step_time   # assumed
     transcription: {bspline: {control_points: 6}}        # Table 2
     nodes: 21
     # the trailing right forefoot pushes off in double support (s <= 0.1) and the right foot lands flat at s = 1;
     # the left foot is flat until heel-off (s = 0.6), then on its forefoot
     ground_contact:
       margin: 1 cm
+      # the whole reaction inside the left forefoot between the nodes too, before the right heel strikes
+      # (without: 0.8 cm past the toes at t = 0.49 s; docs/delivery.md)
+      between_nodes: true
       bodies:
         hindfoot_r: [1, 1]
         forefoot_r: [[0, 0.1], [1, 1]]
@@ -195,7 +202,7 @@ phases:
   # --------------------------------------------------------------------------------- transition 2
   transition_2:
     description: From the carrying gait to standing - the left foot steps beside the right (Section 4.3).
-    duration: 0.6 s       # assumed
+    duration: 0.6 s * gait_time_scale   # assumed
     transcription: {bspline: {control_points: 10}}       # as transition_1 (Table 2: 6)
     nodes: 21
     # the right foot, just landed, stands flat; the left forefoot pushes off until s = 0.25, the foot lands flat

@@ -1,4 +1,4 @@
-"""The contact model on its own (issue 10, item 2): wrench layout, rows, the static split, the per-sample QP.
+"""The contact model on its own (issue 10, item 2): force layout, wrenches, rows, the static split, the per-sample QP.
 
 The solve tests check the physics on the bundled specs; these pin the pieces,
 including the 3D branch (support polygons, the friction pyramid), which no
@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from motionspec.compile.contact import (
-    ContactModel, GroundContact, project_table, static_table, table_wrenches, wrench_table,
+    ContactModel, GroundContact, body_wrench, node_offsets, project_table, static_table, static_values,
+    table_wrenches, value_table, wrench_table,
 )
 from motionspec.dynamics.contact import COMPONENTS, spanned_components
 
@@ -42,10 +43,45 @@ def test_spanned_components_follow_the_floating_base():
     assert spanned_components(fixed) == ()
 
 
-def test_the_last_body_in_contact_carries_the_rest():
+def test_every_body_in_contact_gets_point_forces_on_the_edges_of_the_friction_pyramid():
     model = _planar(windows=(((0.0, 0.5),), ((0.0, 1.0),)))
     s = np.array([0.0, 0.5, 1.0])
-    assert model.layout(s) == [(0, 0, 0), (0, 0, 2), (0, 0, 4), (1, 0, 0), (1, 0, 2), (1, 0, 4)]
+    # 2 support points x 2 pyramid edges per body in contact: both bodies at s = 0, 0.5, the toe part alone at 1
+    assert [(k, b) for k, b, _ in model.layout(s)][::4] == [(0, 0), (0, 1), (1, 0), (1, 1), (2, 1)]
+    assert node_offsets(model, s).tolist() == [0, 8, 16, 20]
+    assert model.leaving(s).tolist() == [False] * 8 + [True] * 4 + [False] * 8  # the heel part's last node
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_any_non_negative_forces_are_unilateral_within_friction_with_the_cop_on_the_support(seed):
+    """The construction, not rows, gives the contact conditions: every lambda >= 0 is admissible."""
+    model = _planar()
+    rng = np.random.default_rng(seed)
+    corners = [(-0.06, 0.0, 0.001), (0.13, 0.0, -0.002)]
+    w = body_wrench(model, 0, list(rng.exponential(size=4) * rng.integers(0, 2, size=4)), corners)
+    fx, _, fz = w.force
+    assert fz >= 0.0 and abs(fx) <= 0.5 * fz + 1e-12
+    if fz > 0:
+        cop = -w.moment[1] / fz  # about the world origin, the points 1-2 mm off the floor: the CoP is near x
+        assert -0.06 - 1e-3 <= cop <= 0.13 + 1e-3
+
+
+def test_forces_add_up_to_the_wrench_with_the_moment_about_the_origin():
+    model = _planar(margin=0.01)
+    corners = [(-0.06, 0.0, 0.0), (0.13, 0.0, 0.0)]
+    w = body_wrench(model, 0, [1.0, 0.0, 0.0, 0.5], corners)  # rear point +mu edge, front point -mu edge
+    np.testing.assert_allclose(w.force, [W * (0.5 - 0.25), 0.0, 1.5 * W])
+    # forces act at the points moved 1 cm inwards: x = -0.05 and 0.12
+    np.testing.assert_allclose(w.moment[1], -(-0.05 * W + 0.12 * 0.5 * W))
+    table = value_table(model, np.array([0.0]), np.array([1.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]),
+                        _supports(1))
+    np.testing.assert_allclose(table[0, 0], [*w.force, *w.moment])
+
+
+def test_the_last_body_in_contact_carries_the_rest_between_the_nodes():
+    """At output samples (after the per-sample projection) the last body takes what the interpolation misses."""
+    model = _planar(windows=(((0.0, 0.5),), ((0.0, 1.0),)))
+    s = np.array([0.0, 0.5, 1.0])
     table = np.zeros((3, 2, 6))
     table[:, 0] = (10.0, 0.0, 300.0, 0.0, -3.0, 0.0)
     total_f, total_m = (np.full(3, 20.0), np.zeros(3), np.full(3, W)), (np.zeros(3), np.full(3, -40.0), np.zeros(3))
@@ -54,6 +90,19 @@ def test_the_last_body_in_contact_carries_the_rest():
     np.testing.assert_allclose(out.sum(axis=1)[:, [0, 2, 4]], [[20.0, W, -40.0]] * 3)
     assert out[2, 0].tolist() == [0.0] * 6  # off the floor after s = 0.5: nothing
     np.testing.assert_allclose(out[0, 1, [0, 2, 4]], [10.0, W - 300.0, -37.0])
+
+
+def test_the_static_guess_in_forces_reproduces_the_static_split():
+    model = _planar()
+    s = np.linspace(0.0, 1.0, 5)
+    zmp = np.linspace(-0.05, 0.19, 5)
+    total_f = (np.full(5, 0.1 * W), np.zeros(5), np.full(5, W))
+    total_m = (np.zeros(5), -zmp * W, np.zeros(5))
+    values = static_values(model, s, _supports(5), total_f, total_m)
+    assert (values >= 0).all() and len(values) == len(model.layout(s))
+    table = value_table(model, s, values, _supports(5))
+    np.testing.assert_allclose(table[:, :, [0, 2, 4]].sum(axis=1), np.stack([total_f[0], W + 0 * zmp, -zmp * W], 1),
+                               atol=1e-4 * W)
 
 
 def test_static_split_keeps_each_centre_of_pressure_on_its_own_part():
@@ -100,33 +149,48 @@ def test_projection_respects_the_friction_pyramid():
 def test_three_dimensional_supports_are_polygons_and_friction_a_pyramid():
     model = ContactModel(("foot",), (((0.0, 1.0),),), (("p1", "p2", "p3", "p4"),), 0.6, 0.004, tuple(range(6)), W)
     square = np.array([[-0.05, -0.05, 0.0], [0.15, -0.05, 0.0], [0.15, 0.05, 0.0], [-0.05, 0.05, 0.0]])
+    assert len(model.generators) == 4 and model.n_forces(0) == 16
+    rng = np.random.default_rng(3)
+    for _ in range(20):  # any non-negative forces: CoP inside the square, |f_x|, |f_y| <= mu / sqrt 2 f_z
+        w = body_wrench(model, 0, list(rng.exponential(size=16)), [tuple(c) for c in square])
+        fx, fy, fz = w.force
+        assert abs(fx) <= 0.6 / np.sqrt(2) * fz + 1e-9 and abs(fy) <= 0.6 / np.sqrt(2) * fz + 1e-9
+        x, y = -w.moment[1] / fz, w.moment[0] / fz
+        assert -0.05 - 1e-9 <= x <= 0.15 + 1e-9 and -0.05 - 1e-9 <= y <= 0.05 + 1e-9
     supports = [square[:, :, None]]
     table = np.zeros((1, 1, 6))
-    # one body: the projection cannot move the wrench, so a wrench inside stays and one outside is reported
+    # one body: the projection cannot move the wrench, so a wrench inside stays
     inside = ((0.0, 0.0, W), (0.02 * W, -0.1 * W, 0.0))  # CoP (0.1, 0.02)
     out = project_table(model, np.zeros(1), table, supports, *inside)
     assert -out[0, 0, 4] / out[0, 0, 2] == pytest.approx(0.1) and out[0, 0, 3] / out[0, 0, 2] == pytest.approx(0.02)
     rows = list(GroundContact().rows(_Ctx3D(model, square, *inside)))
-    labels = [r.label for r in rows]
-    assert sum(lab.startswith("foot.cop_edge") for lab in labels) == 4
-    assert {"foot.friction_y+@0", "foot.friction_y-@0"} <= set(labels)
-    assert all(_holds(r) for r in rows)
-    outside = ((0.0, 0.0, W), (0.08 * W, -0.1 * W, 0.0))  # CoP y = 0.08: 3 cm beyond the lateral edge
-    rows = list(GroundContact().rows(_Ctx3D(model, square, *outside)))
-    broken = [r.label for r in rows if not _holds(r)]
-    assert broken == ["foot.cop_edge2@0"]
-    sliding = ((0.5 * W, 0.0, W), (0.0, -0.05 * W, 0.0))  # 0.5 > 0.6 / sqrt 2 of the normal force
-    assert [r.label for r in GroundContact().rows(_Ctx3D(model, square, *sliding)) if not _holds(r)] == [
-        "foot.friction_x+@0"]
+    assert [r.label for r in rows if r.label.startswith("balance")] == [f"balance.{c}@0" for c in COMPONENTS]
+    assert all(_holds(r) for r in rows)  # the body carries what the motion needs
+    more = ((0.0, 0.0, 1.1 * W), (0.02 * W, -0.1 * W, 0.0))
+    broken = [r.label for r in GroundContact().rows(_Ctx3D(model, square, *inside, needed=more)) if not _holds(r)]
+    assert broken == ["balance.fz@0"]
 
 
 def test_a_body_leaves_the_floor_unloaded():
-    model = _planar(windows=(((0.0, 0.5),), ((0.0, 1.0),)))
-    ctx = _Ctx2D(model, np.array([0.0, 0.5, 1.0]))
-    rows = {r.label: r for r in GroundContact().rows(ctx)}
-    assert rows["heel_part.normal@1"].upper == 0.0  # its last node before lift-off
-    assert rows["heel_part.normal@0"].upper is None
-    assert "heel_part.normal@2" not in rows and rows["toe_part.normal@2"].upper is None
+    """Its forces are fixed at zero (bounds) at its last node before lift-off; with nothing on the floor the
+    motion needs no ground wrench (flight)."""
+    from motionspec.compile.problem import build_problem
+    from motionspec.spec.loader import load_spec_text
+
+    text = ("version: 1\nname: t\nskeleton: {preset: sagittal-14dof, subject: {stature: 1.75 m, mass: 70 kg}}\n"
+            "phases:\n  step:\n    duration: 0.5 s\n    transcription: {bspline: {control_points: 6}}\n"
+            "    nodes: 5\n    ground_contact: {bodies: {hindfoot_r: [0, 0.5], forefoot_r: always}}\n"
+            "    costs: [{name: torque_squared}]\n")
+    task = load_spec_text(text)
+    problem = build_problem(task, "step")
+    forces = slice(problem.n_dof * problem.n_params, problem.n_dof * problem.n_params + problem.n_w)
+    layout = problem.contact_layout
+    fixed = [key for key, hi in zip(layout, problem.x_upper[forces]) if hi == 0.0]
+    assert fixed and {(k, b) for k, b, _ in fixed} == {(2, 0)}  # hindfoot_r at s = 0.5
+    assert (problem.x_lower[forces] == 0.0).all()
+    flight = _planar(windows=(((0.0, 0.4),), ((0.0, 0.4),)))
+    rows = {r.label: r for r in GroundContact().rows(_Ctx2D(flight, np.array([0.0, 0.5, 1.0])))}
+    assert rows["flight.fz@2"].lower == rows["flight.fz@2"].upper == 0.0
 
 
 def test_between_nodes_the_whole_reaction_stays_under_the_one_foot_in_contact():
@@ -153,10 +217,11 @@ class _Point:
 class _Ctx3D:
     """The part of the plugin context the contact rows read, for one body on a square support at one node."""
 
-    def __init__(self, model, corners, force, moment):
+    def __init__(self, model, corners, force, moment, needed=None):
         self.contact, self.n_nodes, self.s = model, 1, np.zeros(1)
         self._corners = {f"p{i + 1}": c for i, c in enumerate(corners)}
         self._wrench = (tuple(force), tuple(moment))
+        self._needed = self._wrench if needed is None else (tuple(needed[0]), tuple(needed[1]))
         import math
 
         self.ops = type("Ops", (), {"sqrt": staticmethod(math.sqrt)})()
@@ -171,7 +236,7 @@ class _Ctx3D:
         return _Point(self._corners[name])
 
     def ground_wrench(self, k):
-        return self._wrench
+        return self._needed
 
 
 class _Ctx2D:

@@ -30,9 +30,9 @@ def test_summary_reports_an_optimal_solve(solved):
     assert summary["status"] == "optimal"
     (phase,) = summary["phases"]
     assert phase["name"] == "lift" and phase["status"] == "optimal"
-    # 14 DOF x 6 control points (the paper's 4 cannot rest at both ends) + 3 wrench components of three of the four
-    # contact bodies at 21 nodes (the fourth carries the rest of the ground reaction)
-    assert phase["n_variables"] == 84 + 3 * 3 * 21
+    # 14 DOF x 6 control points (the paper's 4 cannot rest at both ends) + the contact forces: 2 support points
+    # x 2 friction-pyramid edges of each of the four contact bodies at 21 nodes
+    assert phase["n_variables"] == 84 + 4 * 4 * 21
     assert phase["iterations"] > 0 and phase["objective"] > 0
     assert set(phase["wall_time_s"]) == {"build", "derivative_setup", "solve", "total"}
     assert phase["costs"]["torque_squared"]["value"] == pytest.approx(phase["objective"], rel=1e-9)

@@ -1,27 +1,34 @@
-"""Ground contact of a phase: which bodies touch the floor when, their wrench variables and their rows.
+"""Ground contact of a phase: which bodies touch the floor when, their force variables and their rows.
 
 Formulation (docs/lift.md, "Contact").  At every node, each body in contact
-carries its own ground wrench.  The wrenches of all but the last body in
-contact are design variables (in units of the subject's weight W, moments in
-W m); the last one carries the rest of what the floating base needs, so the
-floating-base equations of motion hold exactly without equality rows.  The
-framework-made constraint term ``ground_contact`` then requires, per body in
-contact and node:
+carries its own ground wrench, made of forces at its support points
+(``Foot.supports``: heel and ball of the hindfoot, ball and toe of the
+forefoot in 2D; a polygon's corners in 3D).  Each point force is a
+non-negative combination of the edges of the friction pyramid,
 
-* unilateral contact: F_z >= 0, and F_z = 0 at a body's last node before it
-  lifts off (a foot leaves the floor unloaded);
-* friction: |F_x| <= mu F_z (and |F_y| <= mu F_z / sqrt 2 in 3D, the pyramid
-  inscribed in the cone);
-* centre of pressure inside the body's support (``Foot.supports``), by
-  ``margin`` at the nodes: in 2D between its rear and front points, x_rear F_z <= x_cop F_z <= x_front F_z
-  with x_cop F_z = -M_y; in 3D inside the convex support polygon;
-* its support points on the floor, |z| <= tolerance;
+    f_i = W * sum_e lambda_ie * (g_e, 1),   lambda_ie >= 0,
+
+with g_e = +-mu in 2D (+-mu/sqrt 2 in x and y in 3D, the pyramid inscribed
+in the cone) and W the subject's weight.  So every wrench a body can carry
+is unilateral, within friction and has its centre of pressure inside its
+support *by construction*: these are bounds on the variables, not rows.
+(The earlier form, the wrench components as variables with normal,
+friction and centre-of-pressure rows, put an unloaded body at the apex of
+five active rows on three variables: the constraint Jacobian lost rank at
+every foot in the air or about to land, and IPOPT's multipliers grew to
+1e4-1e7.)  With ``margin`` the points move that far inwards along the
+support.  The rows of the framework-made term ``ground_contact`` are then,
+per node,
+
+* the floating-base equations of motion: the bodies' wrenches add up to the
+  ground wrench the motion needs (zero where nothing touches the floor);
+* the support points of every body in contact on the floor, |z| <= tolerance;
 * optionally (``between_nodes``), between two nodes on a single foot, the
   whole reaction pushing, within friction and inside that foot (dynamics at
   the midpoint: ``_between_rows``);
 
-and at a node where nothing touches the floor, a zero residual (flight).  A
-body not in contact carries nothing.  Between the nodes (the result files'
+and a body's forces are zero (bounds) at its last node before it lifts off
+(a foot leaves the floor unloaded).  Between the nodes (the result files'
 100 Hz samples) ``sample_table`` interpolates every body's wrench and
 ``project_table`` moves them, per sample, to the nearest wrenches that obey
 the contact conditions and add up to the total, so the equations of motion
@@ -68,16 +75,35 @@ class ContactModel:
         return tuple(b for b, windows in enumerate(self.windows)
                      if any(a - WINDOW_SLACK <= s <= e + WINDOW_SLACK for a, e in windows))
 
+    @property
+    def generators(self) -> tuple[tuple[float, float, float], ...]:
+        """Edges (g_x, g_y, 1) of the friction pyramid; a point force is W * sum lambda_e * edge_e, lambda >= 0."""
+        mu = self.friction
+        if self.planar:
+            return ((mu, 0.0, 1.0), (-mu, 0.0, 1.0))
+        m = mu / np.sqrt(2.0)
+        return tuple((sx * m, sy * m, 1.0) for sx in (1.0, -1.0) for sy in (1.0, -1.0))
+
+    def n_forces(self, b: int) -> int:
+        """Force variables of body ``b`` at a node: one per support point and pyramid edge."""
+        return len(self.supports[b]) * len(self.generators)
+
     def layout(self, s_nodes: Sequence[float]) -> list[tuple[int, int, int]]:
-        """(node, body index, component) of each wrench variable, node-major: all but the last body in contact."""
-        out = []
-        for k, s in enumerate(s_nodes):
-            for b in self.active(float(s))[:-1]:
-                out += [(k, b, c) for c in self.components]
-        return out
+        """(node, body index, force index) of each force variable, node-major: every body in contact."""
+        return [(k, b, j) for k, s in enumerate(s_nodes) for b in self.active(float(s)) for j in range(self.n_forces(b))]
 
     def variable_names(self, s_nodes: Sequence[float]) -> list[str]:
-        return [f"W[{k},{self.bodies[b]},{COMPONENTS[c]}]" for k, b, c in self.layout(s_nodes)]
+        n_gen = len(self.generators)
+        return [f"L[{k},{self.bodies[b]},{self.supports[b][j // n_gen]}.{j % n_gen}]"
+                for k, b, j in self.layout(s_nodes)]
+
+    def leaving(self, s_nodes: Sequence[float]) -> np.ndarray:
+        """Per force variable: True at a body's last node before it lifts off (its forces are zero there)."""
+        out = []
+        for k, b, _ in self.layout(s_nodes):
+            nxt = self.active(float(s_nodes[k + 1])) if k + 1 < len(s_nodes) else (b,)
+            out.append(b not in nxt)
+        return np.array(out, dtype=bool)
 
 
 def contact_model(spec, skeleton, load_mass: float = 0.0) -> ContactModel | None:
@@ -95,23 +121,73 @@ def contact_model(spec, skeleton, load_mass: float = 0.0) -> ContactModel | None
 
 
 # ------------------------------------------------------------------ wrenches at nodes
-def node_wrenches(model: ContactModel, active: Sequence[int], free: Sequence[Sequence], total_force,
-                  total_moment) -> list[ContactWrench]:
-    """The wrenches of the bodies ``active`` at one node: ``free`` values (in W, W m) for all but the last,
-    the last body carrying the rest of the total ground wrench."""
-    if not active:
-        return []
-    W = model.weight
-    wrenches = []
-    rest = list(total_force) + list(total_moment)
-    for b, values in zip(active[:-1], free):
-        full: list = [0.0] * 6
-        for c, v in zip(model.components, values):
-            full[c] = W * v
-            rest[c] = rest[c] - full[c]
-        wrenches.append(ContactWrench(model.bodies[b], tuple(full[:3]), tuple(full[3:])))
-    wrenches.append(ContactWrench(model.bodies[active[-1]], tuple(rest[:3]), tuple(rest[3:])))
-    return wrenches
+def force_points(model: ContactModel, b: int, corners: Sequence) -> list:
+    """Where body ``b``'s point forces act: its support points, moved ``margin`` inwards (2D: along x;
+    3D: towards the support's centroid)."""
+    d = model.margin
+    if not d:
+        return list(corners)
+    if model.planar:
+        (xr, yr, zr), (xf, yf, zf) = corners[0], corners[-1]
+        return [(xr + d, yr, zr), (xf - d, yf, zf)] if len(corners) == 2 else list(corners)
+    cx = sum(c[0] for c in corners) / len(corners)
+    cy = sum(c[1] for c in corners) / len(corners)
+    out = []
+    for x, y, z in corners:
+        shrink = d / ((x - cx) ** 2 + (y - cy) ** 2) ** 0.5
+        out.append((x - shrink * (x - cx), y - shrink * (y - cy), z))
+    return out
+
+
+def body_wrench(model: ContactModel, b: int, lambdas: Sequence, corners: Sequence) -> ContactWrench:
+    """The wrench (force, moment about the world origin) of body ``b``'s point forces W * lambda * edge."""
+    W, gens = model.weight, model.generators
+    force = [0.0, 0.0, 0.0]
+    moment = [0.0, 0.0, 0.0]
+    for i, p in enumerate(force_points(model, b, corners)):
+        f = [0.0, 0.0, 0.0]
+        for e, g in enumerate(gens):
+            lam = lambdas[i * len(gens) + e]
+            f = [f[a] + W * g[a] * lam for a in range(3)]
+        force = [force[a] + f[a] for a in range(3)]
+        r_x_f = (p[1] * f[2] - p[2] * f[1], p[2] * f[0] - p[0] * f[2], p[0] * f[1] - p[1] * f[0])
+        moment = [moment[a] + r_x_f[a] for a in range(3)]
+    return ContactWrench(model.bodies[b], tuple(force), tuple(moment))
+
+
+def node_wrenches(model: ContactModel, active: Sequence[int], lambdas: Sequence[Sequence], corners: Sequence
+                  ) -> list[ContactWrench]:
+    """The wrenches of the bodies ``active`` at one node from their force variables and support points."""
+    return [body_wrench(model, b, lam, pts) for b, lam, pts in zip(active, lambdas, corners)]
+
+
+def value_table(model: ContactModel, s_nodes: Sequence[float], values: np.ndarray, supports: list[np.ndarray]
+                ) -> np.ndarray:
+    """(n_nodes, n_bodies, 6) wrenches (N, N m) from the design vector's force part and the support points
+    (``support_positions``, numeric) at the nodes."""
+    table = np.zeros((len(s_nodes), len(model.bodies), 6))
+    values = np.asarray(values, dtype=float)
+    start = 0
+    for k, s in enumerate(s_nodes):
+        for b in model.active(float(s)):
+            n = model.n_forces(b)
+            corners = [tuple(float(v) for v in supports[b][i, :, k]) for i in range(supports[b].shape[0])]
+            w = body_wrench(model, b, list(values[start:start + n]), corners)
+            table[k, b] = (*w.force, *w.moment)
+            start += n
+    return table
+
+
+def wrenches_of(model: ContactModel, table: np.ndarray) -> list[ContactWrench]:
+    """Per-body ``ContactWrench`` arrays from a (n, n_bodies, 6) table, as they are (the node values)."""
+    return [ContactWrench(body, tuple(table[:, b, j] for j in range(3)), tuple(table[:, b, j] for j in range(3, 6)))
+            for b, body in enumerate(model.bodies)]
+
+
+def node_offsets(model: ContactModel, s_nodes: Sequence[float]) -> np.ndarray:
+    """Where each node's force variables start in the force part of the design vector (length n_nodes + 1)."""
+    counts = [sum(model.n_forces(b) for b in model.active(float(s))) for s in s_nodes]
+    return np.concatenate([[0], np.cumsum(counts)]).astype(int)
 
 
 def table_wrenches(model: ContactModel, s: np.ndarray, table: np.ndarray, total_force, total_moment
@@ -157,20 +233,6 @@ def sample_table(model: ContactModel, s_nodes: np.ndarray, node_table: np.ndarra
     return out
 
 
-def free_table(model: ContactModel, s_nodes: Sequence[float], values: np.ndarray) -> np.ndarray:
-    """(n_nodes, n_bodies, 6) wrenches (N, N m) of the free bodies from the design vector's wrench part."""
-    table = np.zeros((len(s_nodes), len(model.bodies), 6))
-    W = model.weight
-    for (k, b, c), v in zip(model.layout(s_nodes), values):
-        table[k, b, c] = W * v
-    return table
-
-
-def free_values(model: ContactModel, s_nodes: Sequence[float], table: np.ndarray) -> np.ndarray:
-    """The design vector's wrench part from a (n_nodes, n_bodies, 6) table (the inverse of ``free_table``)."""
-    return np.array([table[k, b, c] / model.weight for k, b, c in model.layout(s_nodes)])
-
-
 def support_positions(model: ContactModel, skeleton, kinematics, n: int) -> list[np.ndarray]:
     """Per body: world positions of its support points at ``n`` nodes, shape (n_points, 3, n)."""
     from motionspec.dynamics.kinematics import point_kinematics
@@ -186,45 +248,73 @@ def support_positions(model: ContactModel, skeleton, kinematics, n: int) -> list
     return out
 
 
-def static_table(model: ContactModel, s: np.ndarray, supports: list[np.ndarray], total_force, total_moment
-                 ) -> np.ndarray:
-    """A plausible split of the total ground wrench at each node (the initial guess of the wrench variables).
-
-    Non-negative vertical forces at the support points of the bodies in
-    contact that add up to the total force and moment (non-negative least
-    squares, drawn towards an even split); each body's horizontal force and
-    free moment in proportion to its vertical force.
-    """
+def _static_point_forces(model: ContactModel, totals_k, active: Sequence[int], supports: list[np.ndarray], k: int):
+    """[(body, support-point index, x, y, vertical force)] splitting one node's total vertical force and moment
+    over the support points of the bodies in contact (non-negative least squares, drawn towards an even split);
+    [] when nothing pushes."""
     from scipy.optimize import nnls
 
+    fx, fy, fz, mx, my, mz = totals_k
+    points = [(b, i, supports[b][i, :, k]) for b in active for i in range(supports[b].shape[0])]
+    if not points or fz <= 0:
+        return []
+    xy = np.array([p[:2] for _, _, p in points])
+    m = len(points)
+    rows = [np.ones(m), xy[:, 0]] + ([] if model.planar else [xy[:, 1]])
+    rhs = [fz, -my] + ([] if model.planar else [mx])
+    lam = 1e-6  # the even split only breaks ties: the totals dominate
+    A = np.vstack([np.array(rows), np.sqrt(lam) * np.eye(m)])
+    rhs_all = np.concatenate([rhs, np.sqrt(lam) * np.full(m, fz / m)])
+    f, _ = nnls(A, rhs_all / fz)  # in units of the total vertical force
+    return [(b, i, float(x), float(y), float(v * fz)) for (b, i, _), (x, y), v in zip(points, xy, f)]
+
+
+def static_table(model: ContactModel, s: np.ndarray, supports: list[np.ndarray], total_force, total_moment
+                 ) -> np.ndarray:
+    """A plausible split of the total ground wrench over the bodies at each node (``_static_point_forces``);
+    each body's horizontal force and free moment in proportion to its vertical force."""
     n = len(s)
     totals = _totals(total_force, total_moment, n)
     table = np.zeros((n, len(model.bodies), 6))
     for k, sk in enumerate(s):
         active = model.active(float(sk))
-        fx, fy, fz, mx, my, mz = totals[k]
-        points = [(b, supports[b][i, :, k]) for b in active for i in range(supports[b].shape[0])]
-        if not points or fz <= 0:
-            continue
-        xy = np.array([p[:2] for _, p in points])
-        m = len(points)
-        rows = [np.ones(m), xy[:, 0]] + ([] if model.planar else [xy[:, 1]])
-        rhs = [fz, -my] + ([] if model.planar else [mx])
-        lam = 1e-6  # the even split only breaks ties: the totals dominate
-        A = np.vstack([np.array(rows), np.sqrt(lam) * np.eye(m)])
-        b = np.concatenate([rhs, np.sqrt(lam) * np.full(m, fz / m)])
-        f, _ = nnls(A, b / fz)  # in units of the total vertical force
-        f = f * fz
+        split = _static_point_forces(model, totals[k], active, supports, k)
+        fx, fy, fz, _, _, mz = totals[k]
         for b_index in active:
-            mine = [i for i, (owner, _) in enumerate(points) if owner == b_index]
-            fz_b = float(f[mine].sum())
+            mine = [(x, y, f) for b, _, x, y, f in split if b == b_index]
+            fz_b = sum(f for _, _, f in mine)
             if fz_b <= 0.0:
                 continue
-            x_b, y_b = (f[mine] @ xy[mine]) / fz_b
+            x_b = sum(x * f for x, _, f in mine) / fz_b
+            y_b = sum(y * f for _, y, f in mine) / fz_b
             share = fz_b / fz
-            table[k, b_index] = (share * fx, share * fy, fz_b, y_b * fz_b, -x_b * fz_b,
-                                 share * mz)
+            table[k, b_index] = (share * fx, share * fy, fz_b, y_b * fz_b, -x_b * fz_b, share * mz)
     return table
+
+
+def static_values(model: ContactModel, s: np.ndarray, supports: list[np.ndarray], total_force, total_moment
+                  ) -> np.ndarray:
+    """Force variables (layout order) of the static split: each support point's share of the vertical force,
+    the horizontal force in proportion, written on the pyramid's edges (clipped at zero where the split
+    would need more friction than mu)."""
+    n = len(s)
+    totals = _totals(total_force, total_moment, n)
+    W, gens = model.weight, model.generators
+    m = abs(gens[0][0])
+    values = []
+    for k, sk in enumerate(s):
+        active = model.active(float(sk))
+        split = {(b, i): f for b, i, _, _, f in _static_point_forces(model, totals[k], active, supports, k)}
+        fx, fy, fz = totals[k][:3]
+        for b in active:
+            for i in range(len(model.supports[b])):
+                f = split.get((b, i), 0.0)
+                tx, ty = (fx * f / fz, fy * f / fz) if fz > 0 else (0.0, 0.0)
+                for g in gens:
+                    lateral = 0.0 if model.planar else np.sign(g[1]) * ty / m
+                    lam = (f + np.sign(g[0]) * tx / m + lateral) / (len(gens) * W)
+                    values.append(max(0.0, lam))
+    return np.array(values)
 
 
 def project_table(model: ContactModel, s: np.ndarray, table: np.ndarray, supports: list[np.ndarray],
@@ -355,10 +445,12 @@ def wrench_seam_rows(target, k_target: int, source, k_source: int, rename, mirro
 class GroundContact(ConstraintTerm):
     """Contact physics of the phase's ``ground_contact`` bodies (framework-made; see the module docstring).
 
-    Rows per node and body in contact, in units of the subject's weight W:
-    normal force >= 0, friction pyramid, centre of pressure inside the body's
-    support, support points on the floor; a zero ground wrench where nothing
-    touches the floor.
+    Rows per node, in units of the subject's weight W (moments W m): the
+    bodies' wrenches add up to the ground wrench the motion needs (the
+    floating-base equations of motion; zero where nothing touches the floor),
+    and the support points of the bodies in contact lie on the floor.
+    Unilateral contact, friction and the centres of pressure hold by the
+    construction of the wrenches (bounds on the force variables).
     """
 
     def rows(self, ctx):
@@ -369,15 +461,17 @@ class GroundContact(ConstraintTerm):
         for k in range(ctx.n_nodes):
             active = ctx.contact_bodies(k)
             s = float(ctx.s[k])
-            if not active:
-                force, moment = ctx.ground_wrench(k)
-                for c in model.components:
-                    value = force[c] if c < 3 else moment[c - 3]
-                    yield Row(f"flight.{COMPONENTS[c]}@{k}", value / W, 0.0, 0.0, s=s)
-                continue
-            leaving = set(active) - set(ctx.contact_bodies(k + 1)) if k + 1 < ctx.n_nodes else set()
+            needed = ctx.ground_wrench(k)
+            carried = [ctx.contact_wrench(k, body) for body in active]
+            label = "balance" if active else "flight"
+            for c in model.components:
+                part, axis = (0, c) if c < 3 else (1, c - 3)
+                value = needed[part][axis] - sum(w[part][axis] for w in carried)
+                yield Row(f"{label}.{COMPONENTS[c]}@{k}", value / W, 0.0, 0.0, s=s)
             for body in active:
-                yield from self._body_rows(ctx, model, k, body, s, body in leaving)
+                support = model.supports[model.bodies.index(body)]
+                for name in support:
+                    yield Row(f"{body}.{name}.z@{k}", ctx.point(k, name).p[2], -model.tolerance, model.tolerance, s=s)
             if model.between_nodes and k + 1 < ctx.n_nodes:
                 yield from self._between_rows(ctx, model, k, 0.5 * (s + float(ctx.s[k + 1])))
 
@@ -406,31 +500,3 @@ class GroundContact(ConstraintTerm):
         yield Row(f"{label}.friction_x-@{k}+", (mu * fz + fx) / W, 0.0, None, s=s)
         yield Row(f"{label}.cop_rear@{k}+", (-my - rear[0] * fz) / W, 0.0, None, s=s)
         yield Row(f"{label}.cop_front@{k}+", (front[0] * fz + my) / W, 0.0, None, s=s)
-
-    def _body_rows(self, ctx, model: ContactModel, k: int, body: str, s: float, leaving: bool):
-        """``leaving``: the body's last node in contact before it lifts off, where its force has fallen to zero
-        (a foot leaves the floor unloaded; with friction and the CoP rows its whole wrench is then zero)."""
-        W, mu = model.weight, model.friction
-        (fx, fy, fz), (mx, my, _) = ctx.contact_wrench(k, body)
-        yield Row(f"{body}.normal@{k}", fz / W, 0.0, 0.0 if leaving else None, s=s)
-        mu_t = mu if model.planar else mu / np.sqrt(2.0)  # the pyramid inside the cone in 3D
-        for axis, f in (("x", fx),) + (() if model.planar else (("y", fy),)):
-            yield Row(f"{body}.friction_{axis}+@{k}", (mu_t * fz - f) / W, 0.0, None, s=s)
-            yield Row(f"{body}.friction_{axis}-@{k}", (mu_t * fz + f) / W, 0.0, None, s=s)
-        support = model.supports[model.bodies.index(body)]
-        corners = [ctx.point(k, name).p for name in support]
-        # x_cop F_z = -M_y and y_cop F_z = M_x on the floor z = 0 (dynamics.contact)
-        d = model.margin
-        if model.planar:
-            yield Row(f"{body}.cop_rear@{k}", (-my - (corners[0][0] + d) * fz) / W, 0.0, None, s=s)
-            yield Row(f"{body}.cop_front@{k}", ((corners[-1][0] - d) * fz + my) / W, 0.0, None, s=s)
-        else:
-            for i, a in enumerate(corners):
-                b = corners[(i + 1) % len(corners)]
-                nx, ny = b[1] - a[1], a[0] - b[0]  # outward normal of a counter-clockwise edge
-                inside = nx * (-my) + ny * mx - (nx * a[0] + ny * a[1]) * fz
-                if d:
-                    inside = inside + d * ctx.ops.sqrt(nx * nx + ny * ny) * fz
-                yield Row(f"{body}.cop_edge{i}@{k}", inside / W, None, 0.0, s=s)
-        for name, p in zip(support, corners):
-            yield Row(f"{body}.{name}.z@{k}", p[2], -model.tolerance, model.tolerance, s=s)

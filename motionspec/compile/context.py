@@ -238,13 +238,15 @@ class NumericPhaseContext(PhaseContext):
 
     def __init__(self, skeleton, load, s_nodes, transcription, params: np.ndarray, duration: float,
                  contact: ContactModel | None = None, vectorized: bool = True,
-                 contact_table: np.ndarray | None = None, project_contact: bool = False):
+                 contact_table: np.ndarray | None = None, project_contact: bool = False,
+                 contact_values: np.ndarray | None = None):
         from motionspec.dynamics.algebra import numpy_ops, ops_for
 
         super().__init__(skeleton, load, s_nodes, transcription, float(duration), numpy_ops(), contact)
         self.vectorized = vectorized
-        self.contact_table = contact_table  # (n_nodes, n_bodies, 6) free-body wrenches; None: a static split
+        self.contact_table = contact_table  # (n, n_bodies, 6) wrenches at samples (with project_contact)
         self.project_contact = project_contact  # move the given wrenches onto the contact conditions (samples)
+        self.contact_values = contact_values  # the design vector's contact forces (at the nodes); else a static split
         self._per_node: dict[int, DynamicsResult] = {}
         if not vectorized:
             self.ops = ops_for(0.0)
@@ -267,7 +269,7 @@ class NumericPhaseContext(PhaseContext):
     def _all(self) -> DynamicsResult:
         q, qd, qdd = (list(c) for c in self.coords)
         result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops)
-        return self._apply(result, "all", self._numeric_wrenches(result, self.s, self.contact_table))
+        return self._apply(result, "all", self._numeric_wrenches(result, self.s, self.contact_table, slice(None)))
 
     def _dynamics(self, k):
         if self.vectorized:
@@ -276,7 +278,7 @@ class NumericPhaseContext(PhaseContext):
             q, qd, qdd = ([float(v) for v in c[:, k]] for c in self.coords)
             result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops)
             table = None if self.contact_table is None else self.contact_table[k:k + 1]
-            wrenches = self._numeric_wrenches(result, self.s[k:k + 1], table)
+            wrenches = self._numeric_wrenches(result, self.s[k:k + 1], table, slice(k, k + 1))
             wrenches = [type(w)(w.body, tuple(float(v[0]) for v in w.force), tuple(float(v[0]) for v in w.moment))
                         for w in wrenches]
             self._per_node[k] = self._apply(result, k, wrenches)
@@ -287,19 +289,36 @@ class NumericPhaseContext(PhaseContext):
 
         return ops_for(0.0)  # q_at and friends give floats
 
-    def _numeric_wrenches(self, result: DynamicsResult, s: np.ndarray, table: np.ndarray | None) -> list:
-        """Per-body contact wrench arrays over ``s``: the given free wrenches, or a static split of the total."""
-        from motionspec.compile.contact import project_table, static_table, support_positions, table_wrenches
+    def _numeric_wrenches(self, result: DynamicsResult, s: np.ndarray, table: np.ndarray | None, nodes: slice
+                          ) -> list:
+        """Per-body contact wrench arrays over ``s``: from the force variables (``contact_values``, at the
+        nodes ``nodes``), else the given sample wrenches moved onto the contact conditions, else a static split."""
+        from motionspec.compile.contact import (
+            node_offsets, project_table, static_table, support_positions, table_wrenches, value_table, wrenches_of,
+        )
 
         if self.contact is None:
             return []
-        if table is None or self.project_contact:
-            supports = support_positions(self.contact, self.skeleton, result.kinematics, len(s))
-            if table is None:
-                table = static_table(self.contact, s, supports, result.ground_force, result.ground_moment)
-            else:
-                table = project_table(self.contact, s, table, supports, result.ground_force, result.ground_moment)
+        supports = support_positions(self.contact, self.skeleton, result.kinematics, len(s))
+        if self.contact_values is not None:
+            offsets = node_offsets(self.contact, self.s)
+            first, last = range(len(self.s))[nodes][0], range(len(self.s))[nodes][-1]
+            values = self.contact_values[offsets[first]:offsets[last + 1]]
+            return wrenches_of(self.contact, value_table(self.contact, s, values, supports))
+        if table is None:
+            table = static_table(self.contact, s, supports, result.ground_force, result.ground_moment)
+        elif self.project_contact:
+            table = project_table(self.contact, s, table, supports, result.ground_force, result.ground_moment)
         return table_wrenches(self.contact, s, table, result.ground_force, result.ground_moment)
+
+    def static_contact_values(self) -> np.ndarray:
+        """The contact forces (layout order) of a static split of the ground wrench this motion needs."""
+        from motionspec.compile.contact import static_values, support_positions
+
+        q, qd, qdd = (list(c) for c in self.coords)
+        result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self.ops)
+        supports = support_positions(self.contact, self.skeleton, result.kinematics, len(self.s))
+        return static_values(self.contact, self.s, supports, result.ground_force, result.ground_moment)
 
     def wrench_table(self) -> np.ndarray:
         """(n_nodes, n_bodies, 6) every contact body's wrench (N, N m about the origin) at every node, all at once."""

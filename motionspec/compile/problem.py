@@ -100,7 +100,7 @@ class PhaseProblem:
 
     @cached_property
     def contact_layout(self) -> list[tuple[int, int, int]]:
-        """(node, body index, component) of each contact-wrench variable (``ContactModel.layout``)."""
+        """(node, body index, force index) of each contact-force variable (``ContactModel.layout``)."""
         return self.contact.layout(self.s_nodes) if self.contact is not None else []
 
     @property
@@ -132,7 +132,7 @@ class PhaseProblem:
         return P, T
 
     def wrench_values(self, x: np.ndarray) -> np.ndarray:
-        """The contact-wrench part W of a design vector (units of the subject's weight)."""
+        """The contact-force part of a design vector (friction-pyramid edge weights, units of the subject's weight)."""
         start = self.n_dof * self.n_params
         return np.asarray(x, dtype=float)[start: start + self.n_w]
 
@@ -142,20 +142,12 @@ class PhaseProblem:
             parts.append(np.array([self.duration if T is None else T]))
         return np.concatenate(parts)
 
-    def contact_table(self, x: np.ndarray) -> np.ndarray | None:
-        """(n_nodes, n_bodies, 6) free-body contact wrenches (N, N m) of a design vector; None without contact."""
-        from motionspec.compile.contact import free_table
-
-        if self.contact is None:
-            return None
-        return free_table(self.contact, self.s_nodes, self.wrench_values(x))
-
     def numeric_context(self, x: np.ndarray):
         from motionspec.compile.context import NumericPhaseContext
 
         P, T = self.split(x)
         return NumericPhaseContext(self.skeleton, self.load, self.s_nodes, self.transcription, P, T, self.contact,
-                                   contact_table=self.contact_table(x))
+                                   contact_values=self.wrench_values(x) if self.contact is not None else None)
 
 
 def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None,
@@ -243,6 +235,11 @@ def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | None) -> N
         problem.x0 = problem.join(P, W=_initial_wrenches(problem, P))
     lower = np.full(problem.n_x, -np.inf)
     upper = np.full(problem.n_x, np.inf)
+    if problem.contact is not None:  # contact forces: non-negative, zero at a body's last node before lift-off
+        forces = slice(problem.n_dof * problem.n_params, problem.n_dof * problem.n_params + problem.n_w)
+        lower[forces] = 0.0
+        upper[forces] = np.where(problem.contact.leaving(problem.s_nodes), 0.0, np.inf)
+        problem.x0[forces] = np.clip(problem.x0[forces], lower[forces], upper[forces])
     if problem.free_duration:
         lower[-1], upper[-1] = problem.duration_bounds  # type: ignore[misc]
     for j in problem.transcription.fixed_parameters():  # prescribed values (e.g. Hermite end postures)
@@ -252,15 +249,14 @@ def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | None) -> N
 
 
 def _initial_wrenches(problem: PhaseProblem, P: np.ndarray) -> np.ndarray:
-    """Contact wrenches of the initial motion: the total ground wrench split statically over the supports."""
-    from motionspec.compile.contact import free_values
+    """Contact forces of the initial motion: the total ground wrench split statically over the supports."""
     from motionspec.compile.context import NumericPhaseContext
 
     if problem.contact is None:
         return np.zeros(0)
     ctx = NumericPhaseContext(problem.skeleton, problem.load, problem.s_nodes, problem.transcription, P,
                               problem.duration, problem.contact)
-    return free_values(problem.contact, problem.s_nodes, ctx.wrench_table())
+    return ctx.static_contact_values()
 
 
 def initial_parameters(problem: PhaseProblem) -> np.ndarray:

@@ -132,16 +132,20 @@ class PyomoPhaseContext(PhaseContext):
         return PyomoOps(self.model, ("s", float(s)))  # intermediates named kin[('s', s), label]
 
     def _node_wrenches(self, result: DynamicsResult, k: int, ops: "PyomoOps") -> list:
-        """Contact wrenches at node k: the wrench variables of the free bodies, the rest on the last body."""
+        """Contact wrenches at node k from the force variables of every body in contact (compile.contact)."""
         from motionspec.compile.contact import node_wrenches
         from motionspec.dynamics.contact import ContactWrench
+        from motionspec.dynamics.kinematics import point_kinematics
 
         model = self.contact
         if model is None:
             return []
         active = model.active(float(self.s[k]))
-        free = [[self.model.w[k, b, c] for c in model.components] for b in active[:-1]]
-        wrenches = node_wrenches(model, active, free, result.ground_force, result.ground_moment)
+        lambdas = [[self.model.w[k, b, j] for j in range(model.n_forces(b))] for b in active]
+        corners = [[point_kinematics(result.kinematics, self.skeleton.points[name].body,
+                                     self.skeleton.points[name].position).p for name in model.supports[b]]
+                   for b in active]
+        wrenches = node_wrenches(model, active, lambdas, corners)
         return [ContactWrench(w.body, ops.keep_vec(f"{w.body}.grf", w.force), ops.keep_vec(f"{w.body}.grm", w.moment))
                 for w in wrenches]
 
@@ -177,11 +181,17 @@ def _design_variables(m: pyo.ConcreteModel, problem: PhaseProblem) -> list:
     variables = [m.P[i, j] for i in range(n) for j in range(p)]
     layout = problem.contact_layout
     W0 = problem.x0[n * p: n * p + len(layout)]
-    m.W = pyo.Var(range(len(layout)), initialize=lambda _m, i: float(W0[i]))  # contact wrenches (W, W m)
+    start = n * p
+
+    def force_bounds(_m, i):
+        return (float(lo[start + i]), None if not np.isfinite(hi[start + i]) else float(hi[start + i]))
+
+    # contact forces: non-negative weights (units of W) of the friction-pyramid edges at the support points
+    m.W = pyo.Var(range(len(layout)), initialize=lambda _m, i: float(W0[i]), bounds=force_bounds)
     variables += [m.W[i] for i in range(len(layout))]
-    # one leaf per wrench variable at its node, so the oracle groups it with that node (nlp.build)
+    # one leaf per force variable at its node, so the oracle groups it with that node (nlp.build)
     position = {key: i for i, key in enumerate(layout)}
-    m.w = pyo.Expression(list(layout), rule=lambda _m, k, b, c: m.W[position[k, b, c]])
+    m.w = pyo.Expression(list(layout), rule=lambda _m, k, b, j: m.W[position[k, b, j]])
     if problem.free_duration:
         lo, hi = problem.duration_bounds  # type: ignore[misc]
         m.T = pyo.Var(bounds=(lo, hi), initialize=float(problem.x0[-1]))

@@ -27,7 +27,7 @@ from motionspec.nlp.translate import PyomoToCasadi
 @dataclass
 class _Group:
     sites: tuple
-    leaf_counts: tuple = ()  # leaves per site: nodes with different contact-wrench variables differ
+    leaf_counts: tuple = ()  # leaves per site: nodes with different contact-force variables differ
     var_ids: set = field(default_factory=set)
     pieces: list = field(default_factory=list)  # (cost term index, coefficient, Pyomo expression, hash)
     rows: list = field(default_factory=list)  # (global row index, Pyomo expression, hash)

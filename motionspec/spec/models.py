@@ -362,12 +362,13 @@ class GroundContactSpec(Strict):
     """Which bodies touch the floor when, and the friction between them and it.
 
     Each body in contact carries its own ground reaction, found by the
-    optimizer together with the motion (design variables at the nodes; the
-    last body in contact carries the rest, so the floating-base equations of
-    motion hold by construction): normal force >= 0,
-    inside the friction pyramid, centre of pressure inside that body's
-    support (``Foot.supports`` of the skeleton: heel-ball for a hindfoot,
-    ball-toe for a forefoot), support points on the floor.  See docs/lift.md.
+    optimizer together with the motion: forces at the body's support points
+    (``Foot.supports`` of the skeleton: heel and ball for a hindfoot, ball
+    and toe for a forefoot), each a non-negative combination of the friction
+    pyramid's edges, so the force pushes, stays within friction and has its
+    centre of pressure inside that body's support; the bodies' wrenches add
+    up to what the motion needs and the support points stay on the floor.
+    See docs/lift.md, "Contact".
     """
 
     bodies: dict[str, Literal["always"] | ContactWindow | list[ContactWindow]] = Field(
