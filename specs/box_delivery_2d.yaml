@@ -26,10 +26,10 @@ skeleton:
 # The table is where it is (world coordinates); the box on the floor, the waist and the steps follow the subject.
 quantities:
   step: 0.2736 stature                            # assumed step length (0.48 m)
-  # Dynamic similarity (equal Froude numbers, Alexander 1989): the times of the gait scale with the square root
-  # of the subject's size, so a taller subject walks the same motion, not a faster one (1 for 175.46 cm)
-  gait_time_scale: (stature / (175.46 cm)) ** 0.5
-  step_time: 0.5 s * gait_time_scale              # one step per carry phase (0.5 s)
+  # The gait's times stay fixed (0.5 s per step), so the walking speed grows with the step.  Scaling them
+  # with the square root of stature (equal Froude numbers) was tried: it made the transitions of a 155 cm
+  # subject too short to converge (docs/subjects.md).
+  step_time: 0.5 s
   walking_speed: step / step_time                 # (0.96 m/s)
   box_floor_x: toe_x + 0.5 load_depth + 7.5 cm    # 7.5 cm in front of the toe tips (0.40 m)
   box_floor_z: 0.5 load_height                    # on the floor (0.13 m)
@@ -94,7 +94,7 @@ phases:
     description: From standing to the carrying gait - the left foot steps one step forward (Section 4.3).
     # assumed: 0.8 s - starting from the feet together, the body needs about that long to reach walking
     # speed with the ZMP under the stance foot (inverted-pendulum estimate; 0.6 s is infeasible)
-    duration: 0.8 s * gait_time_scale
+    duration: 0.8 s
     # Table 2 uses 6 control points; with q and q-dot fixed at both ends (eq. 23) that leaves 2 free
     # control points per DOF, too few for the stance foot, push-off, swing and landing constraints at all
     # 21 nodes (measured: locally infeasible with 6 and 8, optimal with 10). See docs/delivery.md.
@@ -202,7 +202,7 @@ phases:
   # --------------------------------------------------------------------------------- transition 2
   transition_2:
     description: From the carrying gait to standing - the left foot steps beside the right (Section 4.3).
-    duration: 0.6 s * gait_time_scale   # assumed
+    duration: 0.6 s       # assumed
     transcription: {bspline: {control_points: 10}}       # as transition_1 (Table 2: 6)
     nodes: 21
     # the right foot, just landed, stands flat; the left forefoot pushes off until s = 0.25, the foot lands flat
