@@ -1,7 +1,7 @@
 """The complete 2D box delivery (paper 000): solved, stitched, and checked physically.
 
 Every check runs on the bundled subject (paper 000's mean participant); with ``pytest -m study``
-also on statures 155, 175 and 190 cm of both sexes (issue 10, item 6: about 4 minutes each, so
+also on statures 155, 175 and 190 cm of both sexes (issue 10, item 6: 1-2 minutes each, so
 not part of the default run; docs/subjects.md has the measured results).
 """
 
@@ -119,8 +119,8 @@ def test_every_foot_obeys_contact_physics_at_every_sample(delivery):
 
     _, summary, table, _ = delivery
     # Between the nodes, where one foot alone is on the floor just before the other lands, the whole reaction's
-    # centre of pressure runs up to 1.6 cm past that foot (the rows hold at the nodes; the plausibility report
-    # warns; 'ground_contact.between_nodes' closes it but the delivery's NLP then stops at 1000 iterations).
+    # centre of pressure can run up to 1.6 cm past that foot in transition_2 for some subjects (the conditions
+    # hold at the nodes; the plausibility report warns); the carry closes it with 'ground_contact.between_nodes'.
     assert_contact_physics(table, build_skeleton(_task(summary).skeleton), mu=0.5, cop_tolerance=0.02)
 
 
