@@ -118,10 +118,10 @@ def test_every_foot_obeys_contact_physics_at_every_sample(delivery):
     from motionspec.skeleton.build import build_skeleton
 
     _, summary, table, _ = delivery
-    # Between the nodes, where one foot alone is on the floor just before the other lands, the whole reaction's
-    # centre of pressure can run up to 1.6 cm past that foot in transition_2 for some subjects (the conditions
-    # hold at the nodes; the plausibility report warns); the carry closes it with 'ground_contact.between_nodes'.
-    assert_contact_physics(table, build_skeleton(_task(summary).skeleton), mu=0.5, cop_tolerance=0.02)
+    # At every 100 Hz sample, within the 5 mm of tests/contact_physics.py: the carry holds the whole reaction
+    # inside the single foot between the nodes too ('ground_contact.between_nodes'; without it the centre of
+    # pressure ran 0.8 cm past the toes before heel strike).
+    assert_contact_physics(table, build_skeleton(_task(summary).skeleton), mu=0.5)
 
 
 def test_seams_continue_the_motion_and_the_ground_reaction(delivery):
