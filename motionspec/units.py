@@ -77,33 +77,24 @@ def to_si(value: Any, si_unit: str, references: Mapping[str, Any] | None = None)
     ``quantities:``) are the names an expression such as ``toe_x + 8 cm`` may use.
     """
     if uses_references(value, references):
-        return _bounded(_expression_si(value, si_unit, references), value, si_unit)
-    try:
-        return _bounded(_convert(value, si_unit), value, si_unit)
-    except ValueError as exc:
-        if not isinstance(value, str) or "registry" not in str(exc) or references is None:
-            raise
-        note = unavailable_note(references)
-        if note:
-            raise ValueError(str(exc) + note) from None
-        unknown = next((n for n in sorted(names_in(value)) if n not in registry()), None)
-        if unknown is None:
-            raise
-        raise ValueError(f"unknown name {unknown!r} in {value!r}: not a unit, landmark or quantity of this spec; "
-                         f"{_suggest(unknown, references)}") from None
+        return _bounded(_in_unit(evaluate(value, references), value, si_unit), value, si_unit)
+    return _bounded(_convert(value, si_unit, references), value, si_unit)
 
 
-def _expression_si(text: str, si_unit: str, references) -> float:
-    """An expression over landmarks and named quantities in ``si_unit``."""
+def _in_unit(quantity, text: str, si_unit: str) -> float:
+    """A pint quantity (or plain number) in ``si_unit``; dimensionless values are taken as SI already."""
     import pint
 
-    quantity = evaluate(text, references)
+    if not hasattr(quantity, "units"):  # a plain number written as a string
+        return float(quantity)
+    if quantity.unitless:
+        return float(quantity.magnitude)
     try:
         return float(quantity.to(si_unit).magnitude)
     except pint.errors.DimensionalityError:
         raise ValueError(
             f"{text!r} is not {_NAMES[si_unit]} (it evaluates to {quantity:~.4g}); "
-            f"write an expression with the units of {_NAMES[si_unit]}, for example {_EXAMPLES[si_unit]!r}"
+            f"write it in units of {_NAMES[si_unit]}, for example {_EXAMPLES[si_unit]!r}"
         ) from None
 
 
@@ -125,8 +116,8 @@ def _bounded(si: float, given: Any, si_unit: str) -> float:
     return si
 
 
-def _convert(value: Any, si_unit: str) -> float:
-    """``value`` in ``si_unit`` (unchecked magnitude)."""
+def _convert(value: Any, si_unit: str, references: Mapping[str, Any] | None = None) -> float:
+    """``value`` in ``si_unit`` (unchecked magnitude); ``references`` only improve the message for an unknown name."""
     if isinstance(value, bool):
         raise ValueError(f"expected {_NAMES[si_unit]} (for example {_EXAMPLES[si_unit]!r}), got a boolean")
     if isinstance(value, (int, float)):
@@ -138,7 +129,9 @@ def _convert(value: Any, si_unit: str) -> float:
     text = value.strip()
     try:
         quantity = registry().Quantity(text)
-    except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, ValueError, AttributeError) as exc:
+    except pint.errors.UndefinedUnitError as exc:
+        raise ValueError(_unknown_name(text, si_unit, exc, references)) from None
+    except (pint.errors.DefinitionSyntaxError, ValueError, AttributeError) as exc:
         raise ValueError(
             f"cannot read {text!r} as {_NAMES[si_unit]}: {exc}; write a number and a unit such as {_EXAMPLES[si_unit]!r}"
         ) from None
@@ -146,17 +139,21 @@ def _convert(value: Any, si_unit: str) -> float:
         raise ValueError(
             f"cannot read {text!r} as {_NAMES[si_unit]}; write a number and a unit such as {_EXAMPLES[si_unit]!r}"
         ) from None
-    if not hasattr(quantity, "units"):  # a plain number written as a string
-        return float(quantity)
-    if quantity.unitless:
-        return float(quantity.magnitude)
-    try:
-        return float(quantity.to(si_unit).magnitude)
-    except pint.errors.DimensionalityError:
-        raise ValueError(
-            f"{text!r} is not {_NAMES[si_unit]} (its unit is {quantity.units:~}); "
-            f"write it in compatible units, for example {_EXAMPLES[si_unit]!r}"
-        ) from None
+    return _in_unit(quantity, text, si_unit)
+
+
+def _unknown_name(text: str, si_unit: str, exc, references) -> str:
+    """The message for a name that is no unit: the closest landmarks and quantities when a spec is being read."""
+    plain = (f"cannot read {text!r} as {_NAMES[si_unit]}: {exc}; write a number and a unit such as "
+             f"{_EXAMPLES[si_unit]!r}")
+    if references is None:
+        return plain
+    note = unavailable_note(references)
+    unknown = next((n for n in sorted(names_in(text)) if n not in registry()), None)
+    if note or unknown is None:
+        return plain + note
+    return (f"unknown name {unknown!r} in {text!r}: not a unit, landmark or quantity of this spec; "
+            f"{_suggest(unknown, references)}")
 
 
 _SYMBOLS = {

@@ -530,6 +530,7 @@ def _print_ik_postures(out, task) -> None:
     import math
 
     from motionspec.skeleton.build import build_load, build_skeleton
+    from motionspec.skeleton.model import JointKind
 
     skeleton = build_skeleton(task.skeleton)
     load = build_load(task.load, skeleton) if task.load is not None else None
@@ -543,7 +544,7 @@ def _print_ik_postures(out, task) -> None:
             plugin = term.plugin()
             q = plugin.guess(skeleton, load)[0][1]
             angles = ", ".join(f"{dof}: {math.degrees(q[dof]):.1f} deg" for dof in skeleton.dof_names
-                               if skeleton.joint(dof).kind.value == "revolute")
+                               if skeleton.joint(dof).kind is JointKind.REVOLUTE)
             out.print(f"[bold]{phase_name}.{term.key}[/bold] at {params.at} (ik, reference "
                       f"{params.ik.reference if isinstance(params.ik.reference, str) else 'given'}): {angles}",
                       highlight=False)

@@ -172,18 +172,19 @@ def check_term(plugin: Plugin, phase: PhaseInfo) -> list[Issue]:
     ``check(self, skeleton)`` (plugins written before ``PhaseInfo`` existed)
     receives the skeleton only.
     """
-    method = plugin.check
-    if _positional_arity(method) >= 2:
-        return list(method(phase.skeleton, phase))
-    return list(method(phase.skeleton))  # type: ignore[call-arg]
+    return _call_either_form(plugin.check, phase.skeleton, phase)
 
 
 def term_guess(plugin: ConstraintTerm, skeleton: Skeleton, load: HeldLoad | None) -> list:
     """``plugin.guess`` with the arguments its signature takes (``(skeleton, load)`` or ``(skeleton)``)."""
-    method = plugin.guess
+    return _call_either_form(plugin.guess, skeleton, load)
+
+
+def _call_either_form(method, skeleton: Skeleton, extra) -> list:
+    """``method(skeleton, extra)``, or ``method(skeleton)`` for a plugin written before ``extra`` was passed."""
     if _positional_arity(method) >= 2:
-        return list(method(skeleton, load))
-    return list(method(skeleton))  # type: ignore[call-arg]
+        return list(method(skeleton, extra))
+    return list(method(skeleton))
 
 
 def _positional_arity(method: object) -> int:

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from motionspec.dynamics.kinematics import point_position
-from motionspec.skeleton.landmarks import standing_pose
+from motionspec.skeleton.landmarks import point_positions, standing_pose
 from motionspec.skeleton.model import JointKind, Skeleton
 
 FEASIBLE = 1e-6  # largest constraint violation (m, m^2) of an accepted posture
@@ -109,6 +109,7 @@ class _Problem:
         q = [self.x[i] for i in range(n)]
         self.kin = forward_kinematics(skeleton, q, [0.0] * n, [0.0] * n, ops_for(self.x[0]))
         self.standing = standing_pose(skeleton)
+        self.stand = point_positions(skeleton, self.standing)  # every named point, standing (numbers)
         self.revolute = np.array([i for i, j in enumerate(skeleton.joints) if j.kind is JointKind.REVOLUTE])
         self.reference = np.zeros(n)
         for dof, value in goal.reference.items():
@@ -152,7 +153,7 @@ class _Problem:
         heel = self._heel()
         if heel is None:
             return q
-        shift = self.skeleton.point_position(heel, self.standing) - self.skeleton.point_position(heel, q)
+        shift = self.stand[heel] - self.skeleton.point_position(heel, q)
         for dof in self.skeleton.roles.floating_base:
             joint = self.skeleton.joint(dof)
             if joint.kind is JointKind.PRISMATIC:
@@ -173,15 +174,15 @@ class _Problem:
         """The heel where it stands; every other sole point on the floor (its standing height)."""
         planar = self._planar()
         for foot in self._feet():
-            heel = self.skeleton.point_position(foot.sole[0], self.standing)
+            heel = self.stand[foot.sole[0]]
             p = self._point(foot.sole[0])
             for axis in ((0, 2) if planar else (0, 1, 2)):
                 self._row(p[axis], heel[axis], heel[axis])
             for name in foot.sole[1:]:
-                z = float(self.skeleton.point_position(name, self.standing)[2])
+                z = float(self.stand[name][2])
                 self._row(self._point(name)[2], z, z)
             if not planar:  # the foot's direction: its last sole point at its standing side position
-                y = float(self.skeleton.point_position(foot.sole[-1], self.standing)[1])
+                y = float(self.stand[foot.sole[-1]][1])
                 self._row(self._point(foot.sole[-1])[1], y, y)
 
     def _load_centre(self):
@@ -217,7 +218,7 @@ class _Problem:
         soles = [name for foot in self.skeleton.roles.feet for name in foot.sole]
         if not soles:
             return
-        xs = [float(self.skeleton.point_position(n, self.standing)[0]) for n in soles]
+        xs = [float(self.stand[n][0]) for n in soles]
         margin = self.goal.com_margin
         self._row(self._com_expr(self.kin, self._load_centre()), min(xs) + margin, max(xs) - margin)
 
@@ -229,8 +230,7 @@ class _Problem:
             self._row(self.x[index[left]] - self.x[index[right]], 0.0, 0.0)
 
     def _planar(self) -> bool:
-        return all(abs(float(p[1])) < 1e-12 for p in
-                   (self.skeleton.point_position(n, self.standing) for n in self.skeleton.points))
+        return all(abs(float(p[1])) < 1e-12 for p in self.stand.values())
 
     def com_x(self, q: np.ndarray) -> float:
         """The static centre of mass (x, m) of body + load at ``q``."""

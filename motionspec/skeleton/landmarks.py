@@ -35,14 +35,23 @@ from motionspec.skeleton.model import JointKind, Skeleton
 VERTICAL = np.array([0.0, 0.0, 1.0])
 
 
+def point_positions(skeleton: Skeleton, q: np.ndarray) -> dict[str, np.ndarray]:
+    """World position (m) of every named point at the numeric pose ``q``, from one forward-kinematics pass."""
+    from motionspec.dynamics.kinematics import point_position
+
+    kin = skeleton.kinematics(q)
+    return {name: np.asarray(point_position(kin, p.body, p.position), dtype=float).ravel()
+            for name, p in skeleton.points.items()}
+
+
 def standing_pose(skeleton: Skeleton) -> np.ndarray:
     """The reference pose (all coordinates 0) standing on the floor: lowest contact point at z = 0."""
     q = np.zeros(skeleton.n_dof)
     contact = skeleton.points_of_kind("contact")
     dof = vertical_dof(skeleton)
     if contact and dof is not None:
-        lowest = min(float(skeleton.point_position(p.name, q)[2]) for p in contact)
-        q[skeleton.dof_index[dof]] -= lowest
+        positions = point_positions(skeleton, q)
+        q[skeleton.dof_index[dof]] -= min(float(positions[p.name][2]) for p in contact)
     return q
 
 
@@ -62,7 +71,7 @@ def landmarks(skeleton: Skeleton, subject: Mapping[str, float] | None = None) ->
     """Every landmark name -> value in SI (see the module docstring); ``subject`` gives stature and mass."""
     q = standing_pose(skeleton)
     kin = skeleton.kinematics(q)
-    positions = {name: skeleton.point_position(name, q) for name in skeleton.points}
+    positions = point_positions(skeleton, q)
     for joint in skeleton.joints:
         if joint.kind is JointKind.REVOLUTE and joint.actuated:
             positions.setdefault(joint.name, np.asarray(kin.bodies[joint.child].p, dtype=float).ravel())
