@@ -218,7 +218,7 @@ class MeasuredFileError(ValueError):
 def _rmse_against(out: Path, measured: list[str]) -> float:
     """Mean overall RMSE (deg) of a case's prediction against the measured files (each read safely)."""
     from motionspec.analysis.compare import compare, load_prediction
-    from motionspec.results.trajectory import read_csv
+    from motionspec.results.io import read_csv
 
     predicted = load_prediction(out)
     errors = []

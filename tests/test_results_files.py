@@ -292,3 +292,36 @@ def test_read_csv_reads_every_table_the_tool_writes(complete, tmp_path):
     table = read_csv(stitched)
     assert list(table["phase"]) == ["lift", "lift", "carry#1"]
     assert table["time"].tolist() == [0.0, 0.01, 0.02] and np.isnan(table["q.knee_r"][1])
+
+
+
+def test_read_csv_reads_the_corridor_file_and_the_sweep_table(tmp_path):
+    """The corridor file starts with '# ' comment lines (one with a comma and a quote) and the sweep table mixes
+    text, numbers and empty cells; both used to be refused (issue 14).  Written by the tool's own writers."""
+    import numpy as np
+
+    from motionspec.analysis.corridors import CorridorModel, read_trials
+    from motionspec.builtin.constraints.velocity_corridor import read_corridor_model
+    from motionspec.results.io import read_csv, write_csv
+    from motionspec.sweep import write_table
+
+    tau = np.linspace(0.0, 1.0, 3)
+    model = CorridorModel(tau, {"knee": np.arange(18.0).reshape(3, 6)}, {"knee": np.full(3, 0.1)}, 7)
+    model.write(tmp_path / "corridors.csv")
+    table = read_csv(tmp_path / "corridors.csv")
+    assert list(table) == ["angle", "tau", "beta_0", "beta_W", "beta_H", "beta_A", "beta_W2", "beta_H2", "sd"]
+    assert table["beta_H2"].tolist() == [5.0, 11.0, 17.0] and table.lines.tolist() == [5, 6, 7]
+    assert read_corridor_model(str(tmp_path / "corridors.csv"))["knee"]["sd"].tolist() == [0.1] * 3
+
+    write_table(tmp_path / "sweep.csv", [{"case": "c0", "status": "optimal", "objective": 1.5},
+                                         {"case": "c1", "status": "failed", "error": 'ValueError: "x", y'}])
+    rows = read_csv(tmp_path / "sweep.csv")
+    assert rows["status"].tolist() == ["optimal", "failed"] and rows["error"].tolist() == ["", 'ValueError: "x", y']
+    assert rows["objective"][0] == 1.5 and np.isnan(rows["objective"][1])
+
+    write_csv(tmp_path / "odd.csv", ["time", "q.knee_r", "phase"], [[0.0, 0.5, "lift"], [0.1, 0.6, "hold"]],
+              comments=['a comment, with a comma and a "quote'])
+    (tmp_path / "odd.csv").write_text((tmp_path / "odd.csv").read_text() + "\n\n")  # blank lines at the end
+    assert read_csv(tmp_path / "odd.csv")["q.knee_r"].tolist() == [0.5, 0.6]
+    trial = read_trials([tmp_path / "odd.csv"])["odd"]  # a trial with a text column: the label is left out
+    assert list(trial) == ["time", "q.knee_r"]

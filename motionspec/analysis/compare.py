@@ -82,11 +82,25 @@ def is_own_format(table: dict[str, np.ndarray]) -> bool:
     return any(column.partition(".")[0] in OWN_PREFIXES and column.partition(".")[2] for column in table)
 
 
-def measured_angles(table: dict[str, np.ndarray], degrees: bool = True) -> tuple[dict[str, np.ndarray], str]:
-    """The angle columns of a measured table in radians, by name, and the format and unit assumed."""
+def measured_angles(table: dict[str, np.ndarray], degrees: bool = True, source: str = "measured",
+                    wanted=None) -> tuple[dict[str, np.ndarray], str]:
+    """The angle columns of a measured table in radians, by name, and the format and unit assumed.
+
+    A text column (a label, a note) is left out, unless it is named like one of the ``wanted`` angles: then
+    it is a ``MeasuredDataError`` quoting its first cell that is not a number (a typo in a measured angle).
+    """
     if is_own_format(table):
         return predicted_angles(table), OWN_FORMAT
-    angles = {name: np.asarray(values, dtype=float) for name, values in table.items() if name != "time"}
+    angles = {}
+    for name, values in table.items():
+        values = np.asarray(values)
+        if name == "time":
+            continue
+        if values.dtype.kind != "f":
+            if name in (wanted or ()):
+                _numbers(table, name, source)  # raises, pointing at the cell
+            continue  # a text column not named like an angle: a label or a note
+        angles[name] = values
     if degrees:
         return {name: np.radians(values) for name, values in angles.items()}, MEASURED_DEGREES
     return angles, MEASURED_RADIANS
@@ -103,7 +117,8 @@ def compare(predicted: dict[str, np.ndarray], measured: dict[str, np.ndarray], s
         raise MeasuredDataError(f"{source}: no 'time' column (s); the first line must name the columns, "
                                 "e.g. 'time,knee,hip'")
     pred = predicted_angles(predicted)
-    angles, assumed = measured_angles(measured, degrees)
+    _numbers(measured, "time", source)
+    angles, assumed = measured_angles(measured, degrees, source, wanted=pred)
     names = [c for c in angles if c in pred]
     if not names:
         raise MeasuredDataError(
@@ -111,6 +126,8 @@ def compare(predicted: dict[str, np.ndarray], measured: dict[str, np.ndarray], s
             f"{', '.join(c for c in measured if c != 'time') or 'none'}; predicted angles: {', '.join(sorted(pred))})")
     rm, rr = {}, {}
     for name in names:
+        own = (f"q.{name}", f"angle.{name}") if assumed == OWN_FORMAT else (name,)
+        _numbers(measured, next(c for c in own if c in measured), source)  # no gap in a compared angle
         p = np.degrees(resample(predicted["time"], pred[name]))
         m = np.degrees(resample(measured["time"], angles[name]))
         rm[name], rr[name] = rmse(p, m), pearson(p, m)
@@ -128,34 +145,42 @@ def summarize(results: list[Comparison]) -> dict[str, dict[str, float]]:
 
 
 def read_table(path: str | Path) -> dict[str, np.ndarray]:
-    """A CSV of numbers as {column: array}; text columns (the stitched trajectory's 'phase') are dropped.
+    """A CSV table as {column: array} (``results.io.read_csv``: numbers as floats, text columns as strings).
 
-    Reads a phase's or the stitched ``trajectory.csv`` as well as measured tables.
+    Reads every table motionspec writes (a phase's or the stitched ``trajectory.csv`` with its text
+    ``phase`` column, ``constraints.csv``, ...) as well as measured tables; :func:`compare` then says
+    which columns it uses and refuses a text column named like an angle.
     """
-    p = Path(path)
+    from motionspec.results.io import TableError, read_csv
+
+    if not Path(path).is_file():
+        raise MeasuredDataError(f"{path}: file not found")
     try:
-        lines = [line for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
-    except FileNotFoundError:
-        raise MeasuredDataError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MeasuredDataError(f"{path}: cannot read it as UTF-8 text: {exc}") from None
-    if len(lines) < 3:
+        table = read_csv(path)
+    except TableError as exc:
+        raise MeasuredDataError(str(exc)) from None
+    if len(next(iter(table.values()))) < 2:
         raise MeasuredDataError(f"{path}: needs a header line of column names and at least two rows of numbers")
-    names = [n.strip() for n in lines[0].split(",")]
-    rows = [line.split(",") for line in lines[1:]]
-    for number, row in enumerate(rows, start=2):
-        if len(row) != len(names):
-            raise MeasuredDataError(f"{path}:{number}: {len(row)} values for {len(names)} columns")
-    columns = {}
-    for i, name in enumerate(names):
-        try:
-            columns[name] = np.array([float(row[i]) for row in rows])
-        except ValueError:
-            if i == 0 and name == "phase":
-                continue  # the stitched trajectory's slot label
-            bad = next(n for n, row in enumerate(rows, start=2) if not _is_number(row[i]))
-            raise MeasuredDataError(f"{path}:{bad}: column {name!r} holds {rows[bad - 2][i]!r}, not a number") from None
-    return columns
+    return table
+
+
+def _numbers(table: dict[str, np.ndarray], column: str, source: str) -> np.ndarray:
+    """``table[column]`` if every cell is a number; else ``MeasuredDataError`` pointing at the first that is
+    not one (an empty cell too: a gap cannot be resampled).  Lines come from ``read_csv``'s ``Table.lines``."""
+    values = np.asarray(table[column])
+    if values.dtype.kind == "f":
+        bad = np.flatnonzero(np.isnan(values))
+    else:
+        bad = np.array([i for i, v in enumerate(values) if not _is_number(str(v))], dtype=int)
+    if not bad.size:
+        return values
+    lines = getattr(table, "lines", None)
+    where = f"{source}:{lines[bad[0]]}" if lines is not None and len(lines) == len(values) else (
+        f"{source}, row {bad[0] + 1}")
+    cell = str(values[bad[0]])
+    what = f"holds {cell!r}, not a number" if values.dtype.kind != "f" else "has an empty or nan cell"
+    raise MeasuredDataError(f"{where}: column {column!r} {what}"
+                            + (f" (and {bad.size - 1} more)" if bad.size > 1 else "") + "; fix or remove those rows")
 
 
 def _is_number(text: str) -> bool:
@@ -192,16 +217,23 @@ def load_prediction(out: Path) -> dict[str, np.ndarray]:
     return {c: v for c, v in table.items() if not (c.startswith("q.") and c[2:] in linear)}
 
 
+def resolved_skeleton(out: Path):
+    """The skeleton a results directory was solved with, rebuilt from ``out/spec.resolved.yaml``."""
+    from motionspec.skeleton.build import build_skeleton
+    from motionspec.spec.models import SkeletonSpec
+    from motionspec.spec.yamlio import read_yaml_file
+
+    raw, _ = read_yaml_file(Path(out) / "spec.resolved.yaml")
+    return build_skeleton(SkeletonSpec.model_validate(raw["skeleton"]))
+
+
 def translational_dofs(out: Path) -> set[str]:
     """Prismatic DOFs of the skeleton in ``out/spec.resolved.yaml`` (none if it cannot be read)."""
-    from motionspec.skeleton.build import build_skeleton
     from motionspec.skeleton.model import JointKind
-    from motionspec.spec.models import SkeletonSpec
-    from motionspec.spec.yamlio import YamlError, read_yaml_file
+    from motionspec.spec.yamlio import YamlError
 
     try:
-        raw, _ = read_yaml_file(out / "spec.resolved.yaml")
-        skeleton = build_skeleton(SkeletonSpec.model_validate(raw["skeleton"]))
+        skeleton = resolved_skeleton(out)
     except (MotionspecError, YamlError, ValueError, KeyError, TypeError, OSError):
         return set()  # without the skeleton every 'q.' column is compared
     return {j.name for j in skeleton.joints if j.kind is JointKind.PRISMATIC}

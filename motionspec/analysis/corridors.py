@@ -80,13 +80,13 @@ def fit(trials: dict[str, dict[str, np.ndarray]], predictors: dict[str, tuple[fl
 
 
 def read_trials(paths: list[Path], degrees: bool = False) -> dict[str, dict[str, np.ndarray]]:
-    from motionspec.results.trajectory import read_csv
+    from motionspec.results.io import read_csv
 
     trials = {}
     for path in paths:
-        table = read_csv(path)
+        table = {k: v for k, v in read_csv(path).items() if v.dtype.kind == "f"}  # text: a label (the phase)
         if "time" not in table:
-            raise ValueError(f"{path}: a trial needs a 'time' column")
+            raise ValueError(f"{path}: a trial needs a 'time' column of numbers")
         if degrees:
             table = {k: (v if k == "time" else np.radians(v)) for k, v in table.items()}
         trials[Path(path).stem] = table

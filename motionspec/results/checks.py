@@ -369,7 +369,7 @@ def check_directory(directory: Path) -> dict:
     """
     import json
 
-    from motionspec.results.trajectory import read_csv
+    from motionspec.results.io import read_csv
     from motionspec.skeleton.build import build_load, build_skeleton
     from motionspec.spec.loader import load_spec
 

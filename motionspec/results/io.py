@@ -1,4 +1,5 @@
-"""The one writer of each output format: every CSV and JSON file motionspec writes goes through here.
+"""The one writer and reader of each output format: every CSV and JSON file motionspec writes goes through here,
+and :func:`read_csv` reads every CSV file it writes back.
 
 * :func:`write_csv` — a header row, then data rows (``csv`` quoting: a cell
   holding a comma or a quote is quoted, nothing else is); optional ``# ``
@@ -11,6 +12,9 @@
   an error (never a file that other JSON readers reject).
 * :func:`write_text` — any other text file (``spec.resolved.yaml``); the
   other two end here.
+* :func:`read_csv` — any CSV table the tool writes (``# `` comment lines,
+  text and number columns, empty cells), or one written in the same form by
+  hand; :func:`read_json` — a JSON file, strictly (no NaN or Infinity).
 
 Every file is written atomically: to a new hidden sibling (created
 exclusively, never following a symlink), then renamed over ``path``, so a
@@ -31,6 +35,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from motionspec.errors import MotionspecError
 
 
 # --------------------------------------------------------------------------- text
@@ -131,3 +137,68 @@ def write_columns(path: Path, columns: Mapping[str, Any]) -> None:
     names = list(columns)
     data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names]) if names else np.zeros((0, 0))
     write_csv(path, names, data.tolist())
+
+
+class TableError(MotionspecError, ValueError):
+    """A CSV table cannot be read: missing, empty, ragged (truncated) or not UTF-8."""
+
+
+class Table(dict):
+    """{column name: array} as :func:`read_csv` returns it; ``lines`` holds the file's line number of each row,
+    so a reader's message can point at the line of a bad cell."""
+
+    lines: np.ndarray = np.zeros(0, dtype=int)
+
+
+def read_csv(path) -> Table:
+    """Any CSV table the tool writes as {column name: array}: a phase's or the stitched ``trajectory.csv``,
+    ``constraints.csv``, ``iterations.csv``, a sweep's ``sweep.csv``, a corridor file (``corridors fit``).
+
+    The ``# `` comment lines :func:`write_csv` puts before the header and blank lines are skipped; names are
+    the header's cells without surrounding spaces.  A column whose every cell is a number or empty is a float
+    array (an empty cell is NaN: "no value"); a column with text (the stitched ``phase``, constraints'
+    ``term`` and ``row``, a sweep's ``status``) stays an array of strings.  A file of a results directory is
+    first checked against the directory's manifest (``IncompleteResults`` if it was truncated or changed);
+    every table must be rectangular (``TableError`` naming the line otherwise).
+    """
+    from motionspec.results.manifest import verify_member
+
+    path = Path(path)
+    verify_member(path)
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TableError(f"{path}: cannot be read ({exc})") from None
+    skipped = 0
+    while skipped < len(lines) and (not lines[skipped].strip() or lines[skipped].startswith("#")):
+        skipped += 1  # write_csv's comments come before the header (parsed as CSV, a quote in one could run on)
+    reader = csv.reader(lines[skipped:])
+    rows = [(skipped + reader.line_num, row) for row in reader if row]
+    if not rows or not any(cell.strip() for cell in rows[0][1]):
+        raise TableError(f"{path}: empty; the first line must name the columns")
+    names = [name.strip() for name in rows[0][1]]
+    for number, row in rows[1:]:
+        if len(row) != len(names):
+            raise TableError(f"{path}:{number}: {len(row)} values for {len(names)} columns "
+                             "(a truncated or damaged file)")
+    columns = list(zip(*(row for _, row in rows[1:]))) if len(rows) > 1 else [()] * len(names)
+    table = Table((name, _column(values)) for name, values in zip(names, columns))
+    table.lines = np.array([number for number, _ in rows[1:]], dtype=int)
+    return table
+
+
+def _column(values) -> np.ndarray:
+    """Floats where every cell is a number or empty (NaN), else the cells as strings."""
+    try:
+        return np.array([float(v) if v.strip() else np.nan for v in values], dtype=float)
+    except ValueError:
+        return np.array(values, dtype=str)
+
+
+def read_json(path) -> Any:
+    """A JSON file as Python values, strictly: NaN and Infinity are refused (``write_json`` writes null)."""
+
+    def refuse(name: str):
+        raise ValueError(f"{name} is not JSON")
+
+    return json.loads(Path(path).read_text(encoding="utf-8"), parse_constant=refuse)

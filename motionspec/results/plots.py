@@ -20,7 +20,7 @@ import numpy as np
 def _load(out: Path) -> tuple[dict[str, np.ndarray], list[str], list[tuple[str, float]], dict]:
     from motionspec.results.manifest import verify_results
 
-    from motionspec.results.trajectory import read_csv
+    from motionspec.results.io import read_csv
 
     summary = verify_results(out)  # refuses an incomplete or changed directory
     stitched = out / "trajectory.csv"
@@ -121,7 +121,7 @@ def _snapshots(out: Path, table, labels, scene, count: int = 12):
 
 def _frame_offset(out: Path, table, labels, phase: str, forward: str | None) -> float:
     """How far the stitcher moved ``phase`` along x (its geometry, like a table edge, is in its own frame)."""
-    from motionspec.results.trajectory import read_csv
+    from motionspec.results.io import read_csv
 
     if forward is None:  # nothing walks: the stitcher moves nothing
         return 0.0
