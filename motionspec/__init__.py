@@ -1,7 +1,8 @@
 """motionspec: predict how a person moves when handling a load, from a declarative task spec.
 
-Public API (imported lazily so that ``motionspec --help`` stays fast):
+Public API (imported lazily so that ``motionspec --help`` stays fast; docs/api.md):
 
+* ``solve(spec_or_path, set={...}, out=None, progress=True)`` -> ``Result``; ``load_result(directory)`` -> ``Result``
 * ``load_spec(path)`` -> ``TaskSpec`` (raises ``SpecError`` with every problem found)
 * ``Skeleton.from_preset(name, stature=..., mass=..., sex=...)``
 * ``skeleton.dof_names``, ``skeleton.inverse_dynamics(q, qd, qdd, loads=...)``, ``skeleton.to_mjcf()``
@@ -15,6 +16,9 @@ from typing import Any
 __version__ = "0.1.0"
 
 _LAZY = {
+    "solve": ("motionspec.api", "solve"),
+    "load_result": ("motionspec.api", "load_result"),
+    "Result": ("motionspec.api", "Result"),
     "load_spec": ("motionspec.spec.loader", "load_spec"),
     "TaskSpec": ("motionspec.spec.models", "TaskSpec"),
     "Skeleton": ("motionspec.skeleton.model", "Skeleton"),

@@ -66,7 +66,9 @@ class Interrupted(KeyboardInterrupt):
     A ``KeyboardInterrupt`` (so neither ``except Exception`` in a sweep case or a plugin guard nor anything
     else meant for errors swallows it, and code that cleans up on Ctrl-C does so on SIGTERM too).
     ``result`` is the solver's ``SolverResult`` at the iterate where it stopped (None if no solver was
-    running); ``outcomes`` the phase outcomes kept, in solve order, the interrupted phase's last.
+    running); ``outcomes`` the phase outcomes kept, in solve order, the interrupted phase's last;
+    ``written`` the ``motionspec.Result`` of those outcomes once ``motionspec.solve`` has written them
+    (None before, or when nothing was solved).
     """
 
     def __init__(self, signum: int, result=None, outcomes=()):
@@ -75,6 +77,7 @@ class Interrupted(KeyboardInterrupt):
         self.signum = int(signum)
         self.result = result
         self.outcomes = list(outcomes)
+        self.written = None
         try:
             self.signal_name = signal.Signals(self.signum).name
         except ValueError:

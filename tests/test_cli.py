@@ -15,7 +15,8 @@ from conftest import SPECS
 def test_help_is_fast():
     """'motionspec --help' must not import numpy, pyomo, casadi, ... (well under a second)."""
     code = "import sys, time; t=time.perf_counter(); from motionspec.cli.app import app; " \
-           "heavy=[m for m in ('numpy','pyomo','casadi','cyipopt','scipy','pint','matplotlib') if m in sys.modules]; " \
+           "heavy=[m for m in ('numpy','pyomo','casadi','cyipopt','scipy','pint','matplotlib','pandas') " \
+           "if m in sys.modules]; " \
            "print(heavy)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -142,42 +142,32 @@ def solve(
     """Solve a task and write trajectories, torques, ground reactions and a summary (exit 3 if not converged)."""
     import time
 
+    from motionspec.api.progress import ConsoleProgress
+    from motionspec.api.run import solve_loaded
     from motionspec.cli.output import EXIT_NOT_CONVERGED
-    from motionspec.cli.progress import ConsoleProgress
     from motionspec.errors import Interrupted
-    from motionspec.nlp.interrupts import raise_on_signal
-    from motionspec.nlp.cache import default_cache
-    from motionspec.pipeline import converged, solve_task
-    from motionspec.results.files import default_output, prepare_output, write_results
+    from motionspec.results.files import default_output
     from motionspec.spec.loader import load_spec
 
     start = time.perf_counter()
     spec_path = spec if spec is not None else _bundled(BUNDLED_LIFT)
     task = load_spec(spec_path, set_ or (), allow_paths=allow_path or ())
-    _known_phases(phase or [], task)
-    out = prepare_output(output if output is not None else default_output(task.name), overwrite,
-                         phases=phase or list(task.phases))  # writable, names fit, locked: before solving
+    _known_phases(phase or [], task)  # a usage error (exit 2), before the output directory is made
+    out = output if output is not None else default_output(task.name)
     progress = ConsoleProgress(quiet=quiet)
     interrupted = None
     try:
-        with raise_on_signal():  # Ctrl-C and SIGTERM stop the solve; what was solved is written below
-            outcomes = solve_task(task, progress=progress, cache=None if no_cache else default_cache(), phases=phase)
-    except Interrupted as exc:
-        interrupted, outcomes = exc, exc.outcomes
-        if not outcomes:
+        result = solve_loaded(task, out, source=str(spec_path), overwrite=overwrite, phases=phase,
+                              cache=not no_cache, progress=progress, started=start)
+    except Interrupted as exc:  # what was solved is written (exc.written), then exit 130 / 143
+        if exc.written is None:
             raise
-    stitched = None
-    if task.graph.timeline and not phase and interrupted is None:
-        from motionspec.graph.model import PhaseGraph
-        from motionspec.graph.stitch import stitch
-
-        stitched = stitch(PhaseGraph.from_task(task), {o.name: o for o in outcomes})
-    write_results(out, task, outcomes, time.perf_counter() - start, str(spec_path), stitched)
-    progress.report_checks(Path(out) / "summary.json")
+        interrupted, result = exc, exc.written
+    progress.report_checks(result.directory / "summary.json")
     console().print(f"results written to {out}/ (summary.json, phases/*/trajectory.csv)")
     if interrupted is not None:
         _report_interrupt(interrupted, phase or list(task.phases))
-    if not converged(outcomes):
+    if not result.converged:
         raise typer.Exit(EXIT_NOT_CONVERGED)
 
 

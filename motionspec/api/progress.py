@@ -1,18 +1,28 @@
-"""Progress of a solve on the console: phase steps, solver iterations, outcome."""
+"""Progress of a solve on the console: phase steps, solver iterations, outcome.
+
+``motionspec.solve(progress=True)`` and ``motionspec solve`` print the same lines (rich; in Jupyter too).
+"""
 
 from __future__ import annotations
 
 import time
 from pathlib import Path
 
-from motionspec.cli.output import console
+
+def _console():
+    from rich.console import Console
+
+    return Console(highlight=False, soft_wrap=True)
 
 
 class ConsoleProgress:
-    """Prints one line per step; solver iterations every ``every`` iterations (every one on a terminal)."""
+    """Prints one line per step; solver iterations every ``every`` iterations (every one on a terminal).
 
-    def __init__(self, quiet: bool = False, every: int = 10):
-        self.out = console()
+    A progress callback of ``pipeline.solve_task``: called as ``(phase, event, data)``.
+    """
+
+    def __init__(self, quiet: bool = False, every: int = 10, out=None):
+        self.out = out if out is not None else _console()
         self.quiet = quiet
         self.every = 1 if self.out.is_terminal else every
         self._t0 = time.perf_counter()
