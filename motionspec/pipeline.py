@@ -159,7 +159,7 @@ def solve_task(task, *, progress: PhaseProgress | None = None, cache=None, phase
     if task.solve.resolved(task) == "simultaneous":
         from motionspec.graph.simultaneous import solve_simultaneous
 
-        outcomes = solve_simultaneous(task, graph, progress=progress)
+        outcomes = solve_simultaneous(task, graph, progress=progress, cache=cache)
     else:
         from motionspec.graph.sequential import solve_sequential
 

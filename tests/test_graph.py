@@ -88,3 +88,27 @@ def test_plots_are_written_and_not_blank(run_cli, tmp_path, two_phase_spec):
 def test_plot_refuses_a_directory_without_results(run_cli, tmp_path):
     result = run_cli("plot", str(tmp_path))
     assert result.returncode == 1 and "no summary.json" in result.stderr
+
+
+def test_simultaneous_route_reuses_its_derivatives_from_the_cache(run_cli, tmp_path, two_phase_spec):
+    """Issue 11: the one NLP's functions and initial guess are stored once and reused (no Pyomo model built);
+    the reused run solves the same problem to the same solution, and a change of structure is a miss."""
+    env = {"MOTIONSPEC_CACHE_DIR": str(tmp_path / "cache")}
+    args = ["--set", "solve.strategy=simultaneous"]
+
+    def solve(name, *more):
+        out = tmp_path / name
+        result = run_cli("solve", str(two_phase_spec), "-o", str(out), "-q", *args, *more, env=env)
+        assert result.returncode == 0, result.stdout + result.stderr
+        return json.loads((out / "summary.json").read_text()), (out / "trajectory.csv").read_text()
+
+    cold, cold_motion = solve("cold")
+    warm, warm_motion = solve("warm")
+    assert {p["derivative_cache"] for p in cold["phases"]} == {"miss"}
+    assert {p["derivative_cache"] for p in warm["phases"]} == {"hit"}
+    for a, b in zip(cold["phases"], warm["phases"]):
+        assert (a["name"], a["iterations"], a["n_constraints"]) == (b["name"], b["iterations"], b["n_constraints"])
+        assert b["objective"] == pytest.approx(a["objective"], rel=1e-9, abs=1e-12)
+    assert warm_motion == cold_motion
+    other, _ = solve("other", "--set", "phases.hold.nodes=8")
+    assert {p["derivative_cache"] for p in other["phases"]} == {"miss"}

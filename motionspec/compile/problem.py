@@ -9,7 +9,7 @@ solvers and the result writers all agree on what x means.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -150,10 +150,12 @@ class PhaseProblem:
                                    contact_values=self.wrench_values(x) if self.contact is not None else None)
 
 
-def build_problem(task, phase_name: str, initial_guess: np.ndarray | None = None,
+def build_problem(task, phase_name: str, initial_guess: np.ndarray | Callable[[int], np.ndarray] | None = None,
                   scales: dict[str, float] | None = None, extra_constraints: list[Term] = ()) -> PhaseProblem:
     """Resolve one phase of a validated ``TaskSpec``; compute its initial guess and cost scales unless given.
 
+    ``initial_guess`` is a design vector, or a function of the phase's number of design variables that
+    returns one (the phases of one cached NLP take consecutive parts of its vector).
     ``extra_constraints`` are framework-made terms (boundary conditions from graph edges).
     """
     from motionspec.compile.contact import GroundContact, contact_model
@@ -226,8 +228,10 @@ def _terms(entries, kind: str, phase: str = "?") -> list[Term]:
     return out
 
 
-def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | None) -> None:
+def _set_variables(problem: PhaseProblem, initial_guess: np.ndarray | Callable[[int], np.ndarray] | None) -> None:
     """Bounds (none on control points, the duration's on T) and the initial guess."""
+    if callable(initial_guess):
+        initial_guess = initial_guess(problem.n_x)
     if initial_guess is not None and len(initial_guess) == problem.n_x:
         problem.x0 = np.asarray(initial_guess, dtype=float)
     else:

@@ -69,18 +69,49 @@ def _hint_terms(task, graph: PhaseGraph, guesses: dict[str, PhaseProblem], skele
     return hints
 
 
-def compile_task(task, graph: PhaseGraph) -> tuple[CompiledTask, dict[str, PhaseProblem]]:
+def own_conditions(task, graph: PhaseGraph) -> dict[str, list]:
+    """Every phase's conditions from the graph that stay inside it (e.g. a repeated step's periodicity)."""
     from motionspec.skeleton.build import build_skeleton
 
     skeleton = build_skeleton(task.skeleton)
-    own = {name: graph.conditions(name, skeleton) for name in graph.order}
+    return {name: graph.conditions(name, skeleton) for name in graph.order}
+
+
+def build_problems(task, graph: PhaseGraph, own: dict[str, list], x0: np.ndarray | None = None
+                   ) -> dict[str, PhaseProblem]:
+    """Every phase's problem; its initial guess is its part of ``x0`` when given (a cached one), else its own,
+    with the boundary states of the phases it is joined to as hints."""
+    from motionspec.skeleton.build import build_skeleton
+
+    if x0 is not None:
+        used = [0]
+
+        def part(size: int) -> np.ndarray:  # the next ``size`` entries of x0
+            used[0] += size
+            return x0[used[0] - size:used[0]]
+
+        problems = {name: build_problem(task, name, initial_guess=part, extra_constraints=own[name])
+                    for name in graph.order}
+        if used[0] != len(x0):
+            raise ValueError(f"a cached initial guess of {len(x0)} values for {used[0]} design variables")
+        return problems
     problems = {name: build_problem(task, name, extra_constraints=own[name])
                 for name in graph.order if not graph.edges_into(name)}
-    hints = _hint_terms(task, graph, {**problems}, skeleton) if problems else {}
+    hints = _hint_terms(task, graph, {**problems}, build_skeleton(task.skeleton)) if problems else {}
     for name in graph.order:
         if name not in problems:
             seeded = build_problem(task, name, extra_constraints=own[name] + hints.get(name, []))
             problems[name] = build_problem(task, name, initial_guess=seeded.x0, extra_constraints=own[name])
+    return problems
+
+
+def compile_task(task, graph: PhaseGraph, problems: dict[str, PhaseProblem] | None = None
+                 ) -> tuple[CompiledTask, dict[str, PhaseProblem]]:
+    """The one Pyomo model of every phase and edge (the phases' problems built here unless given)."""
+    from motionspec.skeleton.build import build_skeleton
+
+    skeleton = build_skeleton(task.skeleton)
+    problems = problems if problems is not None else build_problems(task, graph, own_conditions(task, graph))
     m = pyo.ConcreteModel(name=task.name)
     compiled, offsets, variables, rows, datas = [], [], [], [], []
     for name in graph.order:
@@ -143,12 +174,9 @@ def _numeric(problems: dict, xs: dict) -> tuple[dict, dict]:
             {name: evaluate_costs(problems[name], x) for name, x in xs.items()})
 
 
-def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: str) -> tuple[dict, dict, object]:
-    """The one-NLP oracle against the plugins' numeric rows of every phase plus the numeric edge rows.
-
-    Returns (rows by phase, costs by phase, the edge rows as a ``RowTable``), for the outcomes and the seams."""
+def _numeric_rows(task, graph: PhaseGraph, problems: dict, xs: dict) -> tuple[dict, dict, object]:
+    """(rows by phase, costs by phase, the edge rows as a ``RowTable``) evaluated with numbers at ``xs``."""
     from motionspec.compile.rows import RowTable
-    from motionspec.nlp.verify import check_constraints, check_objective
     from motionspec.skeleton.build import build_skeleton
 
     tables, costs = _numeric(problems, xs)
@@ -162,6 +190,16 @@ def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: st
     links = RowTable([r.term for r in infos], [r.label for r in infos],
                      np.array([-np.inf if r.lower is None else r.lower for r in infos]),
                      np.array([np.inf if r.upper is None else r.upper for r in infos]), np.array(values, dtype=float))
+    return tables, costs, links
+
+
+def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: str) -> tuple[dict, dict, object]:
+    """The one-NLP oracle against the plugins' numeric rows of every phase plus the numeric edge rows.
+
+    Returns (rows by phase, costs by phase, the edge rows as a ``RowTable``), for the outcomes and the seams."""
+    from motionspec.nlp.verify import check_constraints, check_objective
+
+    tables, costs, links = _numeric_rows(task, graph, problems, xs)
     terms = [t for name in graph.order for t in tables[name].terms] + links.terms
     labels = [f"{name}: {label}" for name in graph.order for label in tables[name].labels] + links.labels
     numeric = np.concatenate([tables[name].values for name in graph.order] + [links.values])
@@ -172,28 +210,81 @@ def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: st
     return tables, costs, links
 
 
-def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
-    """One NLP for the whole graph; per-phase outcomes sharing the solver's result."""
+def task_key(task, graph: PhaseGraph, own: dict[str, list]) -> str:
+    """The derivative-cache key of the one NLP: every phase's own key (``nlp.cache.oracle_key``, with the
+    conditions that stay inside it) and the graph section, whose edges and timeline make the seam rows."""
+    import hashlib
+    import json
+
+    from motionspec.nlp.cache import oracle_key
+
+    material = json.dumps(["simultaneous", [oracle_key(task, name, own[name]) for name in graph.order],
+                           task.graph.model_dump(mode="json") if task.graph is not None else None], sort_keys=True)
+    return hashlib.sha256(material.encode()).hexdigest()
+
+
+def _prepared(task, graph: PhaseGraph, cache, say):
+    """(problems, oracle, timings, cache state, the model's row labels or None on a hit): from the derivative
+    cache on a hit, else built (and stored)."""
     from motionspec.nlp.build import build_oracle
+
+    derivatives = solver_capabilities(task.solver.name).derivatives
+    own = own_conditions(task, graph)
+    key = task_key(task, graph, own) if cache is not None and derivatives else None
+    entry = cache.load(key) if key is not None else None
+    say(task.name, "build", {})
+    t = time.perf_counter()
+    if entry is not None:
+        problems = build_problems(task, graph, own, x0=entry.x0)
+        say(task.name, "cache", {"hit": True, "source": "hit"})
+        timings = {"build_s": time.perf_counter() - t, "derivative_setup_s": entry.load_s}
+        return problems, entry.oracle, timings, "hit", None
+    compiled, problems = compile_task(task, graph, build_problems(task, graph, own))
+    build_s = time.perf_counter() - t
+    say(task.name, "derivatives", {})
+    t = time.perf_counter()
+    oracle = build_oracle(compiled, derivatives=derivatives)
+    timings = {"build_s": build_s, "derivative_setup_s": time.perf_counter() - t}
+    state = "off"
+    if key is not None:
+        x0 = np.concatenate([problems[n].x0 for n in graph.order])
+        state = "miss" if cache.store(key, oracle, x0, {}) else "off"
+    return problems, oracle, timings, state, [(r.term, r.label) for r in compiled.rows]
+
+
+def _check_row_order(model_rows: list | None, graph: PhaseGraph, tables: dict, links) -> None:
+    """The model's rows are the numeric rows (whose bounds the solver gets) in the same order."""
+    from motionspec.errors import InternalError
+
+    if model_rows is None:  # a cache hit: the key fixes the structure the order was checked on
+        return
+    numeric = [(t, label) for name in graph.order for t, label in zip(tables[name].terms, tables[name].labels)]
+    if model_rows != numeric + list(zip(links.terms, links.labels)):
+        raise InternalError("the Pyomo rows and the numeric rows of the one NLP disagree")
+
+
+def solve_simultaneous(task, graph: PhaseGraph, progress=None, cache=None) -> dict:
+    """One NLP for the whole graph; per-phase outcomes sharing the solver's result.
+
+    With a derivative ``cache`` (``nlp.cache.OracleCache``) the one NLP's functions and initial guess are
+    stored under ``task_key`` and reused when the spec's structure is unchanged: no Pyomo model is built.
+    """
     from motionspec.nlp.outcome import PhaseOutcome
 
     say = progress or (lambda *_: None)
     start = time.perf_counter()
-    say(task.name, "build", {})
-    t = time.perf_counter()
-    compiled, problems = compile_task(task, graph)
-    build_s = time.perf_counter() - t
-    say(task.name, "derivatives", {})
-    t = time.perf_counter()
-    oracle = build_oracle(compiled, derivatives=solver_capabilities(task.solver.name).derivatives)
-    deriv_s = time.perf_counter() - t
+    problems, oracle, timings, cache_state, model_rows = _prepared(task, graph, cache, say)
+    oracle.set_weights({f"{name}.{t.key}": t.factor for name in graph.order for t in problems[name].costs})
     x0 = np.concatenate([problems[n].x0 for n in graph.order])
     lower = np.concatenate([problems[n].x_lower for n in graph.order])
     upper = np.concatenate([problems[n].x_upper for n in graph.order])
-    g_lower = np.array([-np.inf if r.lower is None else r.lower for r in compiled.rows])
-    g_upper = np.array([np.inf if r.upper is None else r.upper for r in compiled.rows])
-    ends = compiled.offsets[1:] + [len(x0)]
-    _verify(oracle, task, graph, problems, {n: problems[n].x0 for n in graph.order}, "initial guess")
+    offsets = list(np.cumsum([0] + [problems[n].n_x for n in graph.order])[:-1])
+    tables, _, links = _verify(oracle, task, graph, problems, {n: problems[n].x0 for n in graph.order},
+                               "initial guess")
+    _check_row_order(model_rows, graph, tables, links)
+    g_lower = np.concatenate([tables[n].lower for n in graph.order] + [links.lower])
+    g_upper = np.concatenate([tables[n].upper for n in graph.order] + [links.upper])
+    ends = offsets[1:] + [len(x0)]
     say(task.name, "solve", {"solver": task.solver.name, "n_x": len(x0), "n_g": len(g_lower)})
     interrupted = None
     with single_threaded_blas():
@@ -206,17 +297,17 @@ def solve_simultaneous(task, graph: PhaseGraph, progress=None) -> dict:
         except Interrupted as exc:  # issue 9: every phase keeps its part of the current iterate (re-raised below)
             interrupted, result = exc, exc.result
     total = time.perf_counter() - start
-    xs = {n: result.x[lo:hi] for n, lo, hi in zip(graph.order, compiled.offsets, ends)}
+    xs = {n: result.x[lo:hi] for n, lo, hi in zip(graph.order, offsets, ends)}
     rows, costs, links = _verify(oracle, task, graph, problems, xs, "solution")
     judge_written_solution(result, links, dict(task.solver.options))  # the seams hold, or no phase is optimal
     outcomes = {}
-    timings = {"build_s": build_s, "derivative_setup_s": deriv_s, "solve_s": result.solve_time_s, "total_s": total}
+    timings = {**timings, "solve_s": result.solve_time_s, "total_s": total}
     for name in graph.order:
         objective = float(sum(c["weighted"] for c in costs[name].values()))
         phase_result = type(result)(xs[name], result.status, result.message, result.iterations, objective,
                                     result.solve_time_s, result.solver, result.history)
         judge_written_solution(phase_result, rows[name], dict(task.solver.options))
-        outcomes[name] = PhaseOutcome(problems[name], phase_result, rows[name], costs[name], dict(timings), "off",
+        outcomes[name] = PhaseOutcome(problems[name], phase_result, rows[name], costs[name], dict(timings), cache_state,
                                       len(oracle.classes), {"shared_nlp": True})
     say(task.name, "done", {"outcome": next(iter(outcomes.values()))})
     if interrupted is not None:
