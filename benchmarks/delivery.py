@@ -2,7 +2,8 @@
 
 Runs, each in a fresh process (imports timed apart):
 
-* simultaneous (all phases in one NLP: the spec's default 'auto' strategy), cold;
+* simultaneous (all phases in one NLP: the spec's default 'auto' strategy), cold (no derivative cache) and
+  warm (the cache filled by the cold run: no Pyomo model built, the functions and initial guess loaded);
 * sequential, cold (no derivative cache) and warm (cache filled by the cold run), 3 carrying steps;
 * sequential, cold, with 1, 3 and 7 carrying steps (the step repeats on itself: same solve time);
 * with --slsqp: the sequential strategy with scipy-slsqp, for the per-subtask ratio.
@@ -89,12 +90,17 @@ def main(argv=None) -> int:
         print(f"  {steps} steps: {r['total_s']:.2f} s, carry solve {r['phases']['carry']['solve_s']:.2f} s, "
               + ", ".join(f"{n} {p['status']}" for n, p in r["phases"].items()))
     if not args.no_simultaneous:
-        report["simultaneous"] = _child(["solve.strategy=simultaneous"], None)
-        r = report["simultaneous"]
-        p = next(iter(r["phases"].values()))
-        print(f"\nsimultaneous (the default): {r['total_s']:.2f} s end to end, {p['iterations']} iterations, "
-              f"status {p['status']}, objective total {sum(q['objective'] for q in r['phases'].values()):.4f} "
-              f"(sequential {sum(q['objective'] for q in report['cold']['phases'].values()):.4f})")
+        with tempfile.TemporaryDirectory() as cache:
+            report["simultaneous"] = _child(["solve.strategy=simultaneous"], cache)
+            report["simultaneous_warm"] = _child(["solve.strategy=simultaneous"], cache)
+        for key, title in (("simultaneous", "cold"), ("simultaneous_warm", "warm cache")):
+            r = report[key]
+            p = next(iter(r["phases"].values()))
+            print(f"\nsimultaneous (the default), {title}: {r['total_s']:.2f} s end to end (+ {r['imports_s']:.2f} s "
+                  f"imports), build {p['build_s']:.2f} s, derivatives {p['derivative_setup_s']:.2f} s, solve "
+                  f"{p['solve_s']:.2f} s, {p['iterations']} iterations, status {p['status']}, objective total "
+                  f"{sum(q['objective'] for q in r['phases'].values()):.4f} "
+                  f"(sequential {sum(q['objective'] for q in report['cold']['phases'].values()):.4f})")
     if args.slsqp:
         report["slsqp"] = _child([*sequential, "solver.name=scipy-slsqp"], None)
         _table("sequential, scipy-slsqp", report["slsqp"])
