@@ -67,3 +67,19 @@ def one_phase_spec(name: str, costs: str) -> str:
             "skeleton: {preset: sagittal-14dof, subject: {stature: 1.75 m, mass: 70 kg}}\n"
             "phases:\n  lift:\n    duration: 1 s\n    transcription: {bspline: {control_points: 4}}\n"
             f"    costs: {costs}\n")
+
+
+@pytest.fixture(scope="session")
+def solved_lift(tmp_path_factory):
+    """The bundled 2D lift solved once and written as a results directory (about 2 s of solve)."""
+    from motionspec.pipeline import solve_task
+    from motionspec.results.files import prepare_output, write_results
+    from motionspec.spec.loader import load_spec
+
+    spec = SPECS / "lift_2d.yaml"
+    task = load_spec(spec)
+    outcomes = solve_task(task)
+    out = tmp_path_factory.mktemp("solved_lift") / "lift"
+    prepare_output(out, False, phases=list(task.phases))
+    write_results(out, task, outcomes, 1.0, str(spec))
+    return out

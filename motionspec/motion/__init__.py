@@ -1,0 +1,14 @@
+"""Motions in, loads out: read a motion (predicted or measured) and estimate what the floor and the hands carry.
+
+* ``source``: :func:`read_motion` reads a results directory, a trajectory CSV
+  or an OpenSim ``.mot`` into a :class:`Motion` (q, q-dot, q-ddot per DOF, SI);
+* ``filtering``: the zero-lag Butterworth low-pass and the finite differences;
+* ``mot``: the OpenSim motion-file reader;
+* ``grf``: per-frame ground reactions at the contact-point sets of the
+  skeleton (paper 004), the residual of the equations of motion, joint moments
+  with the estimated forces;
+* ``report``: the CSV columns, the summary and the figure.
+
+Layer: above ``results`` (it reads result directories with their readers and
+writes through ``results.io``), below ``cli``.
+"""
