@@ -84,12 +84,18 @@ class DerivedAngle:
 
 @dataclass(frozen=True)
 class Point:
-    """A named point fixed on a body (contact point, grip, collision circle centre)."""
+    """A named point fixed on a body (contact point, grip, collision circle centre, contact-set point).
+
+    ``contact``: a support point the solve's contact rows use (heel, ball,
+    toe); ``contact_set``: one of the denser points where the ground or a held
+    load may push when forces are estimated from a motion (``Foot.contact_set``,
+    ``Hand.contact_set``; see ``motion.grf``), left out of the solve's rows.
+    """
 
     name: str
     body: str
     position: Vec3
-    kind: str = "marker"  # contact | grip | collision | marker
+    kind: str = "marker"  # contact | contact_set | grip | collision | marker
     radius: float | None = None
 
 
@@ -104,19 +110,43 @@ class Foot:
     body, the points whose hull on the floor is where that body can press:
     its centre of pressure stays inside it (rear and front point in 2D, a
     convex polygon, counter-clockwise seen from above, in 3D); by default the
-    whole sole for a one-body foot.
+    whole sole for a one-body foot.  ``contact_set`` names the points, on
+    the foot's bodies, where ground forces act when they are estimated from a
+    motion (paper 004's discrete contact points; ``motion.grf``); by default
+    every support point and sole point.
     """
 
     name: str
     bodies: tuple[str, ...]
     sole: tuple[str, ...] = ()
     supports: tuple[tuple[str, ...], ...] = ()
+    contact_set: tuple[str, ...] = ()
 
     def support_of(self, body: str) -> tuple[str, ...]:
         """The support points of one of this foot's bodies."""
         if self.supports:
             return self.supports[self.bodies.index(body)]
         return self.sole if len(self.bodies) == 1 else ()
+
+    def force_points(self) -> tuple[str, ...]:
+        """The contact-set points, or the support and sole points without one (each name once)."""
+        if self.contact_set:
+            return self.contact_set
+        return tuple(dict.fromkeys((*self.sole, *(p for s in self.supports for p in s))))
+
+
+@dataclass(frozen=True)
+class Hand:
+    """A hand (or both hands lumped) that can hold the load: its body and the points where the load pushes.
+
+    ``contact_set`` names points on ``body`` (paper 004: 11 per hand); while
+    the load is held, the forces at these points carry the load's own
+    equations of motion (``motion.grf``).
+    """
+
+    name: str
+    body: str
+    contact_set: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -136,7 +166,8 @@ class SkeletonRoles:
       (lateral translation, roll and yaw of a 3D base; none in the sagittal plane);
     * ``segments``: the stick figure, as (from, to) pairs of body names (the
       body frame's origin) or point names;
-    * ``feet``: the feet (contact bodies and soles);
+    * ``feet``: the feet (contact bodies, soles and contact-point sets);
+    * ``hands``: the hands that hold a load, with their contact-point sets;
     * ``plot_angles`` / ``plot_torques``: the DOFs the summary figures show
       (paper figures usually show a few, not all);
     * ``lumbar_joint``: the DOF reported as the lumbar joint (L5/S1), whose moment
@@ -157,6 +188,7 @@ class SkeletonRoles:
     mirror_negate: tuple[str, ...] = ()
     segments: tuple[tuple[str, str], ...] = ()
     feet: tuple[Foot, ...] = ()
+    hands: tuple[Hand, ...] = ()
     plot_angles: tuple[str, ...] = ()
     plot_torques: tuple[str, ...] = ()
     lumbar_joint: str | None = None
@@ -424,6 +456,15 @@ def _checked_roles(skeleton: Skeleton, roles: SkeletonRoles) -> SkeletonRoles:
                 raise SkeletonError(f"foot {foot.name!r} names unknown body or point {name!r}")
         if foot.supports and len(foot.supports) != len(foot.bodies):
             raise SkeletonError(f"foot {foot.name!r} needs one support per contact body")
+        for name in foot.contact_set:
+            if name not in skeleton.points or skeleton.points[name].body not in foot.bodies:
+                raise SkeletonError(f"foot {foot.name!r}: contact-set point {name!r} is not a point of its bodies")
+    for hand in roles.hands:
+        if hand.body not in skeleton.bodies:
+            raise SkeletonError(f"hand {hand.name!r} names unknown body {hand.body!r}")
+        for name in hand.contact_set:
+            if name not in skeleton.points or skeleton.points[name].body != hand.body:
+                raise SkeletonError(f"hand {hand.name!r}: contact-set point {name!r} is not a point of {hand.body!r}")
     for alias, point in roles.landmark_aliases:
         if point not in skeleton.points:
             raise SkeletonError(f"landmark alias {alias!r} names unknown point {point!r}")

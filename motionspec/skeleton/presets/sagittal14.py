@@ -21,7 +21,7 @@ import numpy as np
 from motionspec.dynamics.spatial import Placement
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
-from motionspec.skeleton.model import (WORLD, DerivedAngle, Body, Foot, Joint, JointKind, Point, Skeleton,
+from motionspec.skeleton.model import (WORLD, DerivedAngle, Body, Foot, Hand, Joint, JointKind, Point, Skeleton,
                                        SkeletonRoles)
 from motionspec.skeleton.segments import Part, as_body, compose
 from motionspec.skeleton.subject import Subject
@@ -32,6 +32,14 @@ FLEX_BACKWARD = (0.0, 1.0, 0.0)  # positive = distal segment rotates posteriorly
 # Assumed geometry, as fractions of foot length (not in the cited tables).
 HEEL_BEHIND_ANKLE = 0.23  # horizontal heel-to-ankle distance
 MTP_FROM_HEEL = 0.73  # heel to the metatarsophalangeal joint
+
+# Contact-point sets for forces estimated from a motion (paper 004: 14 points under each foot, 11 on each
+# hand, in 3D).  In the sagittal plane a sole is a line: points spread evenly from the heel to the ball on
+# the hind-foot and beyond the ball to the toe on the fore-foot, as fractions of each span; the hands
+# (both lumped) get points along the hand's axis, centred on the grip, as fractions of the hand length.
+HINDFOOT_SET = (0.0, 0.25, 0.5, 0.75, 1.0)  # heel -> ball
+FOREFOOT_SET = (0.5, 1.0)  # ball -> toe
+HAND_SET = (-0.5, -0.25, 0.0, 0.25, 0.5)  # along the hand, grip at 0
 
 # Assumed ranges of motion (deg), rounded from AAOS (1965) average adult values, in this model's signs.
 ROM_DEG = {
@@ -122,6 +130,7 @@ def _build(stature: float, mass: float, sex: str) -> Skeleton:
     joints.append(_joint("elbow", "upper_arm", "forearm_hand", (0.0, 0.0, -g.upper_arm), FLEX_FORWARD, "elbow",
                          _torque("elbow", mass, H, count=2)))
     points.append(Point("grip", "forearm_hand", (0.0, 0.0, -(g.forearm + rows["hand"].com * g.hand)), "grip"))
+    points += hand_set("forearm_hand", -(g.forearm + rows["hand"].com * g.hand), g.hand)
     points += [
         Point("vertex", "trunk", (0.0, 0.0, g.trunk + g.above_shoulder - z_lumbar), "marker"),
         Point("c_hip", "pelvis", (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["hip"] * H),
@@ -158,7 +167,17 @@ def _build(stature: float, mass: float, sex: str) -> Skeleton:
 
 
 LEG_BODIES = ("thigh", "shank", "hindfoot", "forefoot")
-LEG_POINTS = ("heel", "ball", "toe", "c_thigh", "c_knee", "c_shank", "c_ankle")
+SOLE_SET = tuple(f"sole{i + 1}" for i in range(len(HINDFOOT_SET) + len(FOREFOOT_SET)))  # rear to front
+LEG_POINTS = ("heel", "ball", "toe", "c_thigh", "c_knee", "c_shank", "c_ankle", *SOLE_SET)
+
+
+def hand_set(body: str, z_grip: float, hand_length: float) -> list[Point]:
+    """The hand's contact-point set (``HAND_SET``) on ``body``, along its z axis around the grip at ``z_grip``."""
+    return [Point(f"palm{i + 1}", body, (0.0, 0.0, z_grip - f * hand_length), "contact_set")
+            for i, f in enumerate(HAND_SET)]
+
+
+HAND_POINTS = tuple(f"palm{i + 1}" for i in range(len(HAND_SET)))
 
 
 def _roles() -> SkeletonRoles:
@@ -172,10 +191,11 @@ def _roles() -> SkeletonRoles:
                      (f"hindfoot_{side}", f"forefoot_{side}")]
         feet.append(Foot(label, (f"hindfoot_{side}", f"forefoot_{side}"),
                          (f"heel_{side}", f"ball_{side}", f"toe_{side}"),
-                         supports=((f"heel_{side}", f"ball_{side}"), (f"ball_{side}", f"toe_{side}"))))
+                         supports=((f"heel_{side}", f"ball_{side}"), (f"ball_{side}", f"toe_{side}")),
+                         contact_set=tuple(f"{name}_{side}" for name in SOLE_SET)))
     return SkeletonRoles(
         floating_base=("pelvis_tx", "pelvis_tz", "pelvis_tilt"), forward="pelvis_tx", mirror_names=tuple(sides),
-        segments=tuple(segments), feet=tuple(feet),
+        segments=tuple(segments), feet=tuple(feet), hands=(Hand("hands", "forearm_hand", HAND_POINTS),),
         plot_angles=("lumbar", "shoulder", "elbow", "hip_r", "knee_r"),  # paper 000, Fig. 5 ("spine")
         plot_torques=("lumbar", "shoulder", "hip_r"),  # paper 000, Fig. 6 ("spine")
         lumbar_joint="lumbar",
@@ -274,12 +294,24 @@ def _leg(side: str, rows, mass: float, g: SegmentLengths):
         Point(f"heel_{side}", hind, (x_heel, 0.0, -g.ankle_height), "contact"),
         Point(f"ball_{side}", hind, (x_mtp, 0.0, -g.ankle_height), "contact"),
         Point(f"toe_{side}", fore, ((1.0 - MTP_FROM_HEEL) * g.foot, 0.0, 0.0), "contact"),
+        *_sole_set(side, hind, fore, x_heel, x_mtp, (1.0 - MTP_FROM_HEEL) * g.foot, -g.ankle_height),
         Point(f"c_thigh_{side}", thigh, (0.0, 0.0, -0.5 * g.thigh), "collision", CIRCLE_RADIUS["thigh"] * H),
         Point(f"c_knee_{side}", shank, (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["knee"] * H),
         Point(f"c_shank_{side}", shank, (0.0, 0.0, -0.5 * g.shank), "collision", CIRCLE_RADIUS["shank"] * H),
         Point(f"c_ankle_{side}", hind, (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["ankle"] * H),
     ]
     return bodies, joints, points
+
+
+def _sole_set(side: str, hind: str, fore: str, x_heel: float, x_mtp: float, fore_length: float, z_sole: float
+              ) -> list[Point]:
+    """The foot's contact-point set, rear to front: ``HINDFOOT_SET`` heel -> ball in the hind-foot frame, then
+    ``FOREFOOT_SET`` ball -> toe in the fore-foot frame (origin at the ball, on the sole)."""
+    points = [Point(f"{name}_{side}", hind, (x_heel + f * (x_mtp - x_heel), 0.0, z_sole), "contact_set")
+              for name, f in zip(SOLE_SET, HINDFOOT_SET)]
+    points += [Point(f"{name}_{side}", fore, (f * fore_length, 0.0, 0.0), "contact_set")
+               for name, f in zip(SOLE_SET[len(HINDFOOT_SET):], FOREFOOT_SET)]
+    return points
 
 
 def _split_foot(row, mass: float, g: SegmentLengths) -> tuple[Part, Part]:

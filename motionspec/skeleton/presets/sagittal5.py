@@ -13,8 +13,8 @@ from dataclasses import replace
 from motionspec.dynamics.spatial import Placement
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import SegmentLengths, de_leva_table, peak_isometric_torque
-from motionspec.skeleton.model import WORLD, DerivedAngle, Joint, JointKind, Point, Skeleton, SkeletonRoles
-from motionspec.skeleton.presets.sagittal14 import CIRCLE_RADIUS
+from motionspec.skeleton.model import WORLD, DerivedAngle, Hand, Joint, JointKind, Point, Skeleton, SkeletonRoles
+from motionspec.skeleton.presets.sagittal14 import CIRCLE_RADIUS, HAND_POINTS, hand_set
 from motionspec.skeleton.segments import Part, as_body, compose
 from motionspec.skeleton.subject import Subject
 
@@ -76,6 +76,7 @@ def _build(H: float, mass: float, sex: str) -> Skeleton:
                             axis=CCW, limits=limits, effort_limits=_effort(name, cap, 2)))
     points = [
         Point("grip", "forearm_hand", (0.0, 0.0, -(L.forearm + t["hand"].com * L.hand)), "grip"),
+        *hand_set("forearm_hand", -(L.forearm + t["hand"].com * L.hand), L.hand),
         Point("hip_centre", "trunk", (0.0, 0.0, 0.0), "marker"),
         Point("shoulder_centre", "trunk", (0.0, 0.0, L.trunk), "marker"),
         Point("knee_centre", "thigh", (0.0, 0.0, 0.0), "marker"),
@@ -95,6 +96,7 @@ def _build(H: float, mass: float, sex: str) -> Skeleton:
 ROLES = SkeletonRoles(
     segments=(("shank", "thigh"), ("thigh", "trunk"), ("trunk", "upper_arm"), ("upper_arm", "forearm_hand"),
               ("forearm_hand", "grip"), ("upper_arm", "vertex")),
+    hands=(Hand("hands", "forearm_hand", HAND_POINTS),),
     plot_angles=("ankle", "knee", "hip", "shoulder", "elbow"),
     plot_torques=("ankle", "knee", "hip", "shoulder", "elbow"),
 )
