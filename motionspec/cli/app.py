@@ -615,6 +615,11 @@ def cache_clear() -> None:
     console().print(f"removed {removed} file(s), {freed / 1e6:.1f} MB, from {cache.directory}", markup=False)
 
 
+from motionspec.cli.grf import grf as _grf  # noqa: E402 - the command lives in its own module
+
+app.command("grf")(_grf)
+
+
 def main() -> None:
     app()
 

@@ -109,6 +109,7 @@ class GrfEstimate:
     components: tuple[int, ...]  # indices into dynamics.contact.COMPONENTS that the floating base spans
     feet: PointSet
     hands: PointSet
+    point_positions: np.ndarray  # (n, n_foot_points, 3) m, world
     point_forces: np.ndarray  # (n, n_foot_points, 3) N, world
     hand_forces: np.ndarray  # (n, n_hand_points, 3) N, world: the load on the hand
     active: np.ndarray  # (n, n_foot_points) bool
@@ -225,7 +226,8 @@ def estimate_grf(skeleton, motion, load=None, options: GrfOptions | None = None)
                               tuple(hand_wrenches[:, i, j] for j in range(3, 6))) for i, b in enumerate(hands.groups)]
     after = apply_contact_wrenches(skeleton, free, contact)
     tau = stack(after.tau, (n,))
-    return GrfEstimate(np.asarray(motion.time, dtype=float), components, feet, hands, point_forces, hand_forces,
+    return GrfEstimate(np.asarray(motion.time, dtype=float), components, feet, hands, p_feet, point_forces,
+                       hand_forces,
                        active, held, implied, body_wrenches, hand_wrenches, load_wrench, before, tau[index], tau,
                        feasible, weight, list(base), list(skeleton.dof_names), options, solve_time)
 

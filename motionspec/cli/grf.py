@@ -1,0 +1,116 @@
+"""``motionspec grf MOTION``: ground reactions, hand loads and joint moments estimated from a motion (docs/grf.md).
+
+Kept in its own module; ``cli.app`` only registers it.  Thin: the work is in
+``motion.source`` (reading), ``motion.grf`` (the estimate) and
+``motion.report`` (the files).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from motionspec.cli.output import console, handle_errors
+
+
+def _windows(values: list[str]) -> tuple[tuple[float, float], ...]:
+    out = []
+    for text in values:
+        start, sep, end = text.partition(":")
+        try:
+            if not sep:
+                raise ValueError
+            out.append((float(start), float(end)))
+        except ValueError:
+            raise typer.BadParameter(f"{text!r} is not START:END in seconds (e.g. 0.4:1.6)",
+                                     param_hint="--hold") from None
+    return tuple(out)
+
+
+@handle_errors
+def grf(
+    motion: Annotated[Path, typer.Argument(help="A results directory of 'motionspec solve', a trajectory CSV "
+                                           "('time', 'q.<dof>' in rad/m) or an OpenSim .mot/.sto file.",
+                                           show_default=False)],
+    spec: Annotated[Optional[Path], typer.Option("--spec", help="The spec naming the skeleton (subject) and load "
+                                                 "the motion belongs to; default: the results directory's own "
+                                                 "spec.resolved.yaml.")] = None,
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Where to write grf.csv, grf.json, "
+                                                   "grf.png (default: MOTION/grf for a results directory, else "
+                                                   "motionspec-results/<name>-grf).")] = None,
+    cutoff: Annotated[Optional[float], typer.Option("--cutoff", help="Low-pass cut-off (Hz) before "
+                                                    "differentiating; 0: differentiate unfiltered. Default: a "
+                                                    "file's own qd/qdd if it has them, else 5 Hz.")] = None,
+    order: Annotated[int, typer.Option("--order", help="Butterworth order (applied forwards and backwards).")] = 4,
+    height: Annotated[float, typer.Option(help="A contact point carries force within this height of the floor "
+                                          "(m).")] = 0.02,
+    speed: Annotated[float, typer.Option(help="... and when slower than this (m/s).")] = 0.8,
+    cap: Annotated[float, typer.Option(help="Largest normal force of one point (body weights).")] = 0.4,
+    friction: Annotated[float, typer.Option(help="Coulomb friction coefficient.")] = 0.5,
+    cone: Annotated[bool, typer.Option("--cone", help="Friction as the exact cone (second-order cone) instead "
+                                       "of the pyramid.")] = False,
+    hold: Annotated[Optional[list[str]], typer.Option("--hold", help="START:END (s) while the load is held "
+                                                      "(repeatable); default: the whole motion.")] = None,
+    no_load: Annotated[bool, typer.Option("--no-load", help="Ignore the spec's load.")] = False,
+    no_plot: Annotated[bool, typer.Option("--no-plot", help="Do not draw grf.png.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only print the outcome.")] = False,
+) -> None:
+    """Ground reactions per foot (forces, moments, centres of pressure), hand loads, residuals and joint moments
+    estimated from a motion (paper 004); frames contact cannot carry are flagged, never zeroed."""
+    import time
+
+    from motionspec.errors import MotionspecError
+    from motionspec.motion.filtering import FilterOptions
+    from motionspec.motion.grf import GrfOptions, estimate_grf
+    from motionspec.motion.report import write_grf
+    from motionspec.motion.source import read_motion, spec_of
+    from motionspec.skeleton.build import build_load, build_skeleton
+    from motionspec.spec.loader import load_spec
+
+    windows = _windows(hold) if hold else None
+    if not motion.exists():
+        raise MotionspecError(f"{motion}: no such file or directory; MOTION is a results directory, a trajectory "
+                              "CSV or an OpenSim .mot file")
+    found = spec_of(motion)
+    spec_path = spec or found
+    if spec_path is None:
+        raise MotionspecError(f"{motion} is not part of a results directory, so the skeleton it moves is unknown; "
+                              "pass --spec SPEC (the spec whose skeleton, subject and load it belongs to)")
+    task = load_spec(spec_path)
+    skeleton = build_skeleton(task.skeleton)
+    load = build_load(task.load, skeleton) if task.load is not None and not no_load else None
+    filtering = None
+    if cutoff is not None:
+        filtering = FilterOptions(cutoff_hz=cutoff if cutoff > 0 else None, order=order)
+    moved = read_motion(motion, skeleton, filtering)
+    started = time.perf_counter()
+    options = GrfOptions(height=height, speed=speed, cap=cap, friction=friction,
+                         friction_model="cone" if cone else "pyramid", held=windows)
+    estimate = estimate_grf(skeleton, moved, load, options)
+    elapsed = time.perf_counter() - started
+    if output is None:
+        output = _default_output(motion, found)
+    paths = write_grf(output, estimate, moved, skeleton, elapsed, plot=not no_plot)
+    out = console()
+    flagged = int((~estimate.feasible).sum())
+    if not quiet:
+        out.print(f"{moved.n_samples} frames of {moved.source} ({moved.derivatives}); skeleton {skeleton.name}"
+                  f"{', load ' + task.load.name if load is not None else ''}", markup=False)
+        out.print(f"{len(estimate.feet.names)} foot points, {len(estimate.hands.names)} hand points; "
+                  f"{moved.n_samples / elapsed:.0f} frames/s", markup=False)
+    if flagged:
+        console(True).print(f"warning: contact cannot carry the motion at {flagged} of {moved.n_samples} frames "
+                            "(flight, too few points in contact, or the centre of pressure or friction beyond the "
+                            "active points); they hold the least-residual forces and are flagged 'feasible' = 0 in "
+                            "grf.csv, with their residuals", style="yellow", markup=False)
+    out.print(f"wrote {', '.join(str(p) for p in paths)}", markup=False)
+
+
+def _default_output(motion: Path, spec_found: Path | None) -> Path:
+    from motionspec.results.files import default_output
+
+    if spec_found is not None:
+        return spec_found.parent / "grf"
+    return default_output(f"{motion.stem}-grf")
