@@ -14,7 +14,7 @@ def test_each_foot_has_a_sole_of_points_from_heel_to_toe_that_scales_with_statur
     q = np.zeros(sk.n_dof)
     for foot in sk.roles.feet:
         names = foot.force_points()
-        assert len(names) == 7 and {sk.points[n].body for n in names} == set(foot.bodies)
+        assert len(names) == 14 and {sk.points[n].body for n in names} == set(foot.bodies)
         assert all(sk.points[n].kind == "contact_set" for n in names)
         p = np.array([sk.point_position(n, q) for n in names])
         heel, toe = (sk.point_position(foot.sole[i], q) for i in (0, -1))

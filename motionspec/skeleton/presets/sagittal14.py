@@ -34,11 +34,12 @@ HEEL_BEHIND_ANKLE = 0.23  # horizontal heel-to-ankle distance
 MTP_FROM_HEEL = 0.73  # heel to the metatarsophalangeal joint
 
 # Contact-point sets for forces estimated from a motion (paper 004: 14 points under each foot, 11 on each
-# hand, in 3D).  In the sagittal plane a sole is a line: points spread evenly from the heel to the ball on
-# the hind-foot and beyond the ball to the toe on the fore-foot, as fractions of each span; the hands
+# hand, in 3D).  In the sagittal plane a sole is a line: its 14 points are spread evenly from the heel to
+# the toe, each on the body it lies under (the hind-foot up to the ball, the fore-foot beyond); the hands
 # (both lumped) get points along the hand's axis, centred on the grip, as fractions of the hand length.
-HINDFOOT_SET = (0.0, 0.25, 0.5, 0.75, 1.0)  # heel -> ball
-FOREFOOT_SET = (0.5, 1.0)  # ball -> toe
+# With 0.4 body weight per point, 7 points per sole could not carry a single-support centre of pressure
+# 3 cm in front of the heel (measured on a MuJoCo simulation, tests/test_grf_mujoco.py); 14 can.
+SOLE_POINTS = 14
 HAND_SET = (-0.5, -0.25, 0.0, 0.25, 0.5)  # along the hand, grip at 0
 
 # Assumed ranges of motion (deg), rounded from AAOS (1965) average adult values, in this model's signs.
@@ -167,7 +168,7 @@ def _build(stature: float, mass: float, sex: str) -> Skeleton:
 
 
 LEG_BODIES = ("thigh", "shank", "hindfoot", "forefoot")
-SOLE_SET = tuple(f"sole{i + 1}" for i in range(len(HINDFOOT_SET) + len(FOREFOOT_SET)))  # rear to front
+SOLE_SET = tuple(f"sole{i + 1}" for i in range(SOLE_POINTS))  # rear to front
 LEG_POINTS = ("heel", "ball", "toe", "c_thigh", "c_knee", "c_shank", "c_ankle", *SOLE_SET)
 
 
@@ -294,7 +295,7 @@ def _leg(side: str, rows, mass: float, g: SegmentLengths):
         Point(f"heel_{side}", hind, (x_heel, 0.0, -g.ankle_height), "contact"),
         Point(f"ball_{side}", hind, (x_mtp, 0.0, -g.ankle_height), "contact"),
         Point(f"toe_{side}", fore, ((1.0 - MTP_FROM_HEEL) * g.foot, 0.0, 0.0), "contact"),
-        *_sole_set(side, hind, fore, x_heel, x_mtp, (1.0 - MTP_FROM_HEEL) * g.foot, -g.ankle_height),
+        *_sole_set(side, hind, fore, g.foot, x_heel, -g.ankle_height),
         Point(f"c_thigh_{side}", thigh, (0.0, 0.0, -0.5 * g.thigh), "collision", CIRCLE_RADIUS["thigh"] * H),
         Point(f"c_knee_{side}", shank, (0.0, 0.0, 0.0), "collision", CIRCLE_RADIUS["knee"] * H),
         Point(f"c_shank_{side}", shank, (0.0, 0.0, -0.5 * g.shank), "collision", CIRCLE_RADIUS["shank"] * H),
@@ -303,14 +304,15 @@ def _leg(side: str, rows, mass: float, g: SegmentLengths):
     return bodies, joints, points
 
 
-def _sole_set(side: str, hind: str, fore: str, x_heel: float, x_mtp: float, fore_length: float, z_sole: float
-              ) -> list[Point]:
-    """The foot's contact-point set, rear to front: ``HINDFOOT_SET`` heel -> ball in the hind-foot frame, then
-    ``FOREFOOT_SET`` ball -> toe in the fore-foot frame (origin at the ball, on the sole)."""
-    points = [Point(f"{name}_{side}", hind, (x_heel + f * (x_mtp - x_heel), 0.0, z_sole), "contact_set")
-              for name, f in zip(SOLE_SET, HINDFOOT_SET)]
-    points += [Point(f"{name}_{side}", fore, (f * fore_length, 0.0, 0.0), "contact_set")
-               for name, f in zip(SOLE_SET[len(HINDFOOT_SET):], FOREFOOT_SET)]
+def _sole_set(side: str, hind: str, fore: str, foot: float, x_heel: float, z_sole: float) -> list[Point]:
+    """The foot's contact-point set, rear to front: ``SOLE_POINTS`` evenly from heel to toe, in the hind-foot
+    frame up to the ball (``MTP_FROM_HEEL``), beyond it in the fore-foot frame (origin at the ball, on the sole)."""
+    points = []
+    for name, f in zip(SOLE_SET, np.linspace(0.0, 1.0, SOLE_POINTS)):
+        if f < MTP_FROM_HEEL:
+            points.append(Point(f"{name}_{side}", hind, (x_heel + f * foot, 0.0, z_sole), "contact_set"))
+        else:
+            points.append(Point(f"{name}_{side}", fore, ((f - MTP_FROM_HEEL) * foot, 0.0, 0.0), "contact_set"))
     return points
 
 
