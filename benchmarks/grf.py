@@ -1,0 +1,66 @@
+"""Benchmark: frames per second of the ground-reaction estimate from motion (docs/grf.md) on the 2D model.
+
+The bundled lift is solved once (about 2 s), its 121-frame motion repeated to 1210 frames (ten lifts in a row:
+the estimate is per frame, so the count, not the content, sets the time), and ``estimate_grf`` timed
+(best of 3), with the box held (14 foot + 5 hand points per frame) and without it; the share of the QPs
+(Clarabel) is reported.
+
+Run:  python benchmarks/grf.py
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "specs" / "lift_2d.yaml"
+REPEAT = 10
+
+
+def main() -> None:
+    from threadpoolctl import threadpool_limits
+
+    from motionspec.motion.grf import GrfOptions, estimate_grf
+    from motionspec.motion.source import read_motion
+    from motionspec.pipeline import solve_task
+    from motionspec.results.files import prepare_output, write_results
+    from motionspec.skeleton.build import build_load, build_skeleton
+    from motionspec.spec.loader import load_spec
+
+    task = load_spec(SPEC)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "lift"
+        prepare_output(out, False, phases=list(task.phases))
+        write_results(out, task, solve_task(task), 1.0, str(SPEC))
+        skeleton = build_skeleton(task.skeleton)
+        load = build_load(task.load, skeleton)
+        one = read_motion(out, skeleton)
+    dt = float(one.time[1] - one.time[0])
+    n = one.n_samples * REPEAT
+    motion = replace(one, time=np.arange(n) * dt, q=np.tile(one.q, REPEAT), qd=np.tile(one.qd, REPEAT),
+                     qdd=np.tile(one.qdd, REPEAT))
+    print(f"{skeleton.name}: {n} frames, {len(skeleton.roles.feet)} feet")
+    with threadpool_limits(1):
+        for label, held, options in (("box held, pyramid", load, GrfOptions()),
+                                     ("no load, pyramid", None, GrfOptions()),
+                                     ("box held, cone", load, GrfOptions(friction_model="cone"))):
+            estimate_grf(skeleton, replace(motion, time=motion.time[:50], q=motion.q[:, :50], qd=motion.qd[:, :50],
+                                           qdd=motion.qdd[:, :50]), held, options)  # imports, first calls
+            best, qp = np.inf, np.inf
+            for _ in range(3):
+                start = time.perf_counter()
+                e = estimate_grf(skeleton, motion, held, options)
+                elapsed = time.perf_counter() - start
+                if elapsed < best:
+                    best, qp = elapsed, e.solve_time_s
+            print(f"  {label:20s} {n / best:7.0f} frames/s ({1e3 * best / n:.2f} ms/frame; QPs {100 * qp / best:.0f} %;"
+                  f" {int(e.feasible.sum())}/{n} frames carried)")
+
+
+if __name__ == "__main__":
+    main()
