@@ -97,14 +97,20 @@ phases:
     duration: 0.8 s
     # Table 2 uses 6 control points; with q and q-dot fixed at both ends (eq. 23) that leaves 2 free
     # control points per DOF, too few for the stance foot, push-off, swing and landing constraints at all
-    # 21 nodes (measured: locally infeasible with 6 and 8, optimal with 10). See docs/delivery.md.
-    transcription: {bspline: {control_points: 10}}
+    # 21 nodes (measured: locally infeasible with 6 and 8; with 10 optimal for 155-175 cm but not for
+    # 190 cm subjects; 12 for all of 155-190 cm). See docs/delivery.md and docs/subjects.md.
+    transcription: {bspline: {control_points: 12}}
     nodes: 21
     # when each part of each foot may press on the floor (the optimizer finds how hard): the right foot flat until
     # its heel rises at s = 0.8, then on its forefoot; the left heel rises at once, its ball pushes off until
     # s = 0.25, and the foot lands flat at s = 0.9 (the carry starts in double support)
     ground_contact:
       margin: 1 cm                                        # eq. 14's margin, for each foot
+      # the whole reaction inside the right forefoot between the nodes too, in its single support before the
+      # left foot lands (without: 1.2 cm past the toes for a 190 cm subject; docs/delivery.md), and the forces
+      # within 0.95 mu at the nodes and midpoints (without: |Fx|/Fz = 0.512 between them, 190 cm)
+      between_nodes: true
+      friction_margin: 0.05
       bodies:
         hindfoot_r: [0, 0.8]
         forefoot_r: always
@@ -203,11 +209,13 @@ phases:
   transition_2:
     description: From the carrying gait to standing - the left foot steps beside the right (Section 4.3).
     duration: 0.6 s       # assumed
-    transcription: {bspline: {control_points: 10}}       # as transition_1 (Table 2: 6)
+    transcription: {bspline: {control_points: 12}}       # as transition_1 (Table 2: 6)
     nodes: 21
     # the right foot, just landed, stands flat; the left forefoot pushes off until s = 0.25, the foot lands flat
     ground_contact:
       margin: 1 cm
+      between_nodes: true                                 # without: 1-1.6 cm past the right toes (t = 0.32 s)
+      friction_margin: 0.05                               # as transition_1
       bodies:
         hindfoot_r: always
         forefoot_r: always

@@ -146,6 +146,47 @@ def test_projection_respects_the_friction_pyramid():
     assert (np.abs(out[0, :, 0]) <= 0.5 * out[0, :, 2] + 1e-6).all()
 
 
+def test_a_motion_needing_a_little_more_than_mu_still_gets_pushing_feet():
+    """A sample of a 190 cm subject's transition_1 between two nodes (numbers from that solve): the motion needs
+    |Fx| = 0.512 Fz of the right foot.  Both parts push, and only the friction the motion needs beyond mu is
+    beyond it (the plausibility report flags it); with the former slack penalty (1e8) Clarabel failed on it, the
+    interpolated wrenches were kept and the remainder put -38 N on the forefoot."""
+    weight = 924.375
+    model = ContactModel(("hindfoot_r", "forefoot_r"), (((0.0, 1.0),), ((0.0, 1.0),)), (("a", "b"), ("b", "c")),
+                         0.5, 0.004, (0, 2, 4), weight, 0.01, ((0, 0), (0, 1)), True)
+    table = np.zeros((1, 2, 6))
+    table[0, 0] = (-112.767, 0.0, 282.506, 0.0, 16.2128, 0.0)
+    table[0, 1] = (-0.000242, 0.0, 0.688097, 0.0, -0.121674, 0.0)
+    supports = _supports(1, xs=((-0.0682426, 0.142576), (0.142576, 0.220453)))
+    total_f = (np.full(1, -125.2261), np.zeros(1), np.full(1, 244.7256))
+    total_m = (np.zeros(1), np.full(1, 19.02976), np.zeros(1))
+    out = table_wrenches(model, np.zeros(1), project_table(model, np.zeros(1), table, supports, total_f, total_m),
+                         total_f, total_m)
+    fz = [float(w.force[2][0]) for w in out]
+    fx = [float(w.force[0][0]) for w in out]
+    assert min(fz) >= -1e-4 * weight, fz
+    assert sum(fz) == pytest.approx(244.7256, rel=1e-5)
+    needed = abs(-125.2261) - 0.5 * 244.7256  # the friction the motion needs beyond mu: 3 N
+    excess = sum(max(abs(x) - 0.5 * z, 0.0) for x, z in zip(fx, fz))
+    assert excess <= needed + 1e-3, (fx, fz)  # no more friction beyond mu than the motion itself needs
+
+
+def test_a_friction_margin_narrows_the_pyramid_of_the_nlp_only():
+    """``friction_margin``: the NLP's edges within (1 - margin) mu; the result samples are judged with mu."""
+    from dataclasses import replace
+
+    model = replace(_planar(), friction_margin=0.1)
+    assert model.friction_in_rows == pytest.approx(0.45)
+    assert sorted(g[0] for g in model.generators) == pytest.approx([-0.45, 0.45])
+    n = 1
+    table = np.zeros((n, 2, 6))
+    table[0, 0] = (196.0, 0.0, 400.0, 0.0, 0.0, 0.0)  # 0.49 mu: inside mu, outside 0.45
+    table[0, 1] = (0.0, 0.0, 400.0, 0.0, -0.15 * 400.0, 0.0)
+    total_f, total_m = (np.full(n, 196.0), np.zeros(n), np.full(n, W)), (np.zeros(n), np.full(n, -0.06 * W), np.zeros(n))
+    out = project_table(model, np.zeros(1), table, _supports(n), total_f, total_m)
+    assert out[0, 0, 0] == pytest.approx(196.0, rel=1e-3)  # judged with mu itself: left as it is
+
+
 def test_three_dimensional_supports_are_polygons_and_friction_a_pyramid():
     model = ContactModel(("foot",), (((0.0, 1.0),),), (("p1", "p2", "p3", "p4"),), 0.6, 0.004, tuple(range(6)), W)
     square = np.array([[-0.05, -0.05, 0.0], [0.15, -0.05, 0.0], [0.15, 0.05, 0.0], [-0.05, 0.05, 0.0]])

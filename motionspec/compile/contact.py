@@ -64,6 +64,12 @@ class ContactModel:
     margin: float = 0.0  # the centres of pressure this far inside their supports at the nodes (m)
     feet: tuple[tuple[int, int], ...] = ()  # per body: (index of its foot, its place in the foot, rear first)
     between_nodes: bool = False  # rows on the total reaction between the nodes in single support
+    friction_margin: float = 0.0  # the NLP's forces within (1 - this) mu; the result samples are judged with mu
+
+    @property
+    def friction_in_rows(self) -> float:
+        """The coefficient the NLP's forces obey: mu less the margin (a band for the motion between the nodes)."""
+        return self.friction * (1.0 - self.friction_margin)
 
     @property
     def planar(self) -> bool:
@@ -78,7 +84,7 @@ class ContactModel:
     @property
     def generators(self) -> tuple[tuple[float, float, float], ...]:
         """Edges (g_x, g_y, 1) of the friction pyramid; a point force is W * sum lambda_e * edge_e, lambda >= 0."""
-        mu = self.friction
+        mu = self.friction_in_rows
         if self.planar:
             return ((mu, 0.0, 1.0), (-mu, 0.0, 1.0))
         m = mu / np.sqrt(2.0)
@@ -117,7 +123,8 @@ def contact_model(spec, skeleton, load_mass: float = 0.0) -> ContactModel | None
     return ContactModel(bodies, tuple(tuple(windows[b]) for b in bodies),
                         tuple(skeleton.roles.support_of(b) for b in bodies), float(spec.friction),
                         float(spec.tolerance), spanned_components(skeleton), float(weight), float(spec.margin),
-                        tuple(feet.get(b, (-1 - i, 0)) for i, b in enumerate(bodies)), bool(spec.between_nodes))
+                        tuple(feet.get(b, (-1 - i, 0)) for i, b in enumerate(bodies)), bool(spec.between_nodes),
+                        float(spec.friction_margin))
 
 
 # ------------------------------------------------------------------ wrenches at nodes
@@ -317,6 +324,12 @@ def static_values(model: ContactModel, s: np.ndarray, supports: list[np.ndarray]
     return np.array(values)
 
 
+# Weights of the equations' slack against the distance to the interpolated wrenches (both scaled to order one).
+# 1e8 made Clarabel fail on a sample of a 190 cm subject's transition_1 whose motion needs |Fx|/Fz = 0.51
+# (the fallback, the interpolation, then put -38 N on one foot); 1e6 solves it, 1e3 is the fallback.
+SLACK_PENALTIES = (1e6, 1e3)
+
+
 def project_table(model: ContactModel, s: np.ndarray, table: np.ndarray, supports: list[np.ndarray],
                   total_force, total_moment) -> np.ndarray:
     """The wrenches nearest to ``table`` that obey the contact conditions and add up to the total, per sample.
@@ -348,17 +361,21 @@ def project_table(model: ContactModel, s: np.ndarray, table: np.ndarray, support
         # Slack (used only when no contact can carry the motion) on the tangential forces and the moments, not
         # on F_z: the report then shows friction beyond mu or a centre of pressure off the foot, never a foot
         # pulling on the floor (a negative total F_z has no solution: the interpolation is kept and reported).
-        slack = np.array([0.0 if c == 2 else 1e8 for c in comps])
-        P = np.diag(np.concatenate([np.ones(nb * nc), np.where(slack > 0, slack, 1.0)]))
+        free = np.array([c != 2 for c in comps])
         target = np.concatenate([table[k, b, comps] for b in active] + [np.zeros(nc)]) / scale
-        A = np.hstack([np.tile(np.eye(nc), nb), np.diag((slack > 0).astype(float))])
+        A = np.hstack([np.tile(np.eye(nc), nb), np.diag(free.astype(float))])
         G = np.vstack([_contact_inequalities(model, supports[b][:, :, k], j * nc, nv) for j, b in enumerate(active)])
         G = G * scale[None, :]
         G /= np.maximum(np.abs(G).max(axis=1, keepdims=True), 1e-12)  # each row of order one
-        with warnings.catch_warnings():  # an inexact QP ("almost solved") is still the nearest we have
-            warnings.simplefilter("ignore")
-            x = solve_qp(csc_matrix(P), -P @ target, csc_matrix(G), np.zeros(len(G)), csc_matrix(A),
-                         totals[k, comps] / sigma, solver="clarabel")
+        x = None
+        for penalty in SLACK_PENALTIES:  # a stiffer penalty first; a softer one where Clarabel fails on it
+            P = np.diag(np.concatenate([np.ones(nb * nc), np.where(free, penalty, 1.0)]))
+            with warnings.catch_warnings():  # an inexact QP ("almost solved") is still the nearest we have
+                warnings.simplefilter("ignore")
+                x = solve_qp(csc_matrix(P), -P @ target, csc_matrix(G), np.zeros(len(G)), csc_matrix(A),
+                             totals[k, comps] / sigma, solver="clarabel")
+            if x is not None:
+                break
         if x is None:
             continue
         x = x * scale
@@ -489,7 +506,7 @@ class GroundContact(ConstraintTerm):
         active = model.active(s)
         if not active or not model.planar or not model.feet or len({model.feet[b][0] for b in active}) != 1:
             return
-        W, mu = model.weight, model.friction
+        W, mu = model.weight, model.friction_in_rows
         (fx, _, fz), (_, my, _) = ctx.ground_wrench_at(s)
         ordered = sorted(active, key=lambda b: model.feet[b][1])
         rear = ctx.point_at(s, model.supports[ordered[0]][0])

@@ -383,8 +383,11 @@ class GroundContactSpec(Strict):
                            "zmp_in_support's margin, paper 000 eq. 14). The result samples are judged without it.")
     between_nodes: bool = Field(False, description="Also require, at the midpoint between nodes wherever a single "
                                 "foot is on the floor, that the whole reaction pushes, within friction and inside that "
-                                "foot (dynamics evaluated there). Stricter between the nodes, but a harder NLP: the "
-                                "bundled delivery then stops at 1000 iterations.")
+                                "foot (dynamics evaluated there): stricter between the nodes, a somewhat larger NLP.")
+    friction_margin: float = Field(0.0, ge=0.0, lt=1.0, description="The NLP's contact forces (at the nodes and "
+                                   "the between_nodes rows) stay within (1 - friction_margin) mu: a safety band for "
+                                   "what the motion does between them, like margin for the centre of pressure. The "
+                                   "result samples are judged with mu itself.")
     tolerance: Length = Field(0.004, gt=0, description="A body in contact keeps its support points within this "
                               "height of the floor (m); twice foot_contact's default band, so the two never "
                               "coincide where both hold a point.")
