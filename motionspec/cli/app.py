@@ -224,9 +224,10 @@ def compile_(
 
         describe(m, sys.stdout)
     if nl is not None:
+        import pyomo.environ  # noqa: F401 - registers Pyomo's writers (the .nl one); the model needs only pyomo.core
         m.write(str(nl), format="nl", io_options={"symbolic_solver_labels": True})
         console().print(f"wrote {nl} (variable and constraint names in {nl.with_suffix('.col')} / .row)")
-    import pyomo.environ as pyo
+    import pyomo.core as pyo
 
     n_expr = sum(len(c) for c in m.component_objects(pyo.Expression, active=True))
     console().print(f"phase {name}: {len(compiled.variables)} variables, {len(compiled.constraints)} constraints, "

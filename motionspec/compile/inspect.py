@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import IO
 
-import pyomo.environ as pyo
+import pyomo.core as pyo
 from pyomo.core.expr.numvalue import native_numeric_types
 
 _BINARY = {"ProductExpression": "*", "MonomialTermExpression": "*", "DivisionExpression": "/",

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import pyomo.environ as pyo
+import pyomo.core as pyo
 
 from motionspec.compile.context import PhaseContext
 from motionspec.compile.problem import PhaseProblem, term_call

@@ -230,7 +230,7 @@ def ops_for(sample: Scalar) -> Ops:
 
         return Ops(casadi.sin, casadi.cos, casadi.sqrt, name="casadi", exp=casadi.exp, log=casadi.log)
     if module.startswith("pyomo"):
-        import pyomo.environ as pyo
+        import pyomo.core as pyo
 
         return Ops(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo", exp=pyo.exp, log=pyo.log)
     if is_number(sample):

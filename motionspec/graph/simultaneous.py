@@ -17,7 +17,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import pyomo.environ as pyo
+import pyomo.core as pyo
 
 from motionspec.compile.problem import PhaseProblem, build_problem
 from motionspec.compile.pyomo_model import CompiledPhase, RowInfo, compile_phase

@@ -79,7 +79,7 @@ class Fingerprinter:
         if node.is_named_expression_type():
             return self._visit(node.expr)
         if not node.is_expression_type() or not node.is_potentially_variable():
-            from pyomo.environ import value
+            from pyomo.core import value
 
             return (hash(("c", float(value(node)))), _EMPTY, _EMPTY)
         parts = [self._visit(a) for a in node.args]

@@ -62,7 +62,7 @@ class PyomoToCasadi:
         if not node.is_expression_type():
             return float(node.value) if hasattr(node, "value") else float(node)  # Param, constants
         if not node.is_potentially_variable():
-            from pyomo.environ import value
+            from pyomo.core import value
 
             return float(value(node))
         name = type(node).__name__
