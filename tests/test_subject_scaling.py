@@ -210,6 +210,30 @@ def test_ik_reproduces_the_postures_the_specs_used_to_type():
         assert math.degrees(q[dof]) == pytest.approx(deg, abs=0.6), dof
 
 
+def test_each_ik_posture_is_solved_once_per_process(monkeypatch):
+    """Checking the spec and building its phase need the same two postures, on skeletons built apart: two IK
+    solves, not four; another subject is solved anew, and the shared solution cannot be changed."""
+    from collections import OrderedDict
+
+    from motionspec.compile.problem import build_problem
+    from motionspec.skeleton import ik
+
+    solved = []
+    solve = ik._solve
+    monkeypatch.setattr(ik, "_SOLVED", OrderedDict())
+    monkeypatch.setattr(ik, "_solve", lambda *args: solved.append(args[1]) or solve(*args))
+    task = load_spec(SPECS / "lift_2d.yaml")
+    assert len(solved) == 2
+    problem = build_problem(task, "lift")
+    assert len(solved) == 2
+    start = next(t.plugin for t in problem.constraints if t.name == "posture")
+    q = start._ik_posture(problem.skeleton, problem.load).q
+    with pytest.raises(ValueError):
+        q[0] = 0.0
+    load_spec(SPECS / "lift_2d.yaml", subject_overrides("female", 1.55))
+    assert len(solved) == 4 and solved[2] != solved[0]
+
+
 def test_an_unreachable_box_is_a_located_spec_error():
     text = _spec_with("", "posture", "{at: start, ik: {x: 1.5 m, z: 0.13 m, reference: squat}}")
     with pytest.raises(SpecError) as info:

@@ -24,6 +24,7 @@ from jittered starts; the best feasible solution wins.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -63,8 +64,50 @@ class PostureSolution:
     starts: int  # how many starts were tried
 
 
+# Solutions of this process by a digest of their inputs: checking a spec and building its phase ask for the
+# same postures (with skeletons and loads built apart), and each solve costs 0.03-0.06 s.
+_SOLVED: "OrderedDict[bytes, PostureSolution]" = OrderedDict()
+SOLVED_KEPT = 32
+
+
 def solve_posture(skeleton: Skeleton, goal: PostureGoal, load=None) -> PostureSolution:
-    """The posture nearest ``goal.reference`` meeting the goal; ``PostureNotFound`` if none is found."""
+    """The posture nearest ``goal.reference`` meeting the goal; ``PostureNotFound`` if none is found.
+
+    Solved once per process for equal inputs (the same skeleton, goal and load by content, not identity);
+    the returned ``q`` is read-only, since the solution is shared.
+    """
+    key = _inputs_digest(skeleton, goal, load)
+    if key is not None and key in _SOLVED:
+        _SOLVED.move_to_end(key)
+        return _SOLVED[key]
+    solution = _solve(skeleton, goal, load)
+    solution.q.flags.writeable = False
+    if key is not None:
+        _SOLVED[key] = solution
+        while len(_SOLVED) > SOLVED_KEPT:
+            _SOLVED.popitem(last=False)
+    return solution
+
+
+def _inputs_digest(skeleton: Skeleton, goal: PostureGoal, load) -> bytes | None:
+    """SHA-256 of the pickled inputs (equal bytes: equal content), or None when one is not plain data.
+
+    Only ever compared, never unpickled.  A load whose mass is an expression (a design variable) is not
+    plain data and is solved every time.
+    """
+    import hashlib
+    import pickle
+
+    if load is not None and not isinstance(getattr(load, "mass", 0.0), (int, float)):
+        return None
+    try:
+        data = pickle.dumps((type(skeleton), vars(skeleton), goal, load), protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:  # noqa: BLE001 - anything unpicklable just goes without the memo
+        return None
+    return hashlib.sha256(data).digest()
+
+
+def _solve(skeleton: Skeleton, goal: PostureGoal, load) -> PostureSolution:
     import casadi
 
     problem = _Problem(skeleton, goal, load)
