@@ -1,10 +1,11 @@
 """Benchmark: whole-process CPU and wall time of the commands a user types, against the import baseline.
 
-    python benchmarks/process_times.py [--runs 7] [--spec specs/lift_2d.yaml] [--json]
+    python benchmarks/process_times.py [--runs 7] [--spec specs/lift_2d.yaml] [--checkout DIR ...] [--json]
 
-Each case is a fresh child process (``python -m motionspec ...`` with this checkout first on
-``PYTHONPATH``); the cases run one after the other in every round (so a change of machine load
-hits them alike) and the table shows the median over ``--runs`` rounds of
+Each case is a fresh child process (``python -m motionspec ...`` with this checkout, or each
+``--checkout``, first on ``PYTHONPATH``); the cases run one after the other in every round (so a
+change of machine load hits them alike; with several checkouts, e.g. main and a branch, all of them
+in every round) and the table shows the median over ``--runs`` rounds of
 
 * **CPU**: the child's user + system time from ``os.wait4`` (interpreter start included);
 * **wall**: time from starting the child to reaping it.
@@ -23,7 +24,7 @@ The cases:
 "x baseline" is CPU over the baseline's CPU; "ours" is CPU minus the baseline's: what is left
 that is not the unavoidable libraries' import.  For the solves the table also lists the IPOPT
 iterations, the objective and the cache status read from each run's ``summary.json``, and the
-benchmark fails (exit 1) if they differ between runs or a command fails.
+benchmark fails (exit 1) if they differ between runs or checkouts, or a command fails.
 """
 
 from __future__ import annotations
@@ -44,9 +45,14 @@ BASELINE_CODE = "import numpy, casadi, cyipopt"
 
 
 def run_child(argv: list[str], env: dict[str, str]) -> tuple[float, float]:
-    """(CPU user + system, wall) seconds of one child process; raises if it fails."""
+    """(CPU user + system, wall) seconds of one child process; raises if it fails.
+
+    The child runs in the temporary directory, so the current directory (first on ``sys.path`` for
+    ``-c`` and ``-m``) never shadows the checkout on ``PYTHONPATH``.
+    """
     start = time.perf_counter()
-    child = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    child = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                             cwd=tempfile.gettempdir())
     _, status, usage = os.wait4(child.pid, 0)
     wall = time.perf_counter() - start
     stderr = child.stderr.read().decode(errors="replace")
@@ -57,11 +63,10 @@ def run_child(argv: list[str], env: dict[str, str]) -> tuple[float, float]:
     return usage.ru_utime + usage.ru_stime, wall
 
 
-def cases(spec: Path, work: Path) -> list[tuple[str, list[str], str | None]]:
-    """(name, argv after ``python``, cache setting) per case; the cache setting is None, 'cold' or 'warm'."""
+def cases(spec: Path) -> list[tuple[str, list[str], str | None]]:
+    """(name, argv after ``python``, cache setting) per case; the cache setting is None, 'off', 'cold' or 'warm'."""
     solve = ["-m", "motionspec", "solve", str(spec), "--quiet", "--overwrite"]
     return [
-        ("baseline", ["-c", BASELINE_CODE], None),
         ("--help", ["-m", "motionspec", "--help"], None),
         ("solve, no cache", [*solve, "--no-cache"], "off"),
         ("solve, cold", solve, "cold"),
@@ -77,39 +82,52 @@ def summary_of(out: Path) -> dict:
             "cache": sorted({p["derivative_cache"] for p in s["phases"]})}
 
 
-def measure(spec: Path, runs: int) -> tuple[dict[str, dict], bool]:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]),
-           "PYTHONWARNINGS": "ignore"}
+def checkout_env(checkout: Path) -> dict[str, str]:
+    """The environment of a child that imports ``checkout``'s motionspec (checked)."""
+    env = {**os.environ, "PYTHONWARNINGS": "ignore",
+           "PYTHONPATH": os.pathsep.join([str(checkout), *filter(None, [os.environ.get("PYTHONPATH")])])}
     where = subprocess.run([sys.executable, "-c", "import motionspec; print(motionspec.__file__)"], env=env,
-                           capture_output=True, text=True, check=True).stdout.strip()
-    if not Path(where).resolve().is_relative_to(ROOT):
-        raise RuntimeError(f"the children import motionspec from {where}, not from {ROOT}")
-    results: dict[str, dict] = {}
+                           capture_output=True, text=True, check=True, cwd=tempfile.gettempdir()).stdout.strip()
+    if not Path(where).resolve().is_relative_to(checkout):
+        raise RuntimeError(f"the children import motionspec from {where}, not from {checkout}")
+    return env
+
+
+def measure(spec: Path, runs: int, checkouts: list[Path]) -> tuple[dict[str, dict], bool]:
+    """Every case of every checkout once per round (the baseline first); medians per (checkout, case)."""
+    results: dict[str, dict] = {"baseline": {"cpu": [], "wall": [], "runs": []}}
+    envs = {c: checkout_env(c) for c in checkouts}
+    table = cases(spec)
     ok = True
     with tempfile.TemporaryDirectory(prefix="motionspec-bench-") as tmp:
         work = Path(tmp)
-        warm_dir = work / "cache-warm"
-        table = cases(spec, work)
-        fill = [c for c in table if c[2] == "warm"][0]
-        run_child([sys.executable, *fill[1], "-o", str(work / "fill")], {**env, "MOTIONSPEC_CACHE_DIR": str(warm_dir)})
-        for name, _, _ in table:
-            results[name] = {"cpu": [], "wall": [], "runs": []}
+        for n, checkout in enumerate(checkouts):
+            fill = next(c for c in table if c[2] == "warm")
+            run_child([sys.executable, *fill[1], "-o", str(work / "fill")],
+                      {**envs[checkout], "MOTIONSPEC_CACHE_DIR": str(work / f"cache-warm-{n}")})
+            for name, _, _ in table:
+                results[label(checkout, name, checkouts)] = {"cpu": [], "wall": [], "runs": []}
         for i in range(runs):
-            for name, argv, cache in table:
-                child_env = dict(env)
-                extra: list[str] = []
-                if cache is not None:
-                    out = work / f"out-{i}-{cache}"
-                    extra = ["-o", str(out)]
-                    cold_dir = work / f"cache-cold-{i}"
-                    child_env["MOTIONSPEC_CACHE_DIR"] = str(warm_dir if cache == "warm" else cold_dir)
-                cpu, wall = run_child([sys.executable, *argv, *extra], child_env)
-                results[name]["cpu"].append(cpu)
-                results[name]["wall"].append(wall)
-                if cache is not None:
-                    results[name]["runs"].append(summary_of(out))
-                    shutil.rmtree(out)
-                    shutil.rmtree(cold_dir, ignore_errors=True)
+            cpu, wall = run_child([sys.executable, "-c", BASELINE_CODE], envs[checkouts[0]])
+            results["baseline"]["cpu"].append(cpu)
+            results["baseline"]["wall"].append(wall)
+            for n, checkout in enumerate(checkouts):
+                for name, argv, cache in table:
+                    child_env = dict(envs[checkout])
+                    extra: list[str] = []
+                    out = work / f"out-{i}-{n}-{cache}"
+                    cold_dir = work / f"cache-cold-{i}-{n}"
+                    if cache is not None:
+                        extra = ["-o", str(out)]
+                        child_env["MOTIONSPEC_CACHE_DIR"] = str(work / f"cache-warm-{n}" if cache == "warm" else cold_dir)
+                    cpu, wall = run_child([sys.executable, *argv, *extra], child_env)
+                    r = results[label(checkout, name, checkouts)]
+                    r["cpu"].append(cpu)
+                    r["wall"].append(wall)
+                    if cache is not None:
+                        r["runs"].append(summary_of(out))
+                        shutil.rmtree(out)
+                        shutil.rmtree(cold_dir, ignore_errors=True)
             print(f"round {i + 1}/{runs}: " + ", ".join(f"{n} {r['cpu'][-1]:.2f}" for n, r in results.items()),
                   file=sys.stderr, flush=True)
     for name, r in results.items():
@@ -119,7 +137,15 @@ def measure(spec: Path, runs: int) -> tuple[dict[str, dict], bool]:
         if len(distinct) > 1:
             print(f"{name}: the runs differ: {sorted(distinct)}", file=sys.stderr)
             ok = False
+    solved = {json.dumps({k: v for k, v in r["runs"][0].items() if k != "cache"}) for r in results.values() if r["runs"]}
+    if len(solved) > 1:
+        print(f"the checkouts' solutions differ: {sorted(solved)}", file=sys.stderr)
+        ok = False
     return results, ok
+
+
+def label(checkout: Path, name: str, checkouts: list[Path]) -> str:
+    return name if len(checkouts) == 1 else f"{checkout.name}: {name}"
 
 
 def print_table(results: dict[str, dict], runs: int) -> None:
@@ -139,10 +165,14 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=7, help="rounds; every case runs once per round")
     parser.add_argument("--spec", type=Path, default=ROOT / "specs" / "lift_2d.yaml")
+    parser.add_argument("--checkout", type=Path, action="append",
+                        help="measure the motionspec of this checkout (repeatable: every checkout runs in every "
+                             "round, e.g. main against a branch); default: this one")
     parser.add_argument("--json", action="store_true", help="also print every measurement as JSON")
     args = parser.parse_args(argv)
+    checkouts = [c.resolve() for c in args.checkout or [ROOT]]
     load_before = os.getloadavg()[0]
-    results, ok = measure(args.spec.resolve(), args.runs)
+    results, ok = measure(args.spec.resolve(), args.runs, checkouts)
     print(f"load average (1 min) before {load_before:.2f}, after {os.getloadavg()[0]:.2f}")
     print_table(results, args.runs)
     if args.json:
