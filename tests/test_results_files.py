@@ -65,6 +65,26 @@ def test_a_written_directory_verifies_and_lists_every_file(tmp_path, solved):
     assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no staging folder, no lock left behind
 
 
+def test_the_trajectory_table_is_evaluated_once_per_phase(tmp_path, solved, monkeypatch):
+    """trajectory.csv and the plausibility checks read one table (each evaluation runs a contact QP per sample);
+    a caller that changes its copy changes nothing for the others."""
+    import motionspec.compile.sampling as sampling
+
+    calls = []
+    table = sampling.trajectory_table
+    monkeypatch.setattr(sampling, "trajectory_table", lambda *args: calls.append(args) or table(*args))
+    task, outcomes = solved
+    fresh = [dataclasses.replace(o) for o in outcomes]  # no table computed yet (it is not a field of the copy)
+    from motionspec.results.files import prepare_output, write_results
+
+    prepare_output(tmp_path / "out", False, phases=list(task.phases))
+    write_results(tmp_path / "out", task, fresh, 1.0, str(LIFT))
+    assert len(calls) == len(fresh)
+    copy = fresh[0].trajectory()
+    copy["time"][:] = -1.0
+    assert fresh[0].trajectory()["time"][0] == 0.0 and len(calls) == len(fresh)
+
+
 def test_an_exception_during_the_write_leaves_no_summary(tmp_path, solved, monkeypatch):
     import motionspec.results.files as files
 

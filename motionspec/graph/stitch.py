@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from motionspec.compile.sampling import trajectory_table
 from motionspec.graph.model import PhaseGraph, Slot
 
 COORDINATES = ("q", "qd", "qdd", "tau")  # per-DOF column kinds
@@ -103,7 +102,7 @@ def stitch(graph: PhaseGraph, outcomes: dict) -> Stitched:
     t0, previous = 0.0, None
     for slot in graph.timeline:
         outcome = outcomes[slot.phase]
-        cols = trajectory_table(outcome.problem, outcome.result.x)
+        cols = outcome.trajectory()
         skeleton = outcome.problem.skeleton
         if slot.mirrored:
             cols = _mirror(cols, skeleton)

@@ -394,13 +394,11 @@ def check_directory(directory: Path) -> dict:
 def add_checks(summary: dict, task, outcomes: Sequence, stitched=None) -> dict:
     """Put every phase's checks into ``summary['phases'][i]['checks']`` and the motion's and the warning list into
     ``summary['checks']``; returns ``summary['checks']``."""
-    from motionspec.results.trajectory import trajectory_table
-
     load_name = task.load.name if task.load is not None else None
     phases = {}
     for outcome in outcomes:
         problem = outcome.problem
-        table = trajectory_table(problem, outcome.result.x)
+        table = outcome.trajectory()
         phases[outcome.name] = phase_checks(table, problem.skeleton, load_name,
                                             phase_facts(task, outcome.name, problem.load))
     motion: list[dict] = []

@@ -43,7 +43,6 @@ from typing import Any
 
 import numpy as np
 
-from motionspec.compile.sampling import trajectory_table
 from motionspec.errors import MotionspecError
 from motionspec.nlp.outcome import PhaseOutcome
 from motionspec.pipeline import max_violation, overall_status
@@ -420,7 +419,7 @@ def write_contents(directory: Path, task, outcomes: list[PhaseOutcome], total_ti
 def write_phase(directory: Path, outcome: PhaseOutcome) -> None:
     directory.mkdir(parents=True, exist_ok=True)
     problem, x = outcome.problem, outcome.result.x
-    write_columns(directory / "trajectory.csv", trajectory_table(problem, x))
+    write_columns(directory / "trajectory.csv", outcome.trajectory())
     rows = outcome.rows
     write_csv(directory / "constraints.csv", ["term", "row", "value", "lower", "upper", "violation"],
               ([t, label, v, lo, hi, f"{viol:.3e}"] for t, label, v, lo, hi, viol
