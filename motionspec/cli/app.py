@@ -17,6 +17,7 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help and usage errors: typer's rich panels import rich.markdown & co. (0.13 s of 0.27)
 )
 plugins_app = typer.Typer(help="List and inspect installed cost, constraint and skeleton plugins.", no_args_is_help=True)
 skeleton_app = typer.Typer(help="Inspect and export skeletons.", no_args_is_help=True)
