@@ -71,22 +71,27 @@ class Fingerprinter:
         return result
 
     def _compose(self, node: Any) -> Fingerprint:
-        if node.is_variable_type():
+        kind = _KINDS.get(type(node)) or _classify(node)
+        if kind is _VARIABLE:
             if node.fixed:
                 return (hash(("c", float(node.value))), _EMPTY, _EMPTY)
             index = self._vars[id(node)]
             return (hash(("X", index)), _EMPTY, frozenset((index,)))
-        if node.is_named_expression_type():
+        if kind is _NAMED:
             return self._visit(node.expr)
-        if not node.is_expression_type() or not node.is_potentially_variable():
+        if kind is _OTHER or not node.is_potentially_variable():
             from pyomo.core import value
 
             return (hash(("c", float(value(node)))), _EMPTY, _EMPTY)
-        parts = [self._visit(a) for a in node.args]
-        digest = hash((_tag(node), *(p[0] for p in parts)))
-        sites = _union([p[1] for p in parts])
-        variables = _union([p[2] for p in parts])
-        return (digest, sites, variables)
+        tag = node.getname() if kind is _UNARY else kind
+        visit = self._visit
+        args = node.args
+        if len(args) == 2:  # most nodes: products, divisions, powers, two-term sums
+            a, b = visit(args[0]), visit(args[1])
+            return (hash((tag, a[0], b[0])), _union2(a[1], b[1]), _union2(a[2], b[2]))
+        parts = [visit(arg) for arg in args]
+        digest = hash((tag, *[p[0] for p in parts]))
+        return (digest, _union([p[1] for p in parts]), _union([p[2] for p in parts]))
 
     # ----------------------------------------------------------- ranked pass
     def _ranked(self, node: Any, rank: dict, memo: dict[int, int]) -> int:
@@ -115,6 +120,38 @@ def _tag(node: Any) -> str:
     """Node type, with the function name for unary functions (sin and cos differ)."""
     name = type(node).__name__
     return node.getname() if name.endswith("UnaryFunctionExpression") else name
+
+
+# What a node is, by its class (Pyomo answers these per class): a variable, a named Expression, not an
+# expression at all (a Param, a constant), a unary function (tagged per node by its function's name), or
+# another expression node, tagged by its class name (the value stored).  Looked up once per class.
+_VARIABLE, _NAMED, _OTHER, _UNARY = object(), object(), object(), object()
+_KINDS: dict[type, Any] = {}
+
+
+def _classify(node: Any) -> Any:
+    cls = type(node)
+    if node.is_variable_type():
+        kind = _VARIABLE
+    elif node.is_named_expression_type():
+        kind = _NAMED
+    elif not node.is_expression_type():
+        kind = _OTHER
+    elif cls.__name__.endswith("UnaryFunctionExpression"):
+        kind = _UNARY
+    else:
+        kind = cls.__name__
+    _KINDS[cls] = kind
+    return kind
+
+
+def _union2(a: frozenset, b: frozenset) -> frozenset:
+    """``_union([a, b])`` without the lists."""
+    if not b:
+        return a if a else _EMPTY
+    if not a or a == b:
+        return b
+    return a | b
 
 
 def _union(sets: list[frozenset]) -> frozenset:
