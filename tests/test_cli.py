@@ -24,17 +24,19 @@ def test_help_is_fast():
     assert best < 1.0
 
 
-def test_a_cold_build_imports_neither_pyomo_environ_nor_scipy_stats():
-    """Building and differentiating a phase needs pyomo.core only; Pyomo's import hook would add scipy.stats,
-    scipy.integrate and scipy.spatial as soon as scipy is imported (0.5 s of CPU; motionspec.compile.pyomo_setup)."""
-    code = ("import sys; import motionspec.pipeline; from motionspec.spec.loader import load_spec; "
-            "from motionspec.compile.problem import build_problem; from motionspec.compile.pyomo_model import "
-            "compile_phase; from motionspec.nlp.build import build_oracle; import cyipopt; "
-            f"task = load_spec({str(SPECS / 'lift_2d.yaml')!r}); build_oracle(compile_phase(build_problem(task, 'lift'))); "
-            "print([m for m in ('scipy', 'scipy.optimize', 'pyomo.core', 'pyomo.environ', 'scipy.stats', "
-            "'scipy.integrate') if m in sys.modules])")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "['scipy', 'scipy.optimize', 'pyomo.core']"
+@pytest.mark.parametrize("entry", ["cli", "api"])
+def test_a_cold_solve_imports_neither_pyomo_environ_nor_scipy_stats(entry, tmp_path):
+    """A cold solve needs pyomo.core only; Pyomo's import hook would add scipy.stats, scipy.integrate and
+    scipy.spatial as soon as scipy is imported (0.5 s of CPU; motionspec.compile.pyomo_setup)."""
+    spec, out = str(SPECS / "lift_2d.yaml"), str(tmp_path / "out")
+    run = (f"from motionspec.cli.app import app\ntry:\n    app(['solve', {spec!r}, '-q', '--no-cache', '-o', {out!r}])\n"
+           "except SystemExit:\n    pass\n") if entry == "cli" else (
+           f"import motionspec\nmotionspec.solve({spec!r}, out={out!r}, progress=False, cache=False)\n")
+    code = run + ("import sys\nprint([m for m in ('scipy.optimize', 'pyomo.core', 'pyomo.environ', 'scipy.stats', "
+                  "'scipy.integrate') if m in sys.modules])")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip().splitlines()[-1] == "['scipy.optimize', 'pyomo.core']"
+    assert (tmp_path / "out" / "summary.json").exists()
 
 
 def _timed(cmd) -> float:

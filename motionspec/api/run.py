@@ -69,6 +69,8 @@ def solve(spec, set: Mapping[str, Any] | Sequence[str] | None = None, out: str |
     iteration, writes what was solved and raises ``Interrupted``, whose ``written`` is its ``Result``.
     """
     started = time.perf_counter()
+    import motionspec.compile  # noqa: F401 - before the spec's units import scipy (see motionspec.compile.pyomo_setup)
+
     task, source = read_task(spec, set, allow_paths)
     return solve_loaded(task, out, source=source, overwrite=overwrite, phases=phases, cache=cache,
                         progress=progress, started=started)

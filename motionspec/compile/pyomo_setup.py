@@ -13,10 +13,11 @@ the 1.0 s that Pyomo's import cost a cold solve.
 not imported yet and takes scipy's entry out of that hook.  Pyomo's own
 deferred ``scipy`` object is untouched: Pyomo code that uses it still imports
 the subpackages (and runs the callback) when it does.  Called when
-``motionspec.compile`` is imported, which the CLI's solve and the pipeline do
-before a spec is loaded (pint imports scipy); imported later, after scipy,
-nothing changes and Pyomo imports the subpackages as before.  If Pyomo's
-internals change, this does nothing.
+``motionspec.compile`` is imported, which ``motionspec solve`` (through
+``motionspec.results.files``) and ``motionspec.solve`` do before they load
+the spec (pint imports scipy).  Imported after scipy (``load_spec`` first,
+or scipy imported by the caller), nothing changes: Pyomo imports the
+subpackages as before.  If Pyomo's internals change, this does nothing.
 """
 
 from __future__ import annotations
