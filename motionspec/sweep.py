@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+import motionspec.compile  # noqa: F401 - before a spec's units import scipy (see motionspec.compile.pyomo_setup)
 from motionspec.errors import Interrupted, SpecError
 from motionspec.spec.diagnostics import Diagnostic
 from motionspec.spec.ranges import range_count
