@@ -244,12 +244,18 @@ def test_an_interrupt_writes_the_solved_phases_and_carries_their_result(tmp_path
         if phase == "hold" and event == "solve":
             os.kill(os.getpid(), signal.SIGINT)
 
-    with pytest.raises(Interrupted) as info:
-        motionspec.solve(spec, set={"solve.strategy": "sequential"}, out=tmp_path / "out", progress=progress)
+    # A shell's background job starts with SIGINT ignored, which motionspec leaves ignored: give this
+    # process Python's own handler for the test, as in a terminal.
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(Interrupted) as info:
+            motionspec.solve(spec, set={"solve.strategy": "sequential"}, out=tmp_path / "out", progress=progress)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
+    finally:
+        signal.signal(signal.SIGINT, before)
     written = info.value.written
     assert info.value.exit_code == 130 and list(written.phases) == ["lift"]
     assert written.phases["lift"].status == "optimal" and (tmp_path / "out" / "summary.json").exists()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
 
 
 def test_out_none_keeps_the_files_as_long_as_the_result(monkeypatch):

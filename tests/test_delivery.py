@@ -1,7 +1,7 @@
 """The complete 2D box delivery (paper 000): solved, stitched, and checked physically.
 
 Every check runs on the bundled subject (paper 000's mean participant); with ``pytest -m study``
-also on statures 155, 175 and 190 cm of both sexes (issue 10, item 6: 1-2 minutes each, so
+also on statures 155, 175 and 190 cm of both sexes (issue 10, item 6: 1-3 minutes each, so
 not part of the default run; docs/subjects.md has the measured results).
 """
 
