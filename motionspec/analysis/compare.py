@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from motionspec.errors import MotionspecError
+from motionspec.results.io import is_number
 
 GRID = np.linspace(0.0, 1.0, 101)
 OWN_PREFIXES = ("q", "angle")  # angle columns of motionspec's trajectory tables: 'q.<dof>', 'angle.<name>'
@@ -171,7 +172,7 @@ def _numbers(table: dict[str, np.ndarray], column: str, source: str) -> np.ndarr
     if values.dtype.kind == "f":
         bad = np.flatnonzero(np.isnan(values))
     else:
-        bad = np.array([i for i, v in enumerate(values) if not _is_number(str(v))], dtype=int)
+        bad = np.array([i for i, v in enumerate(values) if not is_number(str(v))], dtype=int)
     if not bad.size:
         return values
     lines = getattr(table, "lines", None)
@@ -181,14 +182,6 @@ def _numbers(table: dict[str, np.ndarray], column: str, source: str) -> np.ndarr
     what = f"holds {cell!r}, not a number" if values.dtype.kind != "f" else "has an empty or nan cell"
     raise MeasuredDataError(f"{where}: column {column!r} {what}"
                             + (f" (and {bad.size - 1} more)" if bad.size > 1 else "") + "; fix or remove those rows")
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def load_prediction(out: Path) -> dict[str, np.ndarray]:

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from motionspec.errors import MotionspecError
+from motionspec.results.io import is_number
 
 
 class MotFileError(MotionspecError, ValueError):
@@ -70,7 +71,7 @@ def read_mot(path: str | Path) -> MotTable:
         try:
             rows.append([float(c) for c in cells])
         except ValueError:
-            bad = next(c for c in cells if not _is_number(c))
+            bad = next(c for c in cells if not is_number(c))
             raise MotFileError(f"{path}:{number}: {bad[:40]!r} is not a number") from None
     data = np.array(rows, dtype=float).reshape(len(rows), len(labels))
     _check_counts(path, header, data.shape)
@@ -91,14 +92,6 @@ def _check_counts(path: Path, header: dict[str, str], shape: tuple[int, int]) ->
             if declared != actual:
                 raise MotFileError(f"{path}: the header says {key}={declared} but the table has {actual} "
                                    "(a truncated or edited file)")
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def mot_text(time: np.ndarray, columns: dict[str, np.ndarray], in_degrees: bool, name: str = "motion") -> str:

@@ -187,6 +187,15 @@ def read_csv(path) -> Table:
     return table
 
 
+def is_number(text: str) -> bool:
+    """Whether a cell reads as a float (the readers' test for a number, shared by the other file readers)."""
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _column(values) -> np.ndarray:
     """Floats where every cell is a number or empty (NaN), else the cells as strings."""
     try:
