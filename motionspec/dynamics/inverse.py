@@ -140,7 +140,7 @@ def zero_moment_point(ground_force: Vec3, ground_moment: Vec3, height: Scalar = 
 
 def center_of_mass(kin: KinematicState, loads: Sequence["Load"] = ()) -> tuple[Vec3, Scalar]:
     """Whole-body centre of mass (m, world) and total mass, optionally including rigid loads."""
-    from motionspec.dynamics.loads import LevelLoad, RigidLoad
+    from motionspec.dynamics.loads import HeldLoads
 
     weighted: Vec3 = ZERO3
     total_mass: Scalar = 0.0
@@ -152,7 +152,7 @@ def center_of_mass(kin: KinematicState, loads: Sequence["Load"] = ()) -> tuple[V
         weighted = vadd(weighted, vscale(body.mass, c))
         total_mass = add(total_mass, body.mass)
     for load in loads:
-        if isinstance(load, (RigidLoad, LevelLoad)):
+        if isinstance(load, HeldLoads):
             weighted = vadd(weighted, vscale(load.mass, load.state(kin).p))
             total_mass = add(total_mass, load.mass)
     com = tuple(w if is_zero(w) else w / total_mass for w in weighted)

@@ -1,4 +1,4 @@
-"""External loads on the skeleton: a rigid load held by a body (the box) and point forces.
+"""External loads on the skeleton: a load held by one body or between two hands (the box) and point forces.
 
 A load turns a kinematic state into the wrench it exerts *on* a body, as a
 force (N, world components) and a moment (N m) about the body origin.  Mass
@@ -135,7 +135,60 @@ class LevelLoad:
         return [AppliedWrench(self.body, force, cross(vsub(c.p, body.p), force))]
 
 
-Load = RigidLoad | LevelLoad | PointForce
+@dataclass(frozen=True)
+class TwoHandLoad:
+    """A load held level between two hands (a box gripped at its sides), shared equally by them.
+
+    The load centre is midway between the two grip points plus ``offset``
+    (world axes); it translates and keeps its orientation in the world, like
+    ``LevelLoad`` (the hands keep the box level; paper 001, eq. 16, makes the
+    hands equal in height).  Its weight and inertial force F = -m (a_c - g)
+    are split equally: each hand carries F/2 at its own grip point, which
+    meets paper 001's load-sharing condition (the two hands' loads within 2 N)
+    exactly.  Because the centre is the midpoint, the two halves also carry
+    the load's moment about its centre (zero); the box's rotational inertia
+    does not load the arms (it does not rotate).
+    """
+
+    name: str
+    bodies: tuple[str, str]  # (right, left) hand bodies
+    grips: tuple[Vec3, Vec3]  # each grip point in its body's frame
+    mass: Scalar
+    offset: Vec3 = (0.0, 0.0, 0.0)  # load centre minus the grips' midpoint, world axes
+    inertia: Mat3 = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    size: Vec3 | None = None
+    reference_mass: float | None = None  # a number for scaling constraints when ``mass`` is a design variable
+
+    @property
+    def body(self) -> str:
+        """The first (right) hand's body: where a single-body consumer (an export's box node) attaches it."""
+        return self.bodies[0]
+
+    def grip_states(self, kin: KinematicState) -> tuple[PointState, PointState]:
+        """World kinematics of the two grip points."""
+        return tuple(point_kinematics(kin, b, g) for b, g in zip(self.bodies, self.grips))  # type: ignore[return-value]
+
+    def state(self, kin: KinematicState) -> PointState:
+        right, left = self.grip_states(kin)
+        mid = [vscale(0.5, vadd(a, b)) for a, b in ((right.p, left.p), (right.v, left.v), (right.a, left.a))]
+        return PointState(vadd(mid[0], self.offset), mid[1], mid[2])
+
+    def point(self, kin: KinematicState, local: Vec3) -> Vec3:
+        """World position of a point given in the (world-aligned) load frame."""
+        return vadd(self.state(kin).p, local)
+
+    def wrenches(self, kin: KinematicState, gravity: float) -> list[AppliedWrench]:
+        c = self.state(kin)
+        force = vneg(vsub(vscale(self.mass, c.a), (0.0, 0.0, mul(-gravity, self.mass))))
+        half = vscale(0.5, force)
+        out = []
+        for body, grip in zip(self.bodies, self.grip_states(kin)):
+            out.append(AppliedWrench(body, half, cross(vsub(grip.p, kin.bodies[body].p), half)))
+        return out
+
+
+HeldLoads = (RigidLoad, LevelLoad, TwoHandLoad)  # the loads with a mass and a centre (``state``)
+Load = RigidLoad | LevelLoad | TwoHandLoad | PointForce
 
 
 def box_load(
@@ -156,7 +209,7 @@ def box_load(
     return RigidLoad(name, body, m, placement or Placement(), (0.0, 0.0, 0.0), inertia, (sx, sy, sz))
 
 
-def with_mass(load: RigidLoad | LevelLoad, mass: Scalar, reference: float | None = None) -> RigidLoad | LevelLoad:
+def with_mass(load: RigidLoad | LevelLoad | TwoHandLoad, mass: Scalar, reference: float | None = None):
     """The same load with another mass (a number or a design variable); its inertia scales with the mass.
 
     ``reference`` (kg) is the number constraints are scaled with (``reference_mass``); by default the

@@ -378,6 +378,15 @@ def task_ergonomics(phases: Mapping[str, dict], task, inputs: Inputs) -> dict:
     return out
 
 
+def hands_column(task) -> str | None:
+    """The columns (``<name>.x`` ...) where the hands are: the grip point, or the load's centre for a load held
+    between two hands (NIOSH measures H and V at the midpoint between the hands)."""
+    if task.load is None:
+        return None
+    points = task.load.grip.points
+    return points[0] if len(points) == 1 else task.load.name
+
+
 def add_ergonomics(summary: dict, task, outcomes: Sequence, directory: Path | None = None) -> dict:
     """Each phase's indices into ``summary['phases'][i]['ergonomics']`` (and its series into
     ``directory/phases/<phase>/ergonomics.csv`` when ``directory`` is given), the task's into
@@ -386,7 +395,7 @@ def add_ergonomics(summary: dict, task, outcomes: Sequence, directory: Path | No
 
     inputs = inputs_of(task)
     lifts = lift_phases(task, inputs)
-    grip = task.load.grip.point if task.load is not None else None
+    grip = hands_column(task)
     records = {}
     for outcome in outcomes:
         problem, x = outcome.problem, outcome.result.x
@@ -429,7 +438,7 @@ def ergonomics_directory(directory: Path) -> dict:
             mass = float(entry["load_mass_kg"])
             held = with_mass(load, mass)
         found = phase_ergonomics(table, skeleton, held, inputs=inputs, lift=name in lifts,
-                                 grip=task.load.grip.point if task.load is not None else None, load_mass=mass,
+                                 grip=hands_column(task), load_mass=mass,
                                  strengths=phase_strengths(task, name, skeleton),
                                  dynamic=phase_dynamic_strength(task, name, skeleton))
         records[name], series[name] = found.record, found.series

@@ -82,15 +82,21 @@ def tree_problems(tree: "TreeSpec") -> list[tuple[tuple, str, str]]:
 
 
 def build_load(spec: "LoadSpec", skeleton: Skeleton):
-    """The box: held level at its grip point, or welded to the grip point's body (``grip.orientation``)."""
+    """The box: held level at its grip point (or between two), or welded to the grip point's body
+    (``grip.orientation``)."""
     import numpy as np
 
-    from motionspec.dynamics.loads import LevelLoad, box_load
+    from motionspec.dynamics.loads import LevelLoad, TwoHandLoad, box_load
 
-    point = skeleton.points[spec.grip.point]
+    points = [skeleton.points[name] for name in spec.grip.points]
+    point = points[0]
     size = (spec.depth, spec.width, spec.height)
     mass = spec.mass_kg  # a free mass starts at its initial value (``PhaseProblem.load_with`` replaces it)
     box = box_load(mass, size, point.body, name=spec.name)
+    if len(points) == 2:
+        return TwoHandLoad(spec.name, (points[0].body, points[1].body),
+                           (tuple(points[0].position), tuple(points[1].position)), mass, tuple(spec.grip.offset),
+                           box.inertia, size)
     if spec.grip.orientation == "level":
         return LevelLoad(spec.name, point.body, point.position, mass, tuple(spec.grip.offset), box.inertia, size)
     placement = Placement.from_xyz_rpy(np.asarray(point.position) + np.asarray(spec.grip.offset), spec.grip.rpy)

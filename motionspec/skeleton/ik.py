@@ -10,7 +10,8 @@ that
 * keeps the feet where the subject stands (``landmarks.standing_pose``): the
   first sole point (heel) at its standing position, every other sole point on
   the floor;
-* puts the load centre (the grip point without a load) at the target;
+* puts the load centre (the grip point without a load) at the target; a load held between two hands
+  has its grips its width apart, level and square (as the constraint ``grasp``);
 * keeps the load's circle (radius half its depth) clear of the body's
   collision circles (paper 000, eq. 15);
 * holds the static centre of mass of body and load at least ``com_margin``
@@ -240,6 +241,7 @@ class _Problem:
         for axis in axes:
             self._row(centre[axis], float(self.goal.load_at[axis]), float(self.goal.load_at[axis]))
         size = getattr(self.load, "size", None)
+        self._grasp_rows(size)
         if not self.goal.clearance or size is None:
             return
         r_box = 0.5 * float(size[0])
@@ -247,6 +249,17 @@ class _Problem:
             c = point_position(self.kin, point.body, point.position)
             dx, dz = centre[0] - c[0], centre[2] - c[2]
             self._row(dx * dx + dz * dz, (r_box + float(point.radius or 0.0)) ** 2, np.inf)
+
+    def _grasp_rows(self, size) -> None:
+        """A load held between two hands: the grips its width apart, level and square (constraint ``grasp``)."""
+        grips = getattr(self.load, "grips", None)
+        if grips is None or size is None:
+            return
+        a, b = (point_position(self.kin, body, grip) for body, grip in zip(self.load.bodies, grips))
+        gap = [a[i] - b[i] for i in range(3)]
+        self._row(gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2], float(size[1]) ** 2, float(size[1]) ** 2)
+        self._row(gap[0], 0.0, 0.0)
+        self._row(gap[2], 0.0, 0.0)
 
     def _com_expr(self, kin, load_centre):
         moment, mass = 0.0, 0.0

@@ -113,11 +113,12 @@ def _check_load(raw_load: Any, skeleton: "Skeleton", add, raw_phases: Any = None
         add(("load", "mass"), f"a free load mass needs a single-phase task; this one has {len(raw_phases)} phases "
             f"({', '.join(map(str, raw_phases))})",
             "give the mass a value (e.g. 'mass: 15 kg'), or solve the phase that decides it on its own")
-    name = load.grip.point
-    if name not in skeleton.points:
-        grips = [p.name for p in skeleton.points_of_kind("grip")]
-        add(("load", "grip", "point"), f"skeleton {skeleton.name!r} has no point {name!r}",
-            did_you_mean(name, grips, "grip point"))
+    two = len(load.grip.points) == 2
+    for i, name in enumerate(load.grip.points):
+        if name not in skeleton.points:
+            grips = [p.name for p in skeleton.points_of_kind("grip")]
+            add(("load", "grip", "point", *((i,) if two else ())), f"skeleton {skeleton.name!r} has no point {name!r}",
+                did_you_mean(name, grips, "grip point"))
 
 
 def _entry_models(task_model: type[BaseModel], key: str) -> dict[str, type[BaseModel]]:
@@ -143,7 +144,7 @@ def _phase_infos(raw: dict, skeleton: "Skeleton") -> dict[str, Any]:
 
     load = None
     load_spec = _valid(LoadSpec, raw.get("load")) if raw.get("load") is not None else None
-    if load_spec is not None and load_spec.grip.point in skeleton.points:
+    if load_spec is not None and all(name in skeleton.points for name in load_spec.grip.points):
         from motionspec.skeleton.build import build_load
 
         load = build_load(load_spec, skeleton)

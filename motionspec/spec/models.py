@@ -176,7 +176,10 @@ class SkeletonSpec(Strict):
 class GripSpec(Strict):
     """How the hands hold the load."""
 
-    point: str = Field("grip", description="Name of a skeleton point of kind 'grip'.")
+    point: str | tuple[str, str] = Field(
+        "grip", description="Name of a skeleton point of kind 'grip'; or two, [right, left] (e.g. [grip_r, "
+        "grip_l]), for a box held level between both hands: its centre midway between them (plus 'offset'), "
+        "each hand carrying half its weight and inertial force.")
     orientation: Literal["level", "rigid"] = Field(
         "level",
         description="'level': the load translates with the grip point and keeps its orientation (a box held "
@@ -186,6 +189,20 @@ class GripSpec(Strict):
                                "level, body axes when rigid.")
     rpy: tuple[Angle, Angle, Angle] = Field((0.0, 0.0, 0.0), description="Rigid only: load frame orientation in the "
                                             "body frame.")
+
+    @property
+    def points(self) -> tuple[str, ...]:
+        """The grip point names: one, or (right, left) for a load held between both hands."""
+        return (self.point,) if isinstance(self.point, str) else tuple(self.point)
+
+    @model_validator(mode="after")
+    def _two_hands_level(self) -> "GripSpec":
+        if len(self.points) == 2 and self.orientation != "level":
+            raise ValueError("a load held between two grip points is held level ('orientation: level'); "
+                             "'rigid' welds it to one body: give one grip point")
+        if len(self.points) == 2 and self.points[0] == self.points[1]:
+            raise ValueError(f"the two grip points must differ (both are {self.points[0]!r})")
+        return self
 
 
 def ordered_bounds(lower: float, upper: float, initial: float | None, unit: str) -> float:

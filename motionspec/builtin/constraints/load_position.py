@@ -9,7 +9,7 @@ from motionspec.units import Length
 
 
 class LoadPosition(ConstraintTerm):
-    """Box centre within ``tolerance`` of (x, z) at one time of the phase.
+    """Box centre within ``tolerance`` of (x, z), and of y when given, at one time of the phase.
 
     Pins where the load is picked up (a box on the floor) or set down (on a
     table): the posture bounds alone let the hands start anywhere within
@@ -22,6 +22,8 @@ class LoadPosition(ConstraintTerm):
         at: PhaseTime = Field(description="'start', 'end', or a fraction of the phase duration.")
         x: Length = Field(description="Antero-posterior position of the load centre (m).")
         z: Length = Field(description="Height of the load centre (m).")
+        y: Length | None = Field(None, description="Medio-lateral position of the load centre (m; a 3D model); "
+                                 "default: free.")
         tolerance: Length = Field(0.01, gt=0, description="Allowed distance per axis (m).")
 
     def check(self, skeleton: Skeleton, phase: PhaseInfo) -> list[Issue]:  # noqa: ARG002
@@ -42,6 +44,8 @@ class LoadPosition(ConstraintTerm):
         tol = self.params.tolerance
         yield Row(f"x@{self.params.at}", p[0], self.params.x - tol, self.params.x + tol, s=s)
         yield Row(f"z@{self.params.at}", p[2], self.params.z - tol, self.params.z + tol, s=s)
+        if self.params.y is not None:
+            yield Row(f"y@{self.params.at}", p[1], self.params.y - tol, self.params.y + tol, s=s)
 
 
 def _node_at(ctx, s: float) -> int:
