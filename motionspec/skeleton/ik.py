@@ -94,16 +94,21 @@ def solve_posture(skeleton: Skeleton, goal: PostureGoal, load=None) -> PostureSo
 def _inputs_digest(skeleton: Skeleton, goal: PostureGoal, load) -> bytes | None:
     """SHA-256 of the pickled inputs (equal bytes: equal content), or None when one is not plain data.
 
-    Only ever compared, never unpickled.  A load whose mass is an expression (a design variable) is not
-    plain data and is solved every time.
+    Only ever compared, never unpickled.  A load whose mass is an expression (a design variable) enters by
+    its geometry and its ``reference_mass``, the number the posture uses (the static centre of mass).
     """
+    import dataclasses
     import hashlib
     import pickle
 
-    if load is not None and not isinstance(getattr(load, "mass", 0.0), (int, float)):
-        return None
+    from motionspec.dynamics.loads import reference_load_mass
+
+    held = load
+    if load is not None and not isinstance(getattr(load, "mass", 0.0), (int, float)) and dataclasses.is_dataclass(load):
+        held = (type(load), reference_load_mass(load),
+                [(f.name, getattr(load, f.name)) for f in dataclasses.fields(load) if f.name not in ("mass", "inertia")])
     try:
-        data = pickle.dumps((type(skeleton), vars(skeleton), goal, load), protocol=pickle.HIGHEST_PROTOCOL)
+        data = pickle.dumps((type(skeleton), vars(skeleton), goal, held), protocol=pickle.HIGHEST_PROTOCOL)
     except Exception:  # noqa: BLE001 - anything unpicklable just goes without the memo
         return None
     return hashlib.sha256(data).digest()

@@ -71,7 +71,7 @@ def skeleton_to_mjcf(skeleton: Skeleton, loads: Sequence = (), *, model_name: st
                      motion: tuple[np.ndarray, np.ndarray] | None = None) -> str:
     """MJCF string for ``skeleton`` with ``loads`` (see module docstring); ``motion`` = (time (N,), q (n_dof, N))
     adds one keyframe per sample."""
-    from motionspec.dynamics.loads import LevelLoad, RigidLoad
+    from motionspec.dynamics.loads import LevelLoad, RigidLoad, TwoHandLoad
 
     root = ET.Element("mujoco", model=model_name or skeleton.name)
     ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
@@ -88,17 +88,19 @@ def skeleton_to_mjcf(skeleton: Skeleton, loads: Sequence = (), *, model_name: st
         if parent_el is None:
             raise SkeletonError(f"cannot export {body_name!r}: its parent {chain[0].parent!r} is a massless branch point")
         elements[body_name] = _add_body(parent_el, skeleton, chain)
-    hinges = []
+    hinges, carried = [], []
     for load in loads:
         if isinstance(load, RigidLoad):
             _add_load(elements[load.body], load)
         elif isinstance(load, LevelLoad):
             hinges.append(_add_level_load(elements[load.body], skeleton, load))
+        elif isinstance(load, TwoHandLoad):
+            carried.append(_add_two_hand_load(root, world, load))
         else:  # a point force is not a body; apply it with xfrc_applied instead
             root.insert(0, ET.Comment(f" load {load.name!r} ({type(load).__name__}) is not part of this model "))
     _add_visuals(skeleton, elements)
     if motion is not None:
-        _add_keyframes(root, skeleton, hinges, *motion)
+        _add_keyframes(root, skeleton, hinges, *motion, carried=carried)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode")
 
@@ -200,16 +202,47 @@ def _add_level_load(parent_el: ET.Element, skeleton: Skeleton, load):
     return load.name, hinge
 
 
-def _add_keyframes(root: ET.Element, skeleton: Skeleton, hinges, time, q) -> None:
+def _add_two_hand_load(root: ET.Element, world: ET.Element, load):
+    """A load held between two hands: a mocap body (it moves where the keyframes put it, massless in the model);
+    its weight and inertial force act on the hands, which MuJoCo applies as ``xfrc_applied``; the load."""
+    root.insert(0, ET.Comment(f" load {load.name!r} is held between {load.bodies[0]!r} and {load.bodies[1]!r}: "
+                              "a mocap body for viewing; its weight is not part of this model (apply half at each "
+                              "grip with xfrc_applied) "))
+    el = ET.SubElement(world, "body", name=load.name, mocap="true", pos="0 0 0")
+    if load.size is not None:
+        ET.SubElement(el, "geom", name=f"{load.name}_geom", type="box", size=_vec(np.asarray(load.size) / 2),
+                      pos=_vec(load.offset), rgba="0.8 0.6 0.3 1", **_VISUAL)
+    return load
+
+
+def _add_keyframes(root: ET.Element, skeleton: Skeleton, hinges, time, q, carried=()) -> None:
     """One ``<key>`` per sample: the DOFs' and the level-held loads' hinge angles in MuJoCo's qpos order (the
-    joints' order in the document: a hinge follows its hand's DOFs)."""
+    joints' order in the document: a hinge follows its hand's DOFs), and the mocap loads' positions (midway
+    between their grips)."""
     q = np.asarray(q, dtype=float)
     values = {dof: q[i] for i, dof in enumerate(skeleton.dof_names)}
     values.update({f"{name}_level": hinge.angles(skeleton, q) for name, hinge in hinges})
     qpos = np.array([values[el.get("name")] for el in root.iter("joint")])
+    mpos = _mocap_positions(skeleton, carried, q)
     keyframe = ET.SubElement(root, "keyframe")
     for i, t in enumerate(np.asarray(time, dtype=float)):
-        ET.SubElement(keyframe, "key", name=f"t{i}", time=_num(t), qpos=_vec(qpos[:, i]))
+        extra = {"mpos": _vec(mpos[i].ravel())} if mpos is not None else {}
+        ET.SubElement(keyframe, "key", name=f"t{i}", time=_num(t), qpos=_vec(qpos[:, i]), **extra)
+
+
+def _mocap_positions(skeleton: Skeleton, carried, q: np.ndarray) -> np.ndarray | None:
+    """(N, n_mocap, 3) grip midpoints of the loads held between two hands (the mocap bodies' frames)."""
+    if not carried:
+        return None
+    from motionspec.skeleton.poses import body_poses
+
+    poses = body_poses(skeleton, q)
+    out = []
+    for load in carried:
+        grips = [poses[b][1] + np.einsum("nij,j->ni", poses[b][0], np.asarray(g, dtype=float))
+                 for b, g in zip(load.bodies, load.grips)]
+        out.append(0.5 * (grips[0] + grips[1]))
+    return np.stack(out, axis=1)
 
 
 def _add_visuals(skeleton: Skeleton, elements: dict[str, ET.Element]) -> None:

@@ -31,7 +31,7 @@ class Grasp(ConstraintTerm):
     def check(self, skeleton: Skeleton, phase: PhaseInfo) -> list[Issue]:
         issues = check_points(list(self.params.points), skeleton, "points", kind="grip")
         if self.params.distance is None and (phase.load is None or phase.load.size is None):
-            issues.append(Issue(("distance",), "grasp needs the distance between the hands, and this phase holds no "
+            issues.append(Issue(("distance",), "grasp needs the distance between the hands, and this phase holds no valid "
                                 "load whose width gives it", "add a 'load:' section or give 'distance: 0.35 m'"))
         return issues
 

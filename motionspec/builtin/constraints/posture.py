@@ -81,6 +81,11 @@ class Posture(ConstraintTerm):
             return [Issue(("ik", "reference"), unknown.message, unknown.hint)]
         if isinstance(ik.reference, dict):
             issues += check_dofs(list(ik.reference), skeleton, field="ik.reference")
+        if load is None and PostureGoal.grip_point not in skeleton.points:
+            issues.append(Issue(("ik",), "the inverse kinematics places the load, and this phase has no valid "
+                                f"'load:' section (nor does skeleton {skeleton.name!r} have a point "
+                                f"{PostureGoal.grip_point!r} to place instead)",
+                                "fix the 'load:' section, or give the posture as 'values:'"))
         if issues:
             return issues
         try:

@@ -93,7 +93,7 @@ def _matrix(R: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def moving_nodes(source: ExportSource) -> dict[str, tuple]:
     """node name -> (mesh in its own frame (motionspec axes), R (N, 3, 3), p (N, 3)): bodies with mass, the load."""
-    from motionspec.dynamics.loads import LevelLoad
+    from motionspec.dynamics.loads import LevelLoad, TwoHandLoad
     from motionspec.skeleton.poses import body_poses
 
     skeleton = source.skeleton
@@ -105,7 +105,12 @@ def moving_nodes(source: ExportSource) -> dict[str, tuple]:
     load = source.load
     if load is not None and load.size is not None:
         R_WB, p_WB = poses[load.body]
-        if isinstance(load, LevelLoad):
+        if isinstance(load, TwoHandLoad):  # level, midway between the two grips
+            grips = [poses[b][1] + np.einsum("nij,j->ni", poses[b][0], np.asarray(g, dtype=float))
+                     for b, g in zip(load.bodies, load.grips)]
+            R, p = np.broadcast_to(np.eye(3), R_WB.shape).copy(), 0.5 * (grips[0] + grips[1])
+            mesh = _box(load.size, load.offset)
+        elif isinstance(load, LevelLoad):
             grip = p_WB + np.einsum("nij,j->ni", R_WB, np.asarray(load.grip, dtype=float))
             R, p = np.broadcast_to(np.eye(3), R_WB.shape).copy(), grip
             mesh = _box(load.size, load.offset)

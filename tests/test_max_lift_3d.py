@@ -1,0 +1,92 @@
+"""End to end: 'specs/max_lift_3d.yaml' (paper 001) solves, and its motion keeps the paper's constraints.
+
+One solve (module fixture, ~40 s of CPU); every check reads what the result files say, sampled densely
+between the nodes, not the NLP's own rows.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import SPECS
+
+SPEC = SPECS / "max_lift_3d.yaml"
+
+
+@pytest.fixture(scope="module")
+def lift3d(tmp_path_factory):
+    import motionspec
+
+    return motionspec.solve(SPEC, out=tmp_path_factory.mktemp("max3d") / "lift", progress=False, cache=False)
+
+
+@pytest.fixture(scope="module")
+def task():
+    from motionspec.spec.loader import load_spec
+
+    return load_spec(SPEC)
+
+
+@pytest.fixture(scope="module")
+def skeleton(task):
+    from motionspec.skeleton.build import build_skeleton
+
+    return build_skeleton(task.skeleton)
+
+
+def test_weight_and_time_are_decided_inside_their_bounds(lift3d):
+    assert lift3d.status.value == "optimal"
+    phase = lift3d.phases["lift"].summary
+    assert phase.load_mass_free and 5.5 < phase.load_mass_kg < 59.5
+    assert 0.61 < phase.duration_s < 2.99
+    assert phase.max_constraint_violation < 1e-6
+
+
+def test_the_motion_is_its_own_mirror_image(lift3d, skeleton):
+    """Section 2.3 (9): left DOFs equal the right ones and the lateral DOFs stay 0 at every sample."""
+    table = lift3d.phases["lift"].trajectory
+    for left, right in skeleton.mirror_pairs:
+        np.testing.assert_allclose(table[f"q.{left}"], table[f"q.{right}"], atol=1e-7, err_msg=left)
+    for dof in skeleton.roles.mirror_negate:
+        np.testing.assert_allclose(table[f"q.{dof}"], 0.0, atol=1e-7, err_msg=dof)
+    np.testing.assert_allclose(table["box.y"], 0.0, atol=1e-6)
+
+
+def test_the_box_is_held_square_and_level_between_the_hands(lift3d, task):
+    """Eqs. 15-16: the grips the box's width apart and at equal heights, between the nodes too."""
+    table = lift3d.phases["lift"].trajectory
+    gap = np.stack([table[f"grip_r.{a}"].to_numpy() - table[f"grip_l.{a}"].to_numpy() for a in "xyz"])
+    assert np.abs(np.linalg.norm(gap, axis=0) - task.load.width).max() < 0.01
+    assert np.abs(gap[2]).max() < 1e-6 and np.abs(gap[0]).max() < 1e-6  # mirror images
+    centre = 0.5 * np.stack([table[f"grip_r.{a}"].to_numpy() + table[f"grip_l.{a}"].to_numpy() for a in "xyz"])
+    np.testing.assert_allclose(centre, np.stack([table[f"box.{a}"].to_numpy() for a in "xyz"]), atol=1e-9)
+
+
+def test_the_box_goes_from_the_floor_to_one_metre(lift3d, task):
+    table = lift3d.phases["lift"].trajectory
+    q = lift3d.summary.quantities
+    assert table["box.z"].iloc[0] == pytest.approx(0.5 * task.load.height, abs=0.011)
+    assert table["box.z"].iloc[-1] == pytest.approx(1.0, abs=0.021)
+    assert table["box.x"].iloc[0] == pytest.approx(q["box_floor_x"]["value"], abs=0.011)
+
+
+def test_the_ground_carries_body_and_box_and_each_foot_half_at_rest(lift3d, skeleton):
+    """Momentum: the mean vertical ground force over a lift from rest to rest is the weight of body + optimal
+    box; eq. 20 at 0 and T: each foot within 40 N of half the vertical force."""
+    phase = lift3d.phases["lift"]
+    table = phase.trajectory
+    time = table.index.to_numpy() if "time" not in table else table["time"].to_numpy()
+    weight = (skeleton.total_mass + phase.summary.load_mass_kg) * skeleton.gravity
+    assert np.trapezoid(table["grf.z"].to_numpy(), time) / (time[-1] - time[0]) == pytest.approx(weight, rel=3e-3)
+    for side in ("r", "l"):
+        foot = table[f"grf.rearfoot_{side}.z"].to_numpy() + table[f"grf.forefoot_{side}.z"].to_numpy()
+        for i in (0, -1):
+            assert abs(foot[i] - 0.5 * table["grf.z"].iloc[i]) <= 40.0 + 1e-3
+
+
+def test_no_plausibility_check_sees_forces_off_the_feet_or_strength_exceeded(lift3d):
+    checks = {c.name: c.status for c in lift3d.checks.phases["lift"]}
+    for name in ("cop_in_support", "friction_fore_aft", "friction_lateral", "vertical_force_min",
+                 "torque_within_strength", "limits_between_nodes"):
+        assert checks[name] == "ok", (name, checks)
