@@ -90,3 +90,47 @@ def test_no_plausibility_check_sees_forces_off_the_feet_or_strength_exceeded(lif
     for name in ("cop_in_support", "friction_fore_aft", "friction_lateral", "vertical_force_min",
                  "torque_within_strength", "limits_between_nodes"):
         assert checks[name] == "ok", (name, checks)
+
+
+@pytest.fixture(scope="module")
+def oracle3d():
+    """The 3D maximum-weight lift on 7 nodes, compiled and differentiated (no solve)."""
+    from motionspec.compile.problem import build_problem
+    from motionspec.compile.pyomo_model import compile_phase
+    from motionspec.nlp.build import build_oracle
+    from motionspec.spec.loader import load_spec
+
+    problem = build_problem(load_spec(SPEC, ["phases.lift.nodes=7"]), "lift")
+    return problem, build_oracle(compile_phase(problem))
+
+
+def test_derivatives_through_weight_and_time_match_finite_differences(oracle3d):
+    """Exact derivatives through W and T (and two random directions): the gradient, the Jacobian and the
+    Hessian of the Lagrangian times a direction against central differences."""
+    import scipy.sparse as sp
+
+    problem, oracle = oracle3d
+    rng = np.random.default_rng(4)
+    x = problem.x0 + rng.normal(scale=0.02, size=problem.n_x)
+    x[problem.duration_index], x[problem.load_mass_index] = 1.25, 21.0
+    lam, sigma, h = rng.normal(size=oracle.n_g), 0.7, 1e-6
+    r, c = oracle.jacobian_structure()
+    hr, hc = oracle.hessian_structure()
+
+    def jac(y):
+        return sp.coo_matrix((oracle.jacobian(y), (r, c)), shape=(oracle.n_g, oracle.n_x)).tocsr()
+
+    def grad_lagrangian(y):
+        return sigma * oracle.gradient(y) + jac(y).T @ lam
+
+    lower = sp.coo_matrix((oracle.hessian(x, lam, sigma), (hr, hc)), shape=(oracle.n_x,) * 2).tocsr()
+    H = lower + sp.tril(lower, -1).T
+    directions = [np.eye(oracle.n_x)[problem.duration_index], np.eye(oracle.n_x)[problem.load_mass_index]]
+    directions += [rng.normal(size=oracle.n_x) * 0.1 for _ in range(2)]
+    for d in directions:
+        fd_f = (oracle.objective(x + h * d) - oracle.objective(x - h * d)) / (2 * h)
+        assert oracle.gradient(x) @ d == pytest.approx(fd_f, rel=1e-5, abs=1e-8)
+        fd_g = (oracle.constraints(x + h * d) - oracle.constraints(x - h * d)) / (2 * h)
+        np.testing.assert_allclose(jac(x) @ d, fd_g, rtol=1e-5, atol=1e-5 * (1 + np.abs(fd_g).max()))
+        fd_h = (grad_lagrangian(x + h * d) - grad_lagrangian(x - h * d)) / (2 * h)
+        np.testing.assert_allclose(H @ d, fd_h, rtol=1e-4, atol=1e-4 * (1 + np.abs(fd_h).max()))

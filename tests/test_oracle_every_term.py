@@ -18,7 +18,7 @@ import pytest
 from conftest import SPECS
 from derivative_checks import check_derivatives
 
-SPEC_FILES = ("lift_2d.yaml", "lift_2d_moo.yaml", "box_delivery_2d.yaml", "max_lift_2d.yaml")
+SPEC_FILES = ("lift_2d.yaml", "lift_2d_moo.yaml", "box_delivery_2d.yaml", "max_lift_2d.yaml", "max_lift_3d.yaml")
 NODES = 6
 
 # Builtins no bundled spec uses: (spec, phase, params).

@@ -17,7 +17,7 @@ BUILTIN = {
                    "box_body_clearance", "posture", "rest", "load_position",
                    "knee_flexion", "tracking", "periodic", "boundary_from", "box_table_clearance",
                    "angle_limits", "strength_limits", "dynamic_strength", "com_in_support", "box_segment_clearance", "load_clearance",
-                   "velocity_corridor"},
+                   "velocity_corridor", "grasp", "symmetry", "grf_window"},
     "skeleton": {"sagittal-14dof", "sagittal-5link", "spatial-40dof"},
     "executor": {"local", "dask"},
 }

@@ -39,6 +39,7 @@ class WallTimes(_Model):
 
     build: float | None = None
     derivative_setup: float | None = None
+    initial_guess: float | None = None
     solve: float | None = None
     total: float | None = None
 

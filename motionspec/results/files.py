@@ -326,6 +326,7 @@ def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str,
         "solver_message": r.message,
         "iterations": r.iterations,
         "wall_time_s": {
+            "initial_guess": outcome.timings.get("initial_guess_s", 0.0),
             "build": outcome.timings.get("build_s", 0.0),
             "derivative_setup": outcome.timings.get("derivative_setup_s", 0.0),
             "solve": outcome.timings.get("solve_s", 0.0),
