@@ -94,8 +94,10 @@ def solve_posture(skeleton: Skeleton, goal: PostureGoal, load=None) -> PostureSo
 def _inputs_digest(skeleton: Skeleton, goal: PostureGoal, load) -> bytes | None:
     """SHA-256 of the pickled inputs (equal bytes: equal content), or None when one is not plain data.
 
-    Only ever compared, never unpickled.  A load whose mass is an expression (a design variable) enters by
-    its geometry and its ``reference_mass``, the number the posture uses (the static centre of mass).
+    Only ever compared, never unpickled.  A load enters by its geometry and ``reference_load_mass``, the
+    one number of it the posture uses (the static centre of mass): the same load with its mass a design
+    variable (the Pyomo model), a number at the initial guess or at the solution (the numeric re-evaluation
+    of the rows) gives the same digest, as it gives the same posture.
     """
     import dataclasses
     import hashlib
@@ -104,9 +106,9 @@ def _inputs_digest(skeleton: Skeleton, goal: PostureGoal, load) -> bytes | None:
     from motionspec.dynamics.loads import reference_load_mass
 
     held = load
-    if load is not None and not isinstance(getattr(load, "mass", 0.0), (int, float)) and dataclasses.is_dataclass(load):
-        held = (type(load), reference_load_mass(load),
-                [(f.name, getattr(load, f.name)) for f in dataclasses.fields(load) if f.name not in ("mass", "inertia")])
+    if load is not None and dataclasses.is_dataclass(load):
+        held = (type(load), reference_load_mass(load), [(f.name, getattr(load, f.name)) for f in dataclasses.fields(load)
+                                                        if f.name not in ("mass", "inertia", "reference_mass")])
     try:
         data = pickle.dumps((type(skeleton), vars(skeleton), goal, held), protocol=pickle.HIGHEST_PROTOCOL)
     except Exception:  # noqa: BLE001 - anything unpicklable just goes without the memo
