@@ -89,3 +89,38 @@ def test_no_net_vertical_impulse_and_a_symmetric_motion(solved):
     for body in ("rearfoot", "forefoot"):  # a symmetric task on a symmetric model: both feet alike
         np.testing.assert_allclose(table[f"grf.{body}_r.z"], table[f"grf.{body}_l.z"], atol=1e-3 * weight)
     assert np.abs(table["q.pelvis_ty"]).max() < 1e-6
+
+
+def test_dynamic_strength_compiles_on_the_3d_model_and_holds_on_the_squat(solved):
+    """spatial-40dof's dynamic strength (skeleton.strength): the ``dynamic_strength`` rows compile on the
+    squat task and equal (tau - S) / P evaluated from the motion at the nodes; on the solved squat every
+    torque is within its surface (a slow 40-degree knee bend needs a small share of it)."""
+    from motionspec.builtin.constraints.dynamic_strength import DynamicStrength
+    from motionspec.compile.problem import build_problem
+    from motionspec.compile.sampling import trajectory_table
+    from motionspec.results.ergonomics import dynamic_limits, strength_percent
+    from motionspec.spec.loader import load_spec_text
+
+    text = SPEC.read_text().replace("      - name: torque_limits\n",
+                                    "      - name: torque_limits\n      - name: dynamic_strength\n")
+    problem = build_problem(load_spec_text(text), "squat")
+    term = DynamicStrength(DynamicStrength.Params())
+    dofs = term.dofs(problem.skeleton)
+    assert len(dofs) == 2 + 2 * 9 and "knee_flexion_r" in dofs and "hip_abduction_r" not in dofs
+    ctx = problem.numeric_context(problem.x0)
+    rows = {r.label: r for r in term.rows(ctx)}
+    nodes = trajectory_table(problem, problem.x0, np.asarray(ctx.s, dtype=float))  # contact wrenches projected
+    limits = dynamic_limits(nodes, problem.skeleton, dofs)
+    for dof in dofs:
+        peak = problem.skeleton.joint(dof).strength.strongest
+        for k in range(ctx.n_nodes):
+            tau = nodes[f"tau.{dof}"][k]
+            assert rows[f"{dof}@{k}:upper"].expr == pytest.approx((tau - limits[dof][1][k]) / peak, abs=1e-4)
+            assert rows[f"{dof}@{k}:lower"].expr == pytest.approx((tau - limits[dof][0][k]) / peak, abs=1e-4)
+
+    _, table, sk = solved
+    limits = dynamic_limits(table, sk, dofs)
+    percent = {dof: strength_percent(table[f"tau.{dof}"], limits[dof]) for dof in dofs}
+    worst = max(dofs, key=lambda d: np.nanmax(percent[d]))
+    assert np.nanmax(percent[worst]) < 100.0, worst
+    assert np.nanmax(percent["knee_flexion_r"]) > 1.0  # the knees do work

@@ -123,3 +123,87 @@ def test_subject_strength_percentile_reaches_the_preset():
         for direction in ("flexion", "extension"):
             s0, s1 = getattr(a.strength, direction), getattr(b.strength, direction)
             assert s1.strongest == pytest.approx(s0.strongest * (1 + 1.05 * s0.cv), rel=1e-12)
+
+
+# ---------------------------------------------------------------------------------- the other presets
+SPATIAL_STRENGTH = {  # 3D DOF stem -> (table joint, positive direction, negative direction)
+    "lumbar_flexion": ("lumbar", "flexion", "extension"), "thoracic_flexion": ("lumbar", "flexion", "extension"),
+    "shoulder_flexion": ("shoulder", "flexion", "extension"),
+    "shoulder_rotation": ("shoulder", "internal_rotation", "external_rotation"),
+    "elbow_flexion": ("elbow", "flexion", "extension"), "pronation": ("wrist", "pronation", "supination"),
+    "wrist_flexion": ("wrist", "flexion", "extension"),
+    "wrist_deviation": ("wrist", "radial_deviation", "ulnar_deviation"),
+    "hip_flexion": ("hip", "flexion", "extension"), "knee_flexion": ("knee", "flexion", "extension"),
+    "ankle_dorsiflexion": ("ankle", "flexion", "extension"),
+}
+SPINE_ONLY = ("lumbar_flexion", "thoracic_flexion")
+
+
+def _presets(*names, **subject):
+    from motionspec.skeleton.model import Skeleton
+
+    subject = {"stature": SUBJECT["stature"], "mass": SUBJECT["mass"], "sex": "male", **subject}
+    return [Skeleton.from_preset(name, **subject) for name in names]
+
+
+def test_spatial40_declares_a_strength_for_every_dof_with_a_source():
+    """Exactly the DOFs with a table row have a surface, with that row's peak (one limb each) and the
+    subject's percentile; abduction, hip rotation, trunk bending and rotation, subtalar and toes have none."""
+    (sk,) = _presets("spatial-40dof", strength_z=1.05)
+    expected = {f"{stem}_{side}" if stem not in SPINE_ONLY else stem
+                for stem in SPATIAL_STRENGTH for side in "rl"}
+    assert {j.name for j in sk.joints if j.strength is not None} == expected
+    for name in expected:
+        stem = name if name in SPINE_ONLY else name[:-2]
+        joint, positive, negative = SPATIAL_STRENGTH[stem]
+        strength = sk.joint(name).strength
+        assert (strength.sign, strength.offset) == (1.0, 0.0)
+        for surface, direction in ((strength.flexion, positive), (strength.extension, negative)):
+            reference = joint_surface(joint, direction, **SUBJECT, z=1.05)
+            assert (surface.joint, surface.direction) == (joint, direction)
+            assert surface.strongest == pytest.approx(reference.strongest, rel=1e-12)
+    for j in sk.joints:
+        if j.actuated and j.strength is None:
+            assert j.effort_limits is not None, j.name  # left to torque_limits
+
+
+@pytest.mark.parametrize("dof2, dof3", [("hip_r", "hip_flexion_r"), ("knee_l", "knee_flexion_l"),
+                                        ("ankle_r", "ankle_dorsiflexion_r"), ("lumbar", "lumbar_flexion")])
+def test_spatial40_surfaces_equal_the_sagittal_presets_at_the_same_angle_and_speed(dof2, dof3):
+    """The 3D flexion DOFs turn about the same world axis at q = 0 as sagittal-14dof's (so a flexion is on
+    the same side of both surfaces) and bound tau alike at every angle and speed."""
+    flat, spatial = _presets("sagittal-14dof", "spatial-40dof")
+    a, b = flat.joint(dof2).strength, spatial.joint(dof3).strength
+    np.testing.assert_allclose(a.sign * flat.axis_in_world(dof2), b.sign * spatial.axis_in_world(dof3), atol=1e-12)
+    ops = numpy_ops()
+    for q in np.linspace(-0.5, 1.5, 9):
+        for qd in (-4.0, -0.5, 0.0, 0.7, 5.0):
+            assert b.bounds(q, qd, ops) == pytest.approx(a.bounds(q, qd, ops), rel=1e-12)
+
+
+def test_sagittal5_surfaces_are_the_14dof_ones_with_its_signs():
+    """sagittal-5link: the anatomical flexion angle of each joint (from the preset's own included angles)
+    is sign * q, and its bounds are twice the 14-DOF preset's (both sides lumped) at that angle and speed,
+    flexion and extension swapped where sign = -1; the dominant direction agrees with its static limits."""
+    five, flat = _presets("sagittal-5link", "sagittal-14dof")
+    ops = numpy_ops()
+    included = {"hip": ("alpha_hip", math.pi, -1.0), "knee": ("alpha_knee", math.pi, -1.0),
+                "ankle": ("alpha_ankle", math.pi / 2, -1.0)}  # flexion = offset - included angle
+    for dof, (angle, offset, _) in included.items():
+        strength = five.joint(dof).strength
+        q = 0.3
+        flexion = offset - five.derived_angles[angle].value(lambda d: q if d == dof else 0.0)
+        assert flexion == pytest.approx(strength.sign * q)
+    for dof, twin in (("ankle", "ankle_r"), ("knee", "knee_r"), ("hip", "hip_r"), ("shoulder", "shoulder"),
+                      ("elbow", "elbow")):
+        mine, theirs = five.joint(dof).strength, flat.joint(twin).strength
+        count = 1 if dof in ("shoulder", "elbow") else 2  # the 14-DOF preset lumps its arms already
+        for q in np.linspace(-0.8, 1.2, 6):
+            for qd in (-3.0, 0.0, 2.0):
+                lo, hi = theirs.bounds(mine.sign * q, mine.sign * qd, ops)
+                expected = (count * lo, count * hi) if mine.sign > 0 else (-count * hi, -count * lo)
+                assert mine.bounds(q, qd, ops) == pytest.approx(expected, rel=1e-12)
+        strongest = max((mine.flexion, mine.extension), key=lambda s: s.strongest)
+        lo, hi = five.joint(dof).effort_limits
+        lower, upper = mine.bounds(mine.sign * (strongest.peak_angle if strongest.shape else 0.0), 0.0, ops)
+        assert (abs(upper) > abs(lower)) == (hi > -lo), dof

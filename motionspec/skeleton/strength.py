@@ -16,10 +16,11 @@ strength percentile as a z-score (eq. 11).  Each direction of a joint (flexion, 
 
 Sources (docs/max_lift.md, "Dynamic strength"): hip, knee and ankle from Anderson, Madigan & Nussbaum
 (2007), Table 3 (P̄ = C1 m g h, its SD, A(θ) = cos(C2 (θ − C3))); ω_max and V(ω_max / 2) of every joint,
-and P̄ of the joints Anderson did not measure (lumbar, shoulder, elbow), from Millard et al.'s
-whole-body set, scaled by m h as the presets' effort limits are; those joints' A(θ) is 1 (their
-angle curves are not mapped onto the presets' conventions yet) and their cv is the mean of
-Anderson's.  Anderson's own torque–velocity curve (C4–C6) is not used: it is not C¹ at ω = 0 and
+and P̄ of the joints and motions Anderson did not measure (lumbar, shoulder, elbow; in 3D also shoulder
+rotation, pronation and the wrist), from Millard et al.'s whole-body set, scaled by m h as the presets'
+effort limits are; those joints' A(θ) is 1 (their angle curves are not mapped onto the presets'
+conventions yet) and their cv is the mean of Anderson's.  Which preset DOF takes which surface, and with
+which sign: the presets (docs/presets.md, docs/max_lift.md).  Anderson's own torque–velocity curve (C4–C6) is not used: it is not C¹ at ω = 0 and
 its ankle-extension branch never reaches zero (RBDL's Millard2016TorqueMuscle notes both).
 
 Every factor is C∞ (smooth floors instead of max(·, 0)), so IPOPT's exact second derivatives exist
@@ -88,7 +89,9 @@ class JointStrength:
 
     The preset declares the DOF's sign: θ = ``sign`` (q − ``offset``) is flexion-positive; a positive
     generalized force τ (in the DOF's own sign) is flexion when ``sign`` is +1.  So
-    −S_extension(θ, −θ̇) ≤ sign · τ ≤ S_flexion(θ, θ̇).
+    −S_extension(θ, −θ̇) ≤ sign · τ ≤ S_flexion(θ, θ̇).  For a DOF that is not a flexion (a rotation,
+    pronation, a deviation: ``dof_strength``'s ``directions``) ``flexion`` is the surface of the direction
+    θ > 0 names and ``extension`` that of the opposite one.
     """
 
     flexion: StrengthSurface
@@ -168,11 +171,16 @@ def joint_surface(joint: str, direction: str, *, mass: float, stature: float, se
 
 
 def dof_strength(joint: str, *, mass: float, stature: float, sex: str, z: float = 0.0, count: int = 1,
-                 sign: float = 1.0, offset: float = 0.0) -> JointStrength:
-    """Both directions of ``joint`` for a DOF whose flexion-positive angle is sign (q − offset)."""
-    surfaces = {d: joint_surface(joint, d, mass=mass, stature=stature, sex=sex, z=z, count=count)
-                for d in ("flexion", "extension")}
-    return JointStrength(surfaces["flexion"], surfaces["extension"], sign, offset)
+                 sign: float = 1.0, offset: float = 0.0,
+                 directions: tuple[str, str] = ("flexion", "extension")) -> JointStrength:
+    """Both directions of ``joint`` for a DOF whose flexion-positive angle is sign (q − offset).
+
+    ``directions`` names the (positive, negative) rows of the tables: ("flexion", "extension") by default;
+    a DOF that is not a flexion takes Millard's pair of its motion, e.g. ("internal_rotation",
+    "external_rotation") of the shoulder, whose positive surface then stands in ``JointStrength.flexion``."""
+    positive, negative = (joint_surface(joint, d, mass=mass, stature=stature, sex=sex, z=z, count=count)
+                          for d in directions)
+    return JointStrength(positive, negative, sign, offset)
 
 
 def surface_summary(surface: StrengthSurface) -> str:

@@ -37,17 +37,19 @@ class Sagittal5Link(SkeletonPreset):
     (flexion positive), elbow (flexion positive); q = 0 is upright with arms
     hanging.  Derived angles: the paper's segment angles against the
     horizontal theta1..theta5 (forearm, upper arm, trunk, thigh, shank) and
-    the included angles alpha_elbow .. alpha_ankle of its Table 2.
+    the included angles alpha_elbow .. alpha_ankle of its Table 2.  Dynamic
+    strength (``Joint.strength``): the surfaces of sagittal-14dof (both sides
+    lumped), with the ankle's and the hip's sign turned (``FLEXION_SIGN``).
     """
 
     Params = Subject
 
     def build(self) -> Skeleton:
         p: Subject = self.params  # type: ignore[assignment]
-        return _build(p.stature, p.mass, p.sex)
+        return _build(p.stature, p.mass, p.sex, p.strength_z)
 
 
-def _build(H: float, mass: float, sex: str) -> Skeleton:
+def _build(H: float, mass: float, sex: str, strength_z: float = 0.0) -> Skeleton:
     t = de_leva_table(sex)
     L = SegmentLengths(H, sex)
     # de Leva rows whose first endpoint is distal along our chain measure the COM from the other end
@@ -73,7 +75,8 @@ def _build(H: float, mass: float, sex: str) -> Skeleton:
         cap = peak_isometric_torque(name, mass, H)
         limits = tuple(v * DEG for v in RANGE_DEG[name])
         joints.append(Joint(name, JointKind.REVOLUTE, parent, child, Placement(translation=tuple(float(x) for x in at)),
-                            axis=CCW, limits=limits, effort_limits=_effort(name, cap, 2)))
+                            axis=CCW, limits=limits, effort_limits=_effort(name, cap, 2),
+                            strength=_strength(name, mass, H, sex, strength_z)))
     points = [
         Point("grip", "forearm_hand", (0.0, 0.0, -(L.forearm + t["hand"].com * L.hand)), "grip"),
         *hand_set("forearm_hand", -(L.forearm + t["hand"].com * L.hand), L.hand),
@@ -113,6 +116,20 @@ def _effort(name: str, cap, count: int) -> tuple[float, float]:
         return (-count * cap.extension, count * cap.flexion)
     # ankle, hip: counterclockwise = plantarflexion (shank back) / hip extension (trunk back)
     return (-count * cap.flexion, count * cap.extension)
+
+
+# The anatomical flexion (dorsiflexion) angle is FLEXION_SIGN * q, 0 upright with the feet flat: the shank
+# tilting forward over the fixed foot (ankle q < 0) is dorsiflexion, the trunk leaning forward over the
+# thigh (hip q < 0) is hip flexion (the included angles of ``_paper_angles``).
+FLEXION_SIGN = {"ankle": -1.0, "knee": 1.0, "hip": -1.0, "shoulder": 1.0, "elbow": 1.0}
+
+
+def _strength(name: str, mass: float, stature: float, sex: str, z: float):
+    """Dynamic strength (``skeleton.strength``) of both sides lumped, mapped onto the counterclockwise
+    coordinates by ``FLEXION_SIGN``: Anderson et al. 2007 for ankle, knee, hip; Millard for shoulder, elbow."""
+    from motionspec.skeleton.strength import dof_strength
+
+    return dof_strength(name, mass=mass, stature=stature, sex=sex, z=z, count=2, sign=FLEXION_SIGN[name])
 
 
 def _paper_angles() -> dict[str, DerivedAngle]:

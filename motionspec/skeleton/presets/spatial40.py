@@ -17,7 +17,9 @@ medio-lateral and long axes) in that frame.  Segment lengths, masses and
 inertias: as ``sagittal-14dof`` (Winter's stature fractions, de Leva 1996
 Table 4 renormalized to the subject's mass, the foot split into rear foot and
 forefoot); widths and the torque capacities Millard's set lacks are assumed
-(constants below, docs/presets.md).
+(constants below, docs/presets.md).  Dynamic strength (``Joint.strength``) on the
+20 DOFs whose motion a table has (``STRENGTH``): Anderson et al. (2007) for hip,
+knee and ankle, Millard's set for the spine, shoulder, elbow, forearm and wrist.
 """
 
 from __future__ import annotations
@@ -92,6 +94,28 @@ ASSUMED_TORQUE_NM = {
     ("subtalar", "inversion"): (35.0, 40.0),  # eversion, inversion
 }
 
+# Dynamic strength (``skeleton.strength``: S = P(z) A(theta) V(omega)) per DOF with a source: the table row of
+# (joint, positive direction, negative direction).  Every such DOF's positive coordinate is the positive
+# direction's motion from the anatomical neutral posture at q = 0 (the axes of ``_dofs``, checked in
+# tests/test_spatial40.py), so sign = +1 and offset = 0 throughout; the flexion axes are those of
+# sagittal-14dof, whose surfaces hip, knee and ankle (Anderson et al. 2007) are the same per leg.  The
+# others have Millard's peak torque and speed curve, no angle curve (A = 1).  No source: shoulder
+# abduction (Millard's horizontal ab-/adduction is another motion), hip abduction and rotation, trunk
+# bending and rotation, subtalar inversion, the toes: ``torque_limits`` bounds them (``ASSUMED_TORQUE_NM``).
+STRENGTH = {
+    ("lumbar", "flexion"): ("lumbar", "flexion", "extension"),
+    ("thoracic", "flexion"): ("lumbar", "flexion", "extension"),  # assumption: as strong as the lumbar joint
+    ("shoulder", "flexion"): ("shoulder", "flexion", "extension"),
+    ("shoulder", "rotation"): ("shoulder", "internal_rotation", "external_rotation"),
+    ("elbow", "flexion"): ("elbow", "flexion", "extension"),
+    ("forearm", "pronation"): ("wrist", "pronation", "supination"),
+    ("wrist", "flexion"): ("wrist", "flexion", "extension"),
+    ("wrist", "deviation"): ("wrist", "radial_deviation", "ulnar_deviation"),
+    ("hip", "flexion"): ("hip", "flexion", "extension"),
+    ("knee", "flexion"): ("knee", "flexion", "extension"),
+    ("ankle", "dorsiflexion"): ("ankle", "flexion", "extension"),  # Anderson's ankle flexion is dorsiflexion
+}
+
 SPINE = ("lumbar", "thoracic")
 SPINE_MOTIONS = ("flexion", "bending", "rotation")
 ARM_KEYS = (("shoulder", "flexion"), ("shoulder", "abduction"), ("shoulder", "rotation"), ("elbow", "flexion"),
@@ -146,7 +170,7 @@ class Spatial40Dof(SkeletonPreset):
 
     def build(self) -> Skeleton:
         subject: Subject = self.params  # type: ignore[assignment]
-        return build_spatial40(subject.stature, subject.mass, subject.sex)
+        return build_spatial40(subject.stature, subject.mass, subject.sex, subject.strength_z)
 
 
 @dataclass(frozen=True)
@@ -165,8 +189,9 @@ def dh_table(stature: float, mass: float, sex: str = "male") -> dict[str, DHRow]
     return dh_rows(axes, link_frames(axes), WORLD)
 
 
-def build_spatial40(stature: float, mass: float, sex: str) -> Skeleton:
-    """The preset for one subject: stature (m), mass (kg), sex ('male' or 'female')."""
+def build_spatial40(stature: float, mass: float, sex: str, strength_z: float = 0.0) -> Skeleton:
+    """The preset for one subject: stature (m), mass (kg), sex ('male' or 'female'), strength percentile
+    (z-score of the joints' dynamic strength)."""
     H = stature
     table = de_leva_table(sex)
     paired = ("upper_arm", "forearm", "hand", "thigh", "shank", "foot")
@@ -197,7 +222,7 @@ def build_spatial40(stature: float, mass: float, sex: str) -> Skeleton:
             a.name, JointKind.PRISMATIC if prismatic else JointKind.REVOLUTE, a.parent, a.child,
             placement=dh[a.name].placement(), axis=(0.0, 0.0, 1.0),
             limits=_limits(d.key, H), effort_limits=None if d.kind != "revolute" else _torque(d.key, mass, H),
-            actuated=d.kind == "revolute"))
+            actuated=d.kind == "revolute", strength=_strength(d.key, mass, H, sex, strength_z)))
     points = [Point(name, body, _vec(frame_of_body[body].to_local(p)), kind, radius)
               for name, body, p, kind, radius in _points(rows, g)]
     mirror = [(f"{name}_l", f"{name}_r") for name in (*ARM_DOFS, *LEG_DOFS)]
@@ -492,6 +517,21 @@ def _torque(key: tuple[str, str], mass: float, stature: float) -> tuple[float, f
     scale = (mass * stature) / (GYMNAST_MASS_KG * GYMNAST_STATURE_M)
     negative, positive = ASSUMED_TORQUE_NM[key]
     return (-negative * scale, positive * scale)
+
+
+def _strength(key: tuple[str, str], mass: float, stature: float, sex: str, z: float):
+    """The DOF's dynamic strength (``STRENGTH``), or None without a source."""
+    from motionspec.skeleton.strength import dof_strength
+
+    if key not in STRENGTH:
+        return None
+    joint, positive, negative = STRENGTH[key]
+    strength = dof_strength(joint, mass=mass, stature=stature, sex=sex, z=z, directions=(positive, negative))
+    if key[0] != joint:  # another joint's data: say so where the source is reported
+        note = f"; used for the {key[0]} {key[1]} DOF"
+        strength = replace(strength, flexion=replace(strength.flexion, source=strength.flexion.source + note),
+                           extension=replace(strength.extension, source=strength.extension.source + note))
+    return strength
 
 
 def _vec(v) -> tuple[float, float, float]:
