@@ -57,7 +57,13 @@ phases:
         normalize: initial_guess
     constraints:
       - name: joint_limits            # eq. 10
-      - name: torque_limits           # eq. 11 (the joints without a dynamic strength surface)
+      - name: dynamic_strength        # eq. 11: each joint's strength as a function of its angle and speed
+                                      # (Anderson et al. 2007, Millard et al.) at the subject's strength_z
+      - name: torque_limits           # the DOFs no strength data covers (abduction, rotation, trunk bending and
+        params:                       # rotation, subtalar, toes): their static capacities (docs/presets.md)
+          joints: [shoulder_abduction_r, shoulder_abduction_l, hip_abduction_r, hip_abduction_l, hip_rotation_r,
+                   hip_rotation_l, lumbar_bending, lumbar_rotation, thoracic_bending, thoracic_rotation,
+                   subtalar_inversion_r, subtalar_inversion_l, mtp_extension_r, mtp_extension_l]
       - name: symmetry                # Section 2.3 (9): the lift is symmetric
       - name: foot_contact            # eq. 12: both feet flat where they stand
         params:

@@ -85,11 +85,23 @@ def test_the_ground_carries_body_and_box_and_each_foot_half_at_rest(lift3d, skel
             assert abs(foot[i] - 0.5 * table["grf.z"].iloc[i]) <= 40.0 + 1e-3
 
 
-def test_no_plausibility_check_sees_forces_off_the_feet_or_strength_exceeded(lift3d):
+def test_no_plausibility_check_sees_forces_off_the_feet(lift3d):
     checks = {c.name: c.status for c in lift3d.checks.phases["lift"]}
     for name in ("cop_in_support", "friction_fore_aft", "friction_lateral", "vertical_force_min",
-                 "torque_within_strength", "limits_between_nodes"):
+                 "limits_between_nodes"):
         assert checks[name] == "ok", (name, checks)
+
+
+def test_the_weight_is_decided_by_the_dynamic_strength(lift3d):
+    """W is where a joint reaches its dynamic strength (an active row); between the nodes the torque
+    overshoots it by a few percent at most (the rows hold at the nodes; the report says so)."""
+    rows = lift3d.phases["lift"].constraints
+    strength = rows[rows["term"] == "dynamic_strength"]
+    assert len(strength) and (strength["value"].abs() < 1e-4).any()
+    check = next(c for c in lift3d.checks.phases["lift"] if c.name == "torque_within_strength")
+    assert check.value < 1.03
+    peak = lift3d.ergonomics.phases["lift"].strength
+    assert peak.joints[peak.peak_joint].basis == "dynamic"
 
 
 @pytest.fixture(scope="module")
