@@ -127,3 +127,27 @@ def test_mjcf_replays_the_box_midway_between_the_hands(spatial):
         mujoco.mj_kinematics(m, d)
         midpoint = 0.5 * (d.site("grip_r").xpos + d.site("grip_l").xpos)
         np.testing.assert_allclose(d.body("box").xpos, midpoint, atol=1e-9)
+
+
+@pytest.mark.parametrize("old, new, field, words", [
+    ("targets: [{at: start, share: 0.5}, {at: end, share: 0.5}]\n      - name: grf_window",
+     "targets: [{at: 0.3, share: 0.5}, {at: end, share: 0.5}]\n      - name: grf_window",
+     "targets[0].at", ["0.3", "not a node time"]),
+    ("bodies: [rearfoot_r, forefoot_r]", "bodies: [rearfoot_r, toes_r]", "bodies[1]", ["toes_r", "ground_contact"]),
+    ("targets: [{at: start, share: 0.5}, {at: end, share: 0.5}]\n      - name: grf_window",
+     "targets: [{at: start, share: 0.5, fz: 400 N}, {at: end, share: 0.5}]\n      - name: grf_window",
+     "targets[0]", ["either as 'fz'"]),
+    ("- name: grasp                   # eqs. 15-16: the hands the box's width apart, level (and square)",
+     "- name: grasp\n        params: {points: [grip_r, palm1_l]}", "points[1]", ["palm1_l", "grip_l"]),
+])
+def test_grasp_and_grf_window_errors_name_the_field(old, new, field, words):
+    from conftest import SPECS
+    from motionspec.errors import SpecError
+    from motionspec.spec.loader import load_spec_text
+
+    text = (SPECS / "max_lift_3d.yaml").read_text()
+    assert old in text
+    with pytest.raises(SpecError) as info:
+        load_spec_text(text.replace(old, new, 1), "bad.yaml")
+    message = str(info.value)
+    assert field in message and all(w in message for w in words), message
