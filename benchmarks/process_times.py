@@ -14,6 +14,9 @@ The cases:
 
 * ``baseline``: ``python -c "import numpy, casadi, cyipopt"`` — what any CasADi + IPOPT script
   pays before it does anything (cyipopt imports scipy.optimize for its scipy interface);
+* ``baseline + pint``: the same and ``pint.UnitRegistry()`` — the unit registry every spec with units
+  needs (pint's import and the parse of its definitions; pint also imports dask when dask is installed,
+  as with motionspec's ``dask`` and ``test`` extras): how much of "ours" is that dependency;
 * ``--help``: ``motionspec --help``;
 * ``solve, no cache``: ``motionspec solve SPEC --no-cache`` (build, translate, differentiate,
   solve, write the results);
@@ -22,9 +25,16 @@ The cases:
 * ``solve, warm``: the same with the entry already in the cache (filled once before the rounds).
 
 "x baseline" is CPU over the baseline's CPU; "ours" is CPU minus the baseline's: what is left
-that is not the unavoidable libraries' import.  For the solves the table also lists the IPOPT
-iterations, the objective and the cache status read from each run's ``summary.json``, and the
-benchmark fails (exit 1) if they differ between runs or checkouts, or a command fails.
+that is not the unavoidable libraries' import ("ours, paired": the median over the rounds of each
+round's difference to that round's baseline, less sensitive to the machine's load drifting).  For
+the solves the table also lists the IPOPT iterations, the objective and the cache status read from
+each run's ``summary.json``, and the benchmark fails (exit 1) if they differ between runs or
+checkouts, or a command fails.
+
+The children run with compiled bytecode, as an installed package does: ``PYTHONDONTWRITEBYTECODE``
+is dropped and ``PYTHONPYCACHEPREFIX`` points into the benchmark's temporary directory (nothing is
+written into a checkout), and the cache-filling solve before the rounds (a cold solve) compiles
+every module the cases import.
 """
 
 from __future__ import annotations
@@ -42,6 +52,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE_CODE = "import numpy, casadi, cyipopt"
+PINT_CODE = BASELINE_CODE + ", pint; pint.UnitRegistry()"
 
 
 def run_child(argv: list[str], env: dict[str, str]) -> tuple[float, float]:
@@ -82,10 +93,11 @@ def summary_of(out: Path) -> dict:
             "cache": sorted({p["derivative_cache"] for p in s["phases"]})}
 
 
-def checkout_env(checkout: Path) -> dict[str, str]:
-    """The environment of a child that imports ``checkout``'s motionspec (checked)."""
-    env = {**os.environ, "PYTHONWARNINGS": "ignore",
+def checkout_env(checkout: Path, pycache: Path) -> dict[str, str]:
+    """The environment of a child that imports ``checkout``'s motionspec (checked), with bytecode kept in ``pycache``."""
+    env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPYCACHEPREFIX": str(pycache),
            "PYTHONPATH": os.pathsep.join([str(checkout), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     where = subprocess.run([sys.executable, "-c", "import motionspec; print(motionspec.__file__)"], env=env,
                            capture_output=True, text=True, check=True, cwd=tempfile.gettempdir()).stdout.strip()
     if not Path(where).resolve().is_relative_to(checkout):
@@ -95,12 +107,13 @@ def checkout_env(checkout: Path) -> dict[str, str]:
 
 def measure(spec: Path, runs: int, checkouts: list[Path]) -> tuple[dict[str, dict], bool]:
     """Every case of every checkout once per round (the baseline first); medians per (checkout, case)."""
-    results: dict[str, dict] = {"baseline": {"cpu": [], "wall": [], "runs": []}}
-    envs = {c: checkout_env(c) for c in checkouts}
+    references = {"baseline": BASELINE_CODE, "baseline + pint": PINT_CODE}
+    results: dict[str, dict] = {name: {"cpu": [], "wall": [], "runs": []} for name in references}
     table = cases(spec)
     ok = True
     with tempfile.TemporaryDirectory(prefix="motionspec-bench-") as tmp:
         work = Path(tmp)
+        envs = {c: checkout_env(c, work / "pycache") for c in checkouts}
         for n, checkout in enumerate(checkouts):
             fill = next(c for c in table if c[2] == "warm")
             run_child([sys.executable, *fill[1], "-o", str(work / "fill")],
@@ -108,9 +121,10 @@ def measure(spec: Path, runs: int, checkouts: list[Path]) -> tuple[dict[str, dic
             for name, _, _ in table:
                 results[label(checkout, name, checkouts)] = {"cpu": [], "wall": [], "runs": []}
         for i in range(runs):
-            cpu, wall = run_child([sys.executable, "-c", BASELINE_CODE], envs[checkouts[0]])
-            results["baseline"]["cpu"].append(cpu)
-            results["baseline"]["wall"].append(wall)
+            for name, code in references.items():
+                cpu, wall = run_child([sys.executable, "-c", code], envs[checkouts[0]])
+                results[name]["cpu"].append(cpu)
+                results[name]["wall"].append(wall)
             for n, checkout in enumerate(checkouts):
                 for name, argv, cache in table:
                     child_env = dict(envs[checkout])
@@ -133,6 +147,7 @@ def measure(spec: Path, runs: int, checkouts: list[Path]) -> tuple[dict[str, dic
     for name, r in results.items():
         r["cpu_s"] = statistics.median(r["cpu"])
         r["wall_s"] = statistics.median(r["wall"])
+        r["paired_s"] = statistics.median(c - b for c, b in zip(r["cpu"], results["baseline"]["cpu"]))
         distinct = {json.dumps({k: v for k, v in run.items() if k != "cache"}) for run in r["runs"]}
         if len(distinct) > 1:
             print(f"{name}: the runs differ: {sorted(distinct)}", file=sys.stderr)
@@ -151,14 +166,15 @@ def label(checkout: Path, name: str, checkouts: list[Path]) -> str:
 def print_table(results: dict[str, dict], runs: int) -> None:
     base = results["baseline"]["cpu_s"]
     print(f"median of {runs} rounds; baseline: python -c {BASELINE_CODE!r}")
-    print("| case | CPU s | wall s | x baseline | ours (CPU - baseline) s | iterations | objective | cache |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| case | CPU s | wall s | x baseline | ours (CPU - baseline) s | ours, paired s | iterations | objective "
+          "| cache |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, r in results.items():
         run = r["runs"][0] if r["runs"] else None
         extra = (f"{', '.join(map(str, run['iterations']))} | {', '.join(f'{v!r}' for v in run['objective'])} | "
                  f"{', '.join(run['cache'])}") if run else "| |"
         print(f"| {name} | {r['cpu_s']:.2f} | {r['wall_s']:.2f} | {r['cpu_s'] / base:.2f} | "
-              f"{r['cpu_s'] - base:+.2f} | {extra} |")
+              f"{r['cpu_s'] - base:+.2f} | {r['paired_s']:+.2f} | {extra} |")
 
 
 def main(argv=None) -> int:

@@ -39,6 +39,42 @@ def test_a_cold_solve_imports_neither_pyomo_environ_nor_scipy_stats(entry, tmp_p
     assert (tmp_path / "out" / "summary.json").exists()
 
 
+SOLVER_STACK = ("numpy", "scipy", "pint", "pyomo", "casadi", "cyipopt", "networkx", "matplotlib", "pandas")
+
+
+def _modules_after(argv: list[str], watched: tuple[str, ...], env: dict | None = None) -> list[str]:
+    """Which of ``watched`` a fresh process has imported after running ``motionspec ARGV`` (exit code 0)."""
+    import os
+
+    code = ("import sys\nfrom motionspec.cli.app import main\nsys.argv = ['motionspec', *sys.argv[1:]]\n"
+            "try:\n    main()\nexcept SystemExit as exc:\n    assert not exc.code, exc.code\n"
+            f"print([m for m in {watched!r} if m in sys.modules])\n")
+    result = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, check=True,
+                            env={**os.environ, **(env or {})})
+    return eval(result.stdout.strip().splitlines()[-1])  # noqa: S307 - a list literal we printed
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["solve", "--help"], ["sweep", "--help"]])
+def test_help_does_not_import_the_solver_stack(argv):
+    """Printing help (issue 11's budget: 'motionspec --help' under 0.2 s) loads none of numpy, scipy, pint, Pyomo,
+    CasADi, IPOPT; the top-level help not even pydantic (a command's own help does: typer 0.29 coerces every
+    parameter through a pydantic TypeAdapter, 0.2 s of a subcommand's help)."""
+    watched = (*SOLVER_STACK, "pydantic") if argv == ["--help"] else SOLVER_STACK
+    assert _modules_after(argv, watched) == []
+
+
+def test_a_warm_solve_builds_no_pyomo_model(tmp_path):
+    """On a derivative-cache hit no Pyomo model is built: pyomo.core is never imported (a cold solve imports it),
+    nor are the libraries a single-phase solve has no use for (networkx, matplotlib, pandas, trimesh)."""
+    spec, cache = str(SPECS / "lift_2d.yaml"), {"MOTIONSPEC_CACHE_DIR": str(tmp_path / "cache")}
+    watched = ("pyomo.core", "networkx", "matplotlib", "pandas", "trimesh")
+    solve = ["solve", spec, "-q", "--set", "phases.lift.nodes=7"]
+    assert _modules_after([*solve, "-o", str(tmp_path / "cold")], watched, cache) == ["pyomo.core"]
+    assert _modules_after([*solve, "-o", str(tmp_path / "warm")], watched, cache) == []
+    summary = json.loads((tmp_path / "warm" / "summary.json").read_text())
+    assert [p["derivative_cache"] for p in summary["phases"]] == ["hit"]
+
+
 def _timed(cmd) -> float:
     start = time.perf_counter()
     subprocess.run(cmd, capture_output=True, check=True)
