@@ -16,7 +16,7 @@ from motionspec.nlp.status import Status
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="allow", frozen=True)
+    model_config = ConfigDict(extra="allow", frozen=True, defer_build=True)
 
 
 class Check(_Model):

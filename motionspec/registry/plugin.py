@@ -29,7 +29,7 @@ if TYPE_CHECKING:
 class PluginParams(BaseModel):
     """Base of every plugin's ``Params``: unknown keys are errors, NaN and infinities are refused."""
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, defer_build=True)
 
 
 @dataclass(frozen=True)

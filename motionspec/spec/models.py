@@ -34,7 +34,7 @@ NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
 class Strict(BaseModel):
     """Base of every spec model: unknown keys are errors, fields are documented."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, allow_inf_nan=False, defer_build=True)
 
 
 # --------------------------------------------------------------------------- skeleton
