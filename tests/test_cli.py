@@ -44,6 +44,7 @@ SOLVER_STACK = ("numpy", "scipy", "pint", "pyomo", "casadi", "cyipopt", "network
 
 def _modules_after(argv: list[str], watched: tuple[str, ...], env: dict | None = None) -> list[str]:
     """Which of ``watched`` a fresh process has imported after running ``motionspec ARGV`` (exit code 0)."""
+    import ast
     import os
 
     code = ("import sys\nfrom motionspec.cli.app import main\nsys.argv = ['motionspec', *sys.argv[1:]]\n"
@@ -51,7 +52,7 @@ def _modules_after(argv: list[str], watched: tuple[str, ...], env: dict | None =
             f"print([m for m in {watched!r} if m in sys.modules])\n")
     result = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, check=True,
                             env={**os.environ, **(env or {})})
-    return eval(result.stdout.strip().splitlines()[-1])  # noqa: S307 - a list literal we printed
+    return ast.literal_eval(result.stdout.strip().splitlines()[-1])
 
 
 @pytest.mark.parametrize("argv", [["--help"], ["solve", "--help"], ["sweep", "--help"]])
