@@ -33,7 +33,7 @@ def test_summary_reports_an_optimal_solve(solved):
     # x 2 friction-pyramid edges of each of the four contact bodies at 21 nodes
     assert phase["n_variables"] == 84 + 4 * 4 * 21
     assert phase["iterations"] > 0 and phase["objective"] > 0
-    assert set(phase["wall_time_s"]) == {"build", "derivative_setup", "solve", "total"}
+    assert set(phase["wall_time_s"]) == {"initial_guess", "build", "derivative_setup", "solve", "total"}
     assert phase["costs"]["torque_squared"]["value"] == pytest.approx(phase["objective"], rel=1e-9)
     assert phase["reference"]["design_variables"] == 56
     assert summary["total_wall_time_s"] > 0
