@@ -39,8 +39,11 @@ def shown(solved_lift, tmp_path_factory):
 
     from motionspec.api.result import load_result
 
+    from test_report import write_measured
+
     folder = tmp_path_factory.mktemp("report_browser")
-    path = load_result(solved_lift).report(folder / "report.html")
+    measured = write_measured(solved_lift, folder / "trial.csv")  # the comparison section is shown too
+    path = load_result(solved_lift).report(folder / "report.html", measured=measured)
     seen = {"console": [], "refused": []}
     with sync_playwright() as p:
         context = p.chromium.launch_persistent_context(
@@ -62,6 +65,10 @@ def shown(solved_lift, tmp_path_factory):
             seen["viewer"] = page.evaluate("document.body.dataset.viewer")
             seen["images"] = page.evaluate("""[...document.querySelectorAll('img.figure')].map(i => ({
                 alt: i.alt, complete: i.complete, width: i.naturalWidth, shown: i.getBoundingClientRect().height}))""")
+            seen["measured"] = page.evaluate("""(i => i && ({alt: i.alt, complete: i.complete, width: i.naturalWidth,
+                shown: i.getBoundingClientRect().height}))(document.getElementById('measured-figure'))""")
+            seen["measured_rows"] = page.evaluate(
+                "[...document.querySelectorAll('#measured-table tbody tr')].map(r => r.innerText)")
             viewer = page.locator("#motion-viewer")
             viewer.scroll_into_view_if_needed()  # model-viewer plays only while it is on screen
             clock = "document.getElementById('motion-viewer').currentTime"
@@ -95,6 +102,14 @@ def test_the_figures_render(shown):
     for image in images:
         assert image["complete"] and image["width"] > 300 and image["shown"] > 200, image
     assert shown["screenshot"].stat().st_size > 50_000
+
+
+def test_the_comparison_with_measured_data_renders(shown):
+    figure = shown["measured"]
+    assert figure is not None, "no figure of the comparison with measured data"
+    assert figure["complete"] and figure["width"] > 300 and figure["shown"] > 200, figure
+    rows = [r.split("\t")[0] for r in shown["measured_rows"]]
+    assert rows == ["knee_r", "hip_r", "trunk_pitch", "overall"], shown["measured_rows"]
 
 
 def test_the_3d_view_draws_the_motion_and_plays_it(shown):

@@ -44,6 +44,8 @@ class Comparison:
     rmse_deg: dict[str, float]
     pearson_r: dict[str, float]
     assumed: str = ""  # the format and unit the measured table was read as
+    # angle -> (predicted, measured) in degrees on GRID (normalized time): what the metrics were computed from
+    curves: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
     overall_rmse_deg: float = field(init=False)
     overall_r: float = field(init=False)
 
@@ -125,14 +127,15 @@ def compare(predicted: dict[str, np.ndarray], measured: dict[str, np.ndarray], s
         raise MeasuredDataError(
             f"{source}: no measured column matches a predicted angle (read as {assumed}; measured columns: "
             f"{', '.join(c for c in measured if c != 'time') or 'none'}; predicted angles: {', '.join(sorted(pred))})")
-    rm, rr = {}, {}
+    rm, rr, curves = {}, {}, {}
     for name in names:
         own = (f"q.{name}", f"angle.{name}") if assumed == OWN_FORMAT else (name,)
         _numbers(measured, next(c for c in own if c in measured), source)  # no gap in a compared angle
         p = np.degrees(resample(predicted["time"], pred[name]))
         m = np.degrees(resample(measured["time"], angles[name]))
         rm[name], rr[name] = rmse(p, m), pearson(p, m)
-    return Comparison(source, rm, rr, assumed)
+        curves[name] = (p, m)
+    return Comparison(source, rm, rr, assumed, curves)
 
 
 def summarize(results: list[Comparison]) -> dict[str, dict[str, float]]:

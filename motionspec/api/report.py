@@ -4,7 +4,8 @@ The page holds everything it shows, so it can be mailed or archived and opened w
 results directory: the task (subject, load, phases from ``spec.resolved.yaml`` and ``summary.json``), the
 status and solver figures of each phase, the plausibility checks, the figures of ``motionspec plot`` as
 base64 PNG images, the ergonomic indices (docs/ergonomics.md), the design parameters of a free load mass
-or duration, and the motion as an animated 3D scene: the GLB of ``Result.export("glb")`` in base64, shown
+or duration, the comparison with measured joint angles when files of them are given (RMSE and Pearson r
+per angle from ``analysis.compare``, and the curves overlaid), and the motion as an animated 3D scene: the GLB of ``Result.export("glb")`` in base64, shown
 by Google's ``<model-viewer>`` (Apache-2.0, three.js inside), whose script is package data
 (``motionspec/data/viewer/``, provenance in ``motionspec/data/README.md``) inlined into the page.
 
@@ -44,6 +45,17 @@ class Scene:
 
 
 @dataclass
+class Measured:
+    """The comparison with measured joint angles: one ``analysis.compare.Comparison`` per file, the angles
+    compared in any of them, the overlay figure, and the statistics over the trials when there are several."""
+
+    trials: list
+    angles: list[str]
+    figure: Figure
+    over_trials: dict[str, dict[str, float]] | None = None
+
+
+@dataclass
 class Task:
     """The spec in brief: what was asked of whom."""
 
@@ -60,21 +72,49 @@ def viewer_script() -> str:
     return text
 
 
+def _embedded(name: str, fig) -> Figure:
+    """A matplotlib figure as a base64 PNG (and closed)."""
+    import matplotlib.pyplot as plt
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=FIGURE_DPI, bbox_inches="tight")
+    plt.close(fig)
+    return Figure(name, base64.b64encode(buffer.getvalue()).decode("ascii"))
+
+
 def _figures(directory: Path) -> list[Figure]:
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from motionspec.results.figures import build_figures
 
-    figures = []
-    for name, fig in build_figures(directory).items():
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format="png", dpi=FIGURE_DPI, bbox_inches="tight")
-        plt.close(fig)
-        figures.append(Figure(name, base64.b64encode(buffer.getvalue()).decode("ascii")))
-    return figures
+    return [_embedded(name, fig) for name, fig in build_figures(directory).items()]
+
+
+def compare_measured(result, measured, radians: bool = False) -> list:
+    """``analysis.compare.Comparison`` of the result's motion against each measured file (one path or several)."""
+    from motionspec.analysis.compare import compare, load_prediction, read_table
+
+    paths = [measured] if isinstance(measured, (str, Path)) else list(measured)
+    predicted = load_prediction(result.directory)  # the stitched motion, or the only phase's
+    return [compare(predicted, read_table(path), str(path), degrees=not radians) for path in paths]
+
+
+def _measured(result, measured, radians: bool) -> Measured | None:
+    """The report's comparison section, or None when no measured file is given."""
+    if measured is None or (not isinstance(measured, (str, Path)) and not list(measured)):
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from motionspec.analysis.compare import summarize
+    from motionspec.results.figures import load_motion
+    from motionspec.results.figures.measured import measured_overlay
+
+    trials = compare_measured(result, measured, radians)
+    angles = list(dict.fromkeys(name for trial in trials for name in trial.rmse_deg))
+    figure = _embedded("measured_angles", measured_overlay(load_motion(result.directory), trials))
+    return Measured(trials, angles, figure, summarize(trials) if len(trials) > 1 else None)
 
 
 def _scene(result) -> Scene:
@@ -126,8 +166,8 @@ def _status_class(value: str) -> str:
     return STATUS_CLASSES.get(value, "fail")
 
 
-def context(result) -> dict[str, Any]:
-    """Every value the template shows, gathered from the results directory."""
+def context(result, measured=None, radians: bool = False) -> dict[str, Any]:
+    """Every value the template shows, gathered from the results directory (and the measured files, if any)."""
     summary = result.summary
     task = _task(result.directory)
     free_duration = {p["name"] for p in task.phases if p["free_duration"]}
@@ -136,20 +176,23 @@ def context(result) -> dict[str, Any]:
     loads = masses if len({(m, free) for _, m, free in masses}) > 1 else [(None, m, free) for _, m, free in masses[:1]]
     return {"summary": summary, "result": result, "task": task, "checks": result.checks, "loads": loads,
             "design": design, "free_duration": free_duration, "status_class": _status_class,
-            "figures": _figures(result.directory), "scene": _scene(result), "viewer_js": viewer_script()}
+            "figures": _figures(result.directory), "measured": _measured(result, measured, radians),
+            "scene": _scene(result), "viewer_js": viewer_script()}
 
 
-def render(result) -> str:
-    """The report page of ``result`` as one HTML string."""
+def render(result, measured=None, radians: bool = False) -> str:
+    """The report page of ``result`` as one HTML string; ``measured``: a file of measured joint angles or
+    several (``analysis.compare``: degrees unless ``radians``), compared in a section of their own."""
     import jinja2
 
     env = jinja2.Environment(loader=jinja2.PackageLoader("motionspec.api", "templates"),
                              autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     env.filters["g"] = lambda value, digits=4: "–" if value is None else f"{value:.{digits}g}"
-    return env.get_template(TEMPLATE).render(**context(result))
+    env.filters["filename"] = lambda path: Path(path).name
+    return env.get_template(TEMPLATE).render(**context(result, measured, radians))
 
 
-def write_report(result, path: str | Path | None = None) -> Path:
+def write_report(result, path: str | Path | None = None, measured=None, radians: bool = False) -> Path:
     """Write the report of ``result`` to ``path`` (default ``directory/report.html``) and return the path."""
     path = Path(path) if path is not None else result.directory / "report.html"
     if not path.parent.is_dir():
@@ -158,5 +201,5 @@ def write_report(result, path: str | Path | None = None) -> Path:
         raise MotionspecError(f"cannot write {path}: the folder {path.parent} does not exist")
     from motionspec.results.io import write_text
 
-    write_text(path, render(result))  # atomic: a page half written is never left under the name
+    write_text(path, render(result, measured, radians))  # atomic: a page half written is never left under the name
     return path

@@ -217,13 +217,23 @@ class Result:
 
         return export(self.directory, format, path, phase=phase)
 
-    def report(self, path: str | Path | None = None) -> Path:
+    def compare(self, measured, *, radians: bool = False) -> list:
+        """RMSE (degrees) and Pearson r of this motion against measured joint angles, per angle and overall:
+        one ``analysis.compare.Comparison`` per file (``measured``: a path or several), as ``motionspec
+        compare`` computes them.  A measured table has ``time`` (s) and columns named like the DOFs or derived
+        angles, in degrees unless ``radians``; a ``trajectory.csv`` motionspec wrote is read as radians."""
+        from motionspec.api.report import compare_measured
+
+        return compare_measured(self, measured, radians)
+
+    def report(self, path: str | Path | None = None, *, measured=None, radians: bool = False) -> Path:
         """Write one self-contained HTML page of this result (task, solver, plausibility checks, ergonomic
         indices, figures and an animated 3D view that needs no network) and return its path; by default
-        ``directory/report.html`` (docs/report.md)."""
+        ``directory/report.html`` (docs/report.md).  ``measured``: files of measured joint angles (as for
+        :meth:`compare`) to compare with in a section of the page (RMSE / r table and the curves overlaid)."""
         from motionspec.api.report import write_report
 
-        return write_report(self, path)
+        return write_report(self, path, measured=measured, radians=radians)
 
     def _repr_html_(self) -> str:
         from motionspec.api.html import result_html

@@ -300,8 +300,14 @@ def report_cmd(
     output: Annotated[Path, typer.Argument(help="A results directory written by 'motionspec solve'.")],
     path: Annotated[Optional[Path], typer.Option("-o", "--output", help="File to write (default: "
                                                  "OUT/report.html).")] = None,
+    measured: Annotated[Optional[list[Path]], typer.Option("--measured", help="Measured joint angles to compare "
+                                                           "with (a CSV as 'motionspec compare' reads; repeatable): "
+                                                           "an RMSE / r table and the curves overlaid.")] = None,
+    radians: Annotated[bool, typer.Option("--radians", help="The measured angles named like the DOFs are in "
+                                          "radians, not degrees.")] = False,
 ) -> None:
-    """Write one self-contained HTML page of a solved task: figures, checks, ergonomics, 3D motion (docs/report.md)."""
+    """Write one self-contained HTML page of a solved task: figures, checks, ergonomics, 3D motion, and the
+    comparison with measured angles when --measured is given (docs/report.md)."""
     from motionspec.api.result import load_result
 
     if not (output / "summary.json").exists():
@@ -309,7 +315,7 @@ def report_cmd(
 
         raise MotionspecError(f"{output} holds no results (no summary.json); run 'motionspec solve' first")
     result = load_result(output)
-    written = result.report(path)
+    written = result.report(path, measured=measured or None, radians=radians)
     console().print(f"wrote {written} ({written.stat().st_size / 1e6:.1f} MB); open it in a web browser", markup=False)
     if not result.converged:
         console(True).print(f"warning: the solve did not converge (status {result.status.value}); the report "

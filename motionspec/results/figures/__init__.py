@@ -5,6 +5,7 @@
 * ``snapshots``  stick figures in their true positions: small multiples for one phase, one panel per
                  phase for a timeline; a colour bar for time; the scenery the constraints declare
 * ``ground``     ground reaction (each foot's share stacked), ZMP and centres of pressure against the soles
+* ``measured``   predicted against measured joint angles over normalized time (the report's comparison)
 * ``stick``      one stick figure (segments, head, hands, soles, the load) as the model declares it
 * ``data``       the results directory read once (``Motion``); ``common`` the shared pieces, among them
                  the "NOT CONVERGED" banner every figure of a failed solve carries
