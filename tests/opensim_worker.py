@@ -11,8 +11,11 @@ REQUEST is JSON ``{"task": ..., ...}``; the answer is written as JSON to RESPONS
 * ``inverse_dynamics``: ``model``, ``states`` (each ``time`` and per coordinate ``[q, qd, qdd]``), optional
   ``external`` (``sto`` and, per force, prefix and body) -> the coordinates and each state's generalized
   forces by coordinate (``InverseDynamicsSolver``);
-* ``id_tool``: ``model``, ``mot``, ``sto``, ``bodies`` (prefix -> body), ``start``, ``end``, ``results`` (a folder) -> the
-  moment columns of OpenSim's ``InverseDynamicsTool`` run on the files.
+* ``read_external_loads``: ``path`` -> the data file and each force's body, frames, identifiers and data
+  source (``ExternalLoads``);
+* ``id_tool``: ``model``, ``mot``, ``start``, ``end``, ``results`` (a folder), and either ``external_loads`` (an
+  ExternalLoads file) or ``sto`` and ``bodies`` (prefix -> body) to build one -> the moment columns of
+  OpenSim's ``InverseDynamicsTool`` run on the files.
 """
 
 from __future__ import annotations
@@ -87,7 +90,25 @@ def inverse_dynamics(request):
     return {"coordinates": names, "tau": out}
 
 
+def read_external_loads(request):
+    """An ExternalLoads file as OpenSim reads it: its data file and, per force, body, frames and identifiers."""
+    loads = osim.ExternalLoads(request["path"], True)
+    forces = {}
+    for i in range(loads.getSize()):
+        force = loads.get(i)
+        forces[force.getName()] = {
+            "body": force.get_applied_to_body(), "force_in": force.get_force_expressed_in_body(),
+            "point_in": force.get_point_expressed_in_body(), "force": force.get_force_identifier(),
+            "point": force.get_point_identifier(), "torque": force.get_torque_identifier(),
+            "source": force.get_data_source_name()}
+    return {"datafile": loads.getDataFileName(), "forces": forces}
+
+
 def id_tool(request):
+    """InverseDynamicsTool on the files; the external loads from ``external_loads`` (an ExternalLoads file as
+    given) or, without it, built here from ``sto`` and ``bodies``."""
+    if request.get("external_loads"):
+        return _run_id_tool(request, request["external_loads"])
     loads = osim.ExternalLoads()
     for prefix, body in request["bodies"].items():
         force = osim.ExternalForce()
@@ -102,6 +123,10 @@ def id_tool(request):
     loads.setDataFileName(request["sto"])
     loads_file = f"{request['results']}/external_loads.xml"
     loads.printToXML(loads_file)
+    return _run_id_tool(request, loads_file)
+
+
+def _run_id_tool(request, loads_file):
     tool = osim.InverseDynamicsTool()
     model = osim.Model(request["model"])  # kept referenced: the tool does not own it
     tool.setModel(model)
@@ -120,7 +145,8 @@ def id_tool(request):
             "columns": {name: result.getDependentColumn(name).to_numpy().tolist() for name in labels}}
 
 
-TASKS = {"read_mot": read_mot, "read_sto": read_sto, "inverse_dynamics": inverse_dynamics, "id_tool": id_tool}
+TASKS = {"read_mot": read_mot, "read_sto": read_sto, "inverse_dynamics": inverse_dynamics, "id_tool": id_tool,
+         "read_external_loads": read_external_loads}
 
 if __name__ == "__main__":
     with open(sys.argv[1], encoding="utf-8") as fh:

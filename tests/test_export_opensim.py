@@ -222,6 +222,51 @@ def test_inverse_dynamics_tool_on_the_exported_files(solved_lift, lift_files, tm
         assert np.max(np.abs(theirs - ours)) < 0.05 * peak, name
 
 
+def test_external_loads_file_applies_the_sto_in_opensim(solved_lift, lift_files, tmp_path):
+    """The ExternalLoads file written beside the .sto, read by OpenSim: one force per foot on the body the .osim
+    has, in ground, naming the .sto's columns and the .sto itself (relative: found from another folder); the
+    InverseDynamicsTool run with it gives the moments of the same run with loads built in OpenSim (to 1e-9 N m)
+    and so motionspec's, as in test_inverse_dynamics_tool_on_the_exported_files."""
+    from motionspec.results.export.sto import external_loads_path
+
+    xml = external_loads_path(lift_files["sto"])
+    assert xml == lift_files["sto"].with_name("lift_external_loads.xml") and xml.exists()
+    loads = opensim("read_external_loads", tmp_path, path=str(xml))
+    assert loads["datafile"] == lift_files["sto"].name
+    sto_labels = set(opensim("read_sto", tmp_path, path=str(lift_files["sto"]))["labels"])
+    assert set(loads["forces"]) == {"right", "left"}
+    for name, side in (("right", "r"), ("left", "l")):
+        force = loads["forces"][name]
+        assert force["body"] == f"hindfoot_{side}" and force["force_in"] == force["point_in"] == "ground"
+        assert force["source"] == lift_files["sto"].name
+        for kind in ("force", "point", "torque"):
+            assert {force[kind] + axis for axis in "xyz"} <= sto_labels, (name, kind)
+
+    from motionspec.results.export.names import opensim_coordinates
+    from motionspec.results.io import read_csv
+
+    table = read_csv(solved_lift / "phases" / "lift" / "trajectory.csv")
+    common = dict(model=str(lift_files["osim"]), mot=str(lift_files["mot"]), start=float(table["time"][0]),
+                  end=float(table["time"][-1]))
+    (tmp_path / "ours").mkdir()
+    (tmp_path / "built").mkdir()
+    ours = opensim("id_tool", tmp_path / "ours", external_loads=str(xml), results=str(tmp_path / "ours"), **common)
+    built = opensim("id_tool", tmp_path / "built", sto=str(lift_files["sto"]), bodies={"r_": "hindfoot_r",
+                    "l_": "hindfoot_l"}, results=str(tmp_path / "built"), **common)
+    assert set(ours["columns"]) == set(built["columns"])
+    for name, values in ours["columns"].items():
+        assert np.allclose(values, built["columns"][name], atol=1e-9), name
+    inner = slice(10, len(table["time"]) - 10)
+    signs = {c.model_name: (c.dof, c.sign) for c in opensim_coordinates(read_source_skeleton(solved_lift))}
+    for name in ("lumbar_extension", "hip_flexion_r", "knee_angle_r", "ankle_angle_l"):
+        dof, sign = signs[name]
+        theirs, reference = np.array(ours["columns"][f"{name}_moment"]), sign * table[f"tau.{dof}"]
+        peak = np.max(np.abs(reference))
+        assert peak > 20 and np.max(np.abs(theirs[inner] - reference[inner])) < 0.01 * peak, name
+    residual = np.max(np.abs(ours["columns"]["pelvis_ty_force"]))
+    assert residual < 0.01 * np.max(np.abs(table["grf.z"])), f"vertical residual {residual:.1f} N"
+
+
 def read_source_skeleton(directory):
     from motionspec.results.export.source import read_source
 

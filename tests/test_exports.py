@@ -50,6 +50,7 @@ def test_result_export_writes_each_format_into_out_exports(lift):
     for fmt, name in DEFAULT_NAMES.items():
         assert result.export(fmt) == lift / "exports" / name
         assert (lift / "exports" / name).stat().st_size > 1000
+    assert (lift / "exports" / "lift_2d_external_loads.xml").exists()  # beside the .sto: OpenSim's ExternalLoads
     assert motionspec.load_result(lift).summary == result.summary  # the results themselves are untouched
 
 
@@ -57,6 +58,7 @@ def test_cli_export_and_its_errors(lift, run_cli, tmp_path):
     done = run_cli("export", str(lift), "--format", "sto", "-o", str(tmp_path / "grf.sto"))
     assert done.returncode == 0, done.stdout + done.stderr
     assert f"wrote {tmp_path / 'grf.sto'}" in done.stdout and (tmp_path / "grf.sto").exists()
+    assert f"wrote {tmp_path / 'grf_external_loads.xml'}" in done.stdout
     done = run_cli("export", str(lift), "--format", "moot")
     assert done.returncode == 2 and "did you mean 'mot'" in done.stderr
     done = run_cli("export", str(tmp_path), "--format", "mot")
@@ -119,6 +121,47 @@ def test_mot_reads_back_with_motionspecs_readers(lift, table, skeleton, tmp_path
     motion = read_motion(path, skeleton, FilterOptions(cutoff_hz=None))
     q = np.array([table[f"q.{d}"] for d in skeleton.dof_names])
     assert np.allclose(motion.q, q, atol=1e-12)
+
+
+@pytest.mark.parametrize("preset", ["sagittal-14dof", "spatial-40dof"])
+def test_external_loads_apply_each_foot_to_a_body_of_the_osim(preset, tmp_path):
+    """Every preset with feet: one ExternalForce per foot, on its body nearest the ankle, which the exported
+    .osim has; the identifiers name the .sto's columns; the data file is the .sto beside it."""
+    from xml.etree import ElementTree as ET
+
+    from motionspec import Skeleton
+    from motionspec.results.export.osim import write_osim
+    from motionspec.results.export.source import ExportError, ExportSource
+    from motionspec.results.export.sto import external_loads_path, ground_reaction_columns, write_sto
+    from motionspec.skeleton.mjcf import joint_chains
+
+    sk = Skeleton.from_preset(preset, stature=1.75, mass=70.0)
+    time = np.linspace(0.0, 1.0, 5)
+    table = {"time": time, **{f"q.{d}": np.zeros_like(time) for d in sk.dof_names}}
+    for foot in sk.roles.feet:
+        for body in foot.bodies:
+            for c in "xyz":
+                table[f"grf.{body}.{c}"] = np.full_like(time, 300.0 if c == "z" else 0.0)
+                table[f"grm.{body}.{c}"] = np.zeros_like(time)
+    source = ExportSource("stand", sk, None, table)
+    write_sto(source, tmp_path / "stand_grf.sto")
+    loads = ET.parse(external_loads_path(tmp_path / "stand_grf.sto")).getroot().find("ExternalLoads")
+    assert loads.findtext("datafile") == "stand_grf.sto"
+    try:
+        write_osim(source, tmp_path / "stand.osim")
+        model_bodies = {b.get("name") for b in ET.parse(tmp_path / "stand.osim").getroot().iter("Body")}
+    except ExportError:  # the 3D preset's floating base is not an OpenSim joint yet: the bodies it would have
+        model_bodies = {chain[-1].child for chain in joint_chains(sk)}
+    columns = set(ground_reaction_columns(source))
+    forces = loads.find("objects").findall("ExternalForce")
+    assert [f.get("name") for f in forces] == [foot.name for foot in sk.roles.feet]
+    for force, foot in zip(forces, sk.roles.feet):
+        body = force.findtext("applied_to_body")
+        assert body in model_bodies and body in foot.bodies
+        assert sk.parent_joint_of(body).parent not in foot.bodies  # the body nearest the ankle
+        for kind in ("force_identifier", "point_identifier", "torque_identifier"):
+            assert {force.findtext(kind) + a for a in "xyz"} <= columns, kind
+        assert force.findtext("data_source_name") == "stand_grf.sto"
 
 
 def test_sto_holds_each_foot_and_adds_up_to_the_ground_reaction(lift, table, tmp_path):

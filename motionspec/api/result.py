@@ -207,7 +207,8 @@ class Result:
         """Write the motion for another tool and return the file's path (docs/exports.md).
 
         ``format``: ``mot`` (joint angles, degrees, OpenSim names), ``sto`` (ground reactions and centres of
-        pressure, OpenSim's ExternalLoads layout), ``osim`` (the scaled model and its load), ``glb`` (an
+        pressure, OpenSim's ExternalLoads layout, and beside it ``<name>_external_loads.xml``, the OpenSim
+        ExternalLoads file that applies them), ``osim`` (the scaled model and its load), ``glb`` (an
         animated 3D scene), ``mjcf`` (the MuJoCo model with the motion as keyframes) or ``csv`` (the
         trajectory table).  ``path``: the file to write, by default ``directory/exports/<task>.<ext>``.
         ``phase``: export that phase's motion instead of the whole one (needed when several phases were

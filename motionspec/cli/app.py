@@ -289,6 +289,12 @@ def export_cmd(
     result = load_result(output)
     written = result.export(fmt, path, phase=phase)
     console().print(f"wrote {written}", markup=False)
+    if fmt == "sto":
+        from motionspec.results.export.sto import external_loads_path
+
+        loads = external_loads_path(written)
+        if loads.exists():
+            console().print(f"wrote {loads} (OpenSim ExternalLoads applying it, one force per foot)", markup=False)
     if not result.converged:
         console(True).print(f"warning: the solve did not converge (status {result.status.value}); the exported "
                             "motion is the solver's last iterate, not a solution", style="yellow", markup=False)
