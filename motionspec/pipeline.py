@@ -187,27 +187,72 @@ def solve_task(task, *, progress: PhaseProgress | None = None, cache=None, phase
     phases, but each keeps the graph's conditions inside it, such as a repeated step's periodicity).
 
     ``initial_guesses`` (see ``solve_phase``) warm-start the phases solved one at a time; the
-    simultaneous strategy starts from its own guess."""
+    simultaneous strategy starts from its own guess.
+
+    Besides each phase's events, ``progress`` hears about the whole task (what an ETA needs): ``plan``
+    (``phases`` in solve order, their ``sizes`` (``phase_size``), the ``strategy``, the solver's ``max_iter``)
+    first; for phases solved one at a time ``phase_start`` and ``phase_end`` around each (``index`` from 1,
+    ``total``; ``elapsed_s`` at the end); ``finished`` with every ``outcome`` and the ``elapsed_s`` last.
+    """
     from motionspec.graph.model import PhaseGraph, phase_conditions
 
+    say = progress or (lambda *_: None)
+    start = time.perf_counter()
+    graph = None if phases else PhaseGraph.from_task(task)
+    order = list(phases) if phases else graph.order
+    strategy = "sequential" if phases else task.solve.resolved(task)
+    say(task.name, "plan", {"phases": order, "sizes": {name: phase_size(task, name) for name in order},
+                            "strategy": strategy, "max_iter": _max_iter(task)})
+    one_at_a_time = _announced(solve_phase, say, order)
     if phases:
         from motionspec.graph.sequential import solve_in_order  # keeps solved phases when interrupted
 
-        return list(solve_in_order(phases, lambda name, _solved: solve_phase(
+        outcomes = solve_in_order(phases, lambda name, _solved: one_at_a_time(
             task, name, progress=progress, cache=cache, extra_constraints=phase_conditions(task, name),
-            initial_guesses=initial_guesses)).values())
-
-    graph = PhaseGraph.from_task(task)
-    if task.solve.resolved(task) == "simultaneous":
+            initial_guesses=initial_guesses))
+    elif strategy == "simultaneous":
         from motionspec.graph.simultaneous import solve_simultaneous
 
         outcomes = solve_simultaneous(task, graph, progress=progress, cache=cache)
     else:
         from motionspec.graph.sequential import solve_sequential
 
-        outcomes = solve_sequential(task, graph, solve_phase, progress=progress, cache=cache,
+        outcomes = solve_sequential(task, graph, one_at_a_time, progress=progress, cache=cache,
                                     initial_guesses=initial_guesses)
-    return [outcomes[name] for name in graph.order]
+    solved = [outcomes[name] for name in order]
+    say(task.name, "finished", {"outcomes": solved, "elapsed_s": time.perf_counter() - start})
+    return solved
+
+
+def _max_iter(task) -> int | None:
+    """The solver's iteration limit: the spec's ``max_iter``, else IPOPT's default here (None for another solver)."""
+    from motionspec.nlp.solvers import IPOPT_DEFAULTS
+
+    value = task.solver.options.get("max_iter", IPOPT_DEFAULTS["max_iter"] if task.solver.name == "ipopt" else None)
+    return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+
+def phase_size(task, name: str) -> int:
+    """A phase's size for estimating how long it takes against the others: its evaluation nodes.  The
+    skeleton's dynamics at every node are most of a phase's rows, derivative work and time per iteration
+    (the phases of a task share the skeleton); constraint terms add less, and how many iterations a phase
+    needs is not known beforehand (measured on the two-phase lift and hold of tests/test_graph.py: the
+    hold's 7 nodes estimated at 3.8 s from the lift's 9 nodes in 4.9 s; it took 3.5 s)."""
+    return int(task.phases[name].nodes)
+
+
+def _announced(solve_one, say, order: list[str]):
+    """``solve_one`` (``solve_phase``) with ``phase_start`` / ``phase_end`` events around it: phase k of n."""
+
+    def solve(task, name, **kwargs):
+        index = order.index(name) + 1
+        say(name, "phase_start", {"index": index, "total": len(order)})
+        t = time.perf_counter()
+        outcome = solve_one(task, name, **kwargs)
+        say(name, "phase_end", {"index": index, "total": len(order), "elapsed_s": time.perf_counter() - t})
+        return outcome
+
+    return solve
 
 
 def converged(outcomes: list[PhaseOutcome]) -> bool:

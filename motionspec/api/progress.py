@@ -1,6 +1,15 @@
-"""Progress of a solve on the console: phase steps, solver iterations, outcome.
+"""Progress of a solve on the console: phase k of n with the time left, phase steps, solver iterations, outcome.
 
 ``motionspec.solve(progress=True)`` and ``motionspec solve`` print the same lines (rich; in Jupyter too).
+``motionspec solve -q`` prints only what went wrong in a phase and the task's final status.
+
+The time left (``PhaseClock``) is estimated for phases solved one at a time (the sequential strategy,
+``--phase``): the wall time of the phases finished so far, per unit of their size (``pipeline.phase_size``:
+their evaluation nodes), times the size of what is left (the phases
+not started and the rest of the current one).  Phases differ in how many iterations they need, so it is a
+guide that improves as phases finish, not a promise; before the first phase has finished there is none.
+The simultaneous strategy solves one NLP whose iteration count is not known beforehand: its iteration
+lines give the time so far and, from the pace so far, the most it can still take (to ``max_iter``).
 """
 
 from __future__ import annotations
@@ -15,25 +24,117 @@ def _console():
     return Console(highlight=False, soft_wrap=True)
 
 
+def duration(seconds: float) -> str:
+    """``42 s``, ``3 min 05 s``, ``1 h 02 min``: a wall time as people read it."""
+    seconds = max(0.0, float(seconds))
+    if seconds < 60:
+        return f"{seconds:.0f} s" if seconds >= 10 else f"{seconds:.1f} s"
+    minutes, rest = divmod(round(seconds), 60)
+    if minutes < 60:
+        return f"{minutes} min {rest:02d} s"
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours} h {minutes:02d} min"
+
+
+class PhaseClock:
+    """Phase k of n and an estimate of the time left (see the module docstring), from the ``plan`` event's
+    solve order and sizes and the wall time of each finished phase."""
+
+    def __init__(self, order: list[str], sizes: dict[str, float], clock=time.perf_counter):
+        self.order = list(order)
+        self.sizes = {name: max(float(sizes.get(name, 1.0)), 1e-9) for name in self.order}
+        self.finished: dict[str, float] = {}  # phase -> wall time (s)
+        self.current: str | None = None
+        self._clock = clock
+        self._started = 0.0
+
+    def start(self, name: str) -> None:
+        self.current, self._started = name, self._clock()
+
+    def end(self, name: str, elapsed_s: float) -> None:
+        self.finished[name] = float(elapsed_s)
+        self.current = None
+
+    @property
+    def seconds_per_size(self) -> float | None:
+        """Wall time per unit of size over the finished phases (None before one has finished)."""
+        if not self.finished:
+            return None
+        return sum(self.finished.values()) / sum(self.sizes[name] for name in self.finished)
+
+    def remaining_s(self) -> float | None:
+        """Seconds left: the phases not finished at the finished ones' pace, less what the current one has
+        already taken (not below zero for it); None before a phase has finished."""
+        rate = self.seconds_per_size
+        if rate is None:
+            return None
+        left = [name for name in self.order if name not in self.finished]
+        later = sum(self.sizes[name] for name in left if name != self.current)
+        current = 0.0
+        if self.current is not None and self.current not in self.finished:
+            current = max(0.0, rate * self.sizes[self.current] - (self._clock() - self._started))
+        return rate * later + current
+
+    def describe(self, name: str, index: int, total: int) -> str:
+        """``phase 2 of 5: carry (about 1 min 05 s left, from 12 s for 1 phase solved)``."""
+        left = self.remaining_s()
+        if left is None:
+            note = "the time left is estimated once a phase is solved" if total > 1 else ""
+        else:
+            n = len(self.finished)
+            note = (f"about {duration(left)} left, from {duration(sum(self.finished.values()))} for the "
+                    f"{n} phase{'s' if n > 1 else ''} solved, scaled by size")
+        return f"phase {index} of {total}: {name}" + (f" ({note})" if note else "")
+
+
 class ConsoleProgress:
     """Prints one line per step; solver iterations every ``every`` iterations (every one on a terminal).
 
-    A progress callback of ``pipeline.solve_task``: called as ``(phase, event, data)``.
+    A progress callback of ``pipeline.solve_task``: called as ``(phase, event, data)``.  ``quiet``: only a
+    phase that did not converge (with the solver's message and the worst rows) and the task's final status.
     """
 
-    def __init__(self, quiet: bool = False, every: int = 10, out=None):
+    QUIET_EVENTS = ("done", "finished")
+
+    def __init__(self, quiet: bool = False, every: int = 10, out=None, clock=time.perf_counter):
         self.out = out if out is not None else _console()
         self.quiet = quiet
         self.every = 1 if self.out.is_terminal else every
-        self._t0 = time.perf_counter()
+        self._clock = clock
+        self._t0 = clock()
         self._status = None
+        self._phases: PhaseClock | None = None
+        self._strategy = None
+        self._max_iter = None
+        self._solve_started = None
 
     def __call__(self, phase: str, event: str, data: dict) -> None:
-        if self.quiet:
+        if self.quiet and event not in self.QUIET_EVENTS:
             return
         handler = getattr(self, f"_on_{event}", None)
         if handler is not None:
             handler(phase, data)
+
+    def _on_plan(self, task, data):
+        order = list(data["phases"])
+        self._strategy, self._max_iter = data.get("strategy"), data.get("max_iter")
+        self._phases = PhaseClock(order, data.get("sizes", {}), self._clock)
+        if self._strategy == "simultaneous" and len(order) > 1:
+            limit = f"; at most {self._max_iter} iterations (max_iter)" if self._max_iter else ""
+            self.out.print(f"[bold]{task}[/bold]: {len(order)} phases ({', '.join(order)}) in one NLP (simultaneous "
+                           f"strategy): the time left is bounded from the pace of its iterations{limit}")
+        elif len(order) > 1:
+            self.out.print(f"[bold]{task}[/bold]: {len(order)} phases solved one after another: {', '.join(order)}")
+
+    def _on_phase_start(self, phase, data):
+        if self._phases is None or data["total"] < 2:
+            return
+        self._phases.start(phase)
+        self.out.print(f"[bold]{self._phases.describe(phase, data['index'], data['total'])}[/bold]")
+
+    def _on_phase_end(self, phase, data):
+        if self._phases is not None:
+            self._phases.end(phase, data["elapsed_s"])
 
     def _on_build(self, phase, data):
         self.out.print(f"[bold]{phase}[/bold]: building the Pyomo model")
@@ -52,16 +153,23 @@ class ConsoleProgress:
     def _on_solve(self, phase, data):
         self.out.print(f"[bold]{phase}[/bold]: solving with {data['solver']} "
                        f"({data['n_x']} variables, {data['n_g']} constraints)")
-        self.out.print("      iter   objective      infeasibility", style="dim")
+        self.out.print("      iter   objective      infeasibility   time", style="dim")
+        self._solve_started = self._clock()
 
     def _on_iteration(self, phase, data):
         it = data["iteration"]
         if it % self.every == 0:
-            self.out.print(f"    {it:6d}   {data['objective']:.6e}   {data['infeasibility']:.2e}", highlight=False)
+            elapsed = self._clock() - (self._solve_started if self._solve_started is not None else self._t0)
+            line = f"    {it:6d}   {data['objective']:.6e}   {data['infeasibility']:.2e}   {duration(elapsed)}"
+            if self._strategy == "simultaneous" and self._max_iter and it > 0:
+                line += f" (at most {duration(elapsed / it * max(0, self._max_iter - it))} left at this pace)"
+            self.out.print(line, highlight=False)
 
     def _on_done(self, phase, data):
         o = data["outcome"]
         r = o.result
+        if self.quiet and r.status.converged:
+            return
         style = "green" if r.status.value == "optimal" else ("yellow" if r.status.converged else "red")
         t = o.timings
         self.out.print(
@@ -81,6 +189,21 @@ class ConsoleProgress:
             for w in o.rows.worst(5):
                 self.out.print(f"    violated: {w['term']} {w['row']}: {w['value']:.4g} outside "
                                f"[{w['lower']}, {w['upper']}] by {w['violation']:.3g}", style="red", markup=False)
+
+    def _on_finished(self, task, data):
+        """The task's final status, printed in quiet mode too: every phase's, or which did not converge."""
+        outcomes = data["outcomes"]
+        failed = [o for o in outcomes if not o.result.status.converged]
+        took = duration(data["elapsed_s"])
+        n = f"{len(outcomes)} phase{'s' if len(outcomes) != 1 else ''}"
+        if not failed:
+            statuses = sorted({o.result.status.value for o in outcomes})
+            self.out.print(f"[bold]{task}[/bold]: [green]{' and '.join(statuses)}[/green] ({n} in {took})")
+            return
+        which = "; ".join(f"{o.name}: {o.result.status.value} after {o.result.iterations} iterations"
+                          for o in failed)
+        self.out.print(f"[bold]{task}[/bold]: [red]NOT CONVERGED[/red] ({len(failed)} of {n} in {took}: {which})",
+                       highlight=False)
 
     def report_checks(self, summary_path) -> None:
         """The plausibility warnings of the written ``summary.json`` (``checks.warnings``), one line each."""
