@@ -211,7 +211,8 @@ def test_glb_loads_in_trimesh_and_its_animation_follows_the_motion(lift, table, 
     path = export(lift, "glb", tmp_path / "lift.glb")
     scene = trimesh.load(path)
     massive = [b for b in skeleton.bodies.values() if b.mass > 0]
-    assert len(scene.graph.nodes_geometry) == len(massive) + 2  # the segments, the box, the floor
+    arm = {"upper_arm", "forearm_hand"}  # the preset's lumped arm, drawn as two (docs/exports.md)
+    assert len(scene.graph.nodes_geometry) == len(massive) + len(arm) + 3  # segments, head, box, floor
     # glTF axes: y up, z to the subject's right.  At the first sample the figure crouches over the box.
     low, high = scene.bounds
     heel = table["heel_r.z"][0]
@@ -223,7 +224,8 @@ def test_glb_loads_in_trimesh_and_its_animation_follows_the_motion(lift, table, 
     (animation,) = tree["animations"]
     targets = {(names[c["target"]["node"]], c["target"]["path"]): animation["samplers"][c["sampler"]]
                for c in animation["channels"]}
-    assert {n for n, _ in targets} == {b.name for b in massive} | {"box"}
+    assert {n for n, _ in targets} == ({b.name for b in massive} - arm) | {f"{b}.{side}" for b in arm for side in "rl"} | {
+        "box", "head"}
     sampler = targets[("box", "translation")]
     time = _accessor(tree, binary, sampler["input"])[:, 0]
     assert np.allclose(time, table["time"] - table["time"][0], atol=1e-6)
@@ -234,6 +236,94 @@ def test_glb_loads_in_trimesh_and_its_animation_follows_the_motion(lift, table, 
     trunk = _accessor(tree, binary, targets[("trunk", "rotation")]["output"])
     pitch = 2 * np.arctan2(trunk[:, 2], trunk[:, 3])  # about glTF's z (to the right): forward pitch negative
     assert np.allclose(-pitch, table["angle.trunk_pitch"], atol=1e-5)
+
+
+def _gltf(p) -> np.ndarray:
+    """A point in motionspec's axes (x forward, y left, z up) in glTF's (x forward, y up, z right)."""
+    return np.array([p[0], p[2], -p[1]])
+
+
+def test_glb_head_stands_where_the_stick_figure_draws_it(lift, table, skeleton, tmp_path):
+    """The head: a sphere whose top is the vertex, on the line from the shoulder, its diameter the head role's
+    share of that distance (as figures.stick draws it); inside the scene's bounds; its node follows the trunk."""
+    import trimesh
+
+    from motionspec.dynamics.kinematics import point_position
+    from motionspec.results.export import export
+
+    path = export(lift, "glb", tmp_path / "lift.glb")
+    scene = trimesh.load(path)
+    tree, binary = _glb_json(path.read_bytes())
+    names = [n.get("name") for n in tree["nodes"]]
+    (animation,) = tree["animations"]
+    targets = {(names[c["target"]["node"]], c["target"]["path"]): animation["samplers"][c["sampler"]]
+               for c in animation["channels"]}
+    centre = _accessor(tree, binary, targets[("head", "translation")]["output"])
+    head = skeleton.roles.head
+    for k in (0, len(table["time"]) // 2, len(table["time"]) - 1):
+        kin = skeleton.kinematics(np.array([table[f"q.{d}"][k] for d in skeleton.dof_names]))
+        vertex = point_position(kin, "trunk", skeleton.points[head.top].position)
+        shoulder = kin.bodies[head.base].p
+        top, base = _gltf(np.asarray(vertex, dtype=float)), _gltf(np.asarray(shoulder, dtype=float))
+        radius = 0.5 * head.size * np.linalg.norm(top - base)
+        assert np.linalg.norm(top - centre[k]) == pytest.approx(radius, abs=1e-5)  # touching the vertex ...
+        along = (top - centre[k]) @ (top - base) / np.linalg.norm(top - base)
+        assert along == pytest.approx(radius, abs=1e-5)  # ... on the line from the shoulder
+    sphere = scene.geometry["head"]
+    assert 0.08 < radius < 0.14  # a head's size for a 1.75 m subject
+    node = scene.graph["head"][0]  # the head at the first sample, in the scene's frame
+    vertices = trimesh.transform_points(sphere.vertices, node)
+    low, high = scene.bounds
+    assert np.all(vertices.min(axis=0) >= low - 1e-9) and np.all(vertices.max(axis=0) <= high + 1e-9)
+    kin = skeleton.kinematics(np.array([table[f"q.{d}"][0] for d in skeleton.dof_names]))
+    top = _gltf(np.asarray(point_position(kin, "trunk", skeleton.points[head.top].position), dtype=float))
+    assert np.min(np.linalg.norm(vertices - top, axis=1)) < 0.02 * radius + 0.005  # the sphere reaches the vertex
+    base = _gltf(np.asarray(kin.bodies[head.base].p, dtype=float))
+    up = (top - base) / np.linalg.norm(top - base)
+    assert np.max((vertices - top) @ up) < 1e-6  # nothing of the head or its neck above the vertex
+    assert np.min((vertices - top) @ up) < -np.linalg.norm(top - base) + 0.05  # the neck reaches down to the base
+
+
+def test_glb_spreads_the_sagittal_model_across(lift, table, skeleton, tmp_path):
+    """Legs apart by the hip-joint centres, the lumped arm as two at the shoulder centres (glTF z is to the
+    right), the box centred between the hands; the motion in the sagittal plane unchanged."""
+    from motionspec.api.result import load_result
+    from motionspec.results.export import export
+    from motionspec.results.export.source import read_source
+    from motionspec.skeleton.anthropometry import STATURE_FRACTIONS
+
+    path = export(lift, "glb", tmp_path / "lift.glb")
+    tree, binary = _glb_json(path.read_bytes())
+    names = [n.get("name") for n in tree["nodes"]]
+    (animation,) = tree["animations"]
+    moved = {names[c["target"]["node"]]: _accessor(tree, binary, animation["samplers"][c["sampler"]]["output"])
+             for c in animation["channels"] if c["target"]["path"] == "translation"}
+    stature = load_result(lift).summary.subject.stature
+    hip = 0.25 * STATURE_FRACTIONS["hip_width"] * stature  # half of half the hip width (docs/exports.md)
+    shoulder = 0.4 * STATURE_FRACTIONS["shoulder_width"] * stature
+    for body in ("thigh", "shank", "hindfoot", "forefoot"):
+        assert np.allclose(moved[f"{body}_r"][:, 2], hip, atol=1e-6)
+        assert np.allclose(moved[f"{body}_l"][:, 2], -hip, atol=1e-6)
+    for side in "rl":  # a thigh's origin is the hip joint: the pelvis's origin, where the trajectory puts it
+        assert np.allclose(moved[f"thigh_{side}"][:, 0], table["q.pelvis_tx"], atol=1e-6)
+        assert np.allclose(moved[f"thigh_{side}"][:, 1], table["q.pelvis_tz"], atol=1e-6)
+    assert np.allclose(moved["pelvis"][:, 2], 0.0, atol=1e-9) and np.allclose(moved["trunk"][:, 2], 0.0, atol=1e-9)
+    for body in ("upper_arm", "forearm_hand"):
+        assert np.allclose(moved[f"{body}.r"][:, 2], shoulder, atol=1e-6)
+        assert np.allclose(moved[f"{body}.l"][:, 2], -shoulder, atol=1e-6)
+        assert np.allclose(moved[f"{body}.r"][:, :2], moved[f"{body}.l"][:, :2], atol=1e-9)
+    assert np.allclose(moved["box"][:, 2], 0.0, atol=1e-9)  # the load where the motion puts it: centred
+    assert shoulder > 0.5 * read_source(lift).load.size[1]  # the hands beside the box, not inside it
+
+
+def test_glb_of_a_model_with_width_is_not_spread():
+    """The 3D preset has its own lateral geometry and the 5-link preset no sides: neither is spread."""
+    from motionspec import Skeleton
+    from motionspec.results.export.glb import lateral_spread
+
+    for preset in ("spatial-40dof", "sagittal-5link"):
+        spread = lateral_spread(Skeleton.from_preset(preset, stature=1.7, mass=60.0))
+        assert not spread.copies and not spread.bars, preset
 
 
 def test_mjcf_keyframes_replay_the_motion_with_the_box_held_level(lift, table, skeleton, tmp_path):

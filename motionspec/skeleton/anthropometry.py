@@ -34,6 +34,17 @@ STATURE_FRACTIONS = {
     "shoulder_width": 0.259,
 }
 
+HIP_CENTRES_OF_HIP_WIDTH = 0.5  # distance between the hip-joint centres / hip width (0.191 H)
+SHOULDER_CENTRES_OF_SHOULDER_WIDTH = 0.8  # distance between the gleno-humeral centres / shoulder width (0.259 H)
+
+
+def joint_centre_half_widths(H: float) -> tuple[float, float]:
+    """Half the distance (m) between the hip-joint centres and between the shoulder centres of a subject of
+    stature ``H``: Winter's hip and shoulder widths times the joint centres' share of them."""
+    return (0.5 * HIP_CENTRES_OF_HIP_WIDTH * STATURE_FRACTIONS["hip_width"] * H,
+            0.5 * SHOULDER_CENTRES_OF_SHOULDER_WIDTH * STATURE_FRACTIONS["shoulder_width"] * H)
+
+
 # Trunk subsegment lengths (mm) of de Leva's (1996) Table 1 reference subjects, used only as
 # proportions to split the hip-to-shoulder length into lower / middle / upper trunk.
 TRUNK_SPLIT_MM = {

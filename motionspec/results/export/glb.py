@@ -6,6 +6,18 @@ radius sized from the body's mass and length as a cylinder of tissue density (``
 anthropometric tables give the masses and lengths), between ``RADIUS_MIN`` and ``RADIUS_MAX``; a body with
 contact points (a foot) is a wedge whose underside runs through them, as wide as that capsule.  The load is
 a box of its size, the floor a thin slab under the motion, a table (the constraints' scenery) a block.
+The head (``roles.head``, as the stick figure draws it: a sphere touching the head's top point on the line
+from its base, its diameter ``size`` times that distance, sized so by the preset's anthropometry) is a node
+of its own, ``head``, with a neck down to its base; the segment to the top point is left out of its body's
+capsules (the head replaces it).
+
+A sagittal model has every body in one plane (y = 0), so drawn as it is the two legs pass through each other
+and the one arm (the 14-DOF preset lumps both) is inside the trunk.  The scene spreads it for the eye, not
+for the physics: the right and left bodies (``roles.mirror_names``) are drawn at the hip-joint centres'
+half distance to each side, and the lumped arm (the bodies below the hand's joints that ``names`` writes for
+both sides) twice, at the shoulder centres' half distance (``<body>.r``, ``<body>.l``), with bars across the
+hips and the shoulders; the widths are fractions of the model's standing height (``anthropometry``).  The
+load stays where the motion puts it (centred).  A model with lateral geometry of its own gets no spread.
 Axes are glTF's: y up, x forward (motionspec's x), z to the subject's right (``names.TO_OPENSIM``).
 
 trimesh writes no animation (it reads none either), so the animation is added to the GLB trimesh
@@ -31,14 +43,21 @@ FLOOR_MARGIN = 1.0  # m of floor beyond the motion, each way
 FLOOR_THICKNESS = 0.01
 SOLE_THICKNESS = 0.02  # m, of a foot's wedge above its contact points
 TABLE_WIDTH = 0.8  # m across (the sagittal scenery has no width)
+BAR_RADIUS = 0.04  # m, of the bars across the hips and the shoulders of a spread sagittal model
+NECK_OF_HEAD_RADIUS = 0.4  # the neck's radius as a fraction of the head's
 COLOURS = {"body": [110, 130, 180, 255], "load": [205, 150, 80, 255], "floor": [215, 215, 215, 255],
-           "scenery": [150, 110, 80, 255]}
+           "scenery": [150, 110, 80, 255], "head": [225, 190, 160, 255]}
 
 
-def _segment_mesh(skeleton, body):
+def _segment_mesh(skeleton, body, bars=()):
+    """The body's capsules (or a foot's wedge) in its frame; ``bars``: (a, b) capsules across it (hips, shoulders)."""
     import trimesh
 
     ends = segment_ends(skeleton, body.name)
+    head = skeleton.roles.head
+    if head is not None and head.top in skeleton.points and skeleton.points[head.top].body == body.name:
+        top = np.asarray(skeleton.points[head.top].position, dtype=float)
+        ends = [e for e in ends if not np.allclose(e, top)]  # the head node stands there instead
     if not ends:
         return trimesh.creation.icosphere(subdivisions=1, radius=RADIUS_MIN)
     length = max(np.linalg.norm(e) for e in ends)
@@ -50,6 +69,7 @@ def _segment_mesh(skeleton, body):
     parts = []
     for end in ends:
         parts.append(_capsule(np.zeros(3), end, min(radius, 0.5 * np.linalg.norm(end))))
+    parts += [_capsule(a, b, BAR_RADIUS) for a, b in bars]
     return trimesh.util.concatenate(parts)
 
 
@@ -92,16 +112,24 @@ def _matrix(R: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def moving_nodes(source: ExportSource) -> dict[str, tuple]:
-    """node name -> (mesh in its own frame (motionspec axes), R (N, 3, 3), p (N, 3)): bodies with mass, the load."""
+    """node name -> (mesh in its own frame (motionspec axes), R (N, 3, 3), p (N, 3)): bodies with mass (a
+    spread sagittal model's lumped arm twice), the head, the load."""
     from motionspec.dynamics.loads import LevelLoad
     from motionspec.skeleton.poses import body_poses
 
     skeleton = source.skeleton
     poses = body_poses(skeleton, source.q())
+    spread = lateral_spread(skeleton)
     nodes = {}
     for body in skeleton.bodies.values():
         if body.mass > 0:
-            nodes[body.name] = (_segment_mesh(skeleton, body), *poses[body.name])
+            R, p = poses[body.name]
+            mesh = _segment_mesh(skeleton, body, spread.bars.get(body.name, ()))
+            for name, dy in spread.copies.get(body.name, ((body.name, 0.0),)):
+                nodes[name] = (mesh, R, p + np.array([0.0, dy, 0.0]))
+    head = _head(skeleton, poses)
+    if head is not None:
+        nodes["head"] = head
     load = source.load
     if load is not None and load.size is not None:
         R_WB, p_WB = poses[load.body]
@@ -118,6 +146,121 @@ def moving_nodes(source: ExportSource) -> dict[str, tuple]:
     return nodes
 
 
+def _world(skeleton, poses, name: str) -> np.ndarray:
+    """(N, 3) world positions of a point, or of a body's origin, over the samples."""
+    point = skeleton.points.get(name)
+    if point is None:
+        return poses[name][1]
+    R, p = poses[point.body]
+    return p + np.einsum("nij,j->ni", R, np.asarray(point.position, dtype=float))
+
+
+def head_geometry(skeleton, poses) -> tuple[np.ndarray, float] | None:
+    """(centres (N, 3), radius) of the head over the samples, as ``figures.stick`` draws it (``roles.head``:
+    a sphere touching the top point on the line from the base, diameter ``size`` times that distance)."""
+    head = skeleton.roles.head
+    if head is None:
+        return None
+    base, top = _world(skeleton, poses, head.base), _world(skeleton, poses, head.top)
+    length = np.linalg.norm(top - base, axis=1)
+    if not np.all(length > 0):
+        return None
+    radius = float(0.5 * head.size * length[0])
+    return top - radius * (top - base) / length[:, None], radius
+
+
+def _head(skeleton, poses):
+    """The head node: a sphere and a neck down to the head's base, turning with the body of its top point."""
+    import trimesh
+
+    geometry = head_geometry(skeleton, poses)
+    if geometry is None:
+        return None
+    centre, radius = geometry
+    head = skeleton.roles.head
+    top_body = skeleton.points[head.top].body if head.top in skeleton.points else head.top
+    R = poses[top_body][0]
+    base = np.einsum("ji,j->i", R[0], _world(skeleton, poses, head.base)[0] - centre[0])  # in the head's frame
+    chin = radius * base / np.linalg.norm(base)  # the sphere's point facing the base
+    mesh = trimesh.creation.icosphere(subdivisions=2, radius=radius)
+    if np.linalg.norm(base - chin) > 1e-6 and np.linalg.norm(base) > radius:
+        mesh = trimesh.util.concatenate([mesh, _capsule(chin, base, NECK_OF_HEAD_RADIUS * radius)])
+    return mesh, R, centre
+
+
+class Spread:
+    """How a sagittal model is spread across (see the module docstring): body -> ((node, y offset), ...), and
+    body -> bars (pairs of ends, body frame) drawn across it."""
+
+    def __init__(self, copies=None, bars=None):
+        self.copies: dict[str, tuple[tuple[str, float], ...]] = copies or {}
+        self.bars: dict[str, tuple[tuple[np.ndarray, np.ndarray], ...]] = bars or {}
+
+
+def lateral_spread(skeleton) -> Spread:
+    """The display offsets of a sagittal model with sided legs (none for a model with lateral geometry or
+    without right and left bodies)."""
+    from motionspec.results.export.names import opensim_coordinates
+    from motionspec.skeleton.anthropometry import joint_centre_half_widths
+
+    pairs = [(left, right) for left, right in skeleton.roles.mirror_names if left in skeleton.bodies]
+    if not pairs or not _sagittal(skeleton):
+        return Spread()
+    hip, shoulder = joint_centre_half_widths(_standing_height(skeleton))
+    copies = {}
+    for left, right in pairs:
+        copies[left], copies[right] = ((left, hip),), ((right, -hip),)  # y is to the left
+    lumped = {c.dof for c in opensim_coordinates(skeleton)
+              if {f"{c.model_name}_r", f"{c.model_name}_l"} <= set(c.names)}
+    arm = []
+    for hand in skeleton.roles.hands:
+        body = hand.body
+        while body in skeleton.bodies and skeleton.parent_joint_of(body).name in lumped and body not in copies:
+            arm.append(body)
+            body = skeleton.parent_joint_of(body).parent
+    for body in arm:
+        copies[body] = ((f"{body}.r", -shoulder), (f"{body}.l", shoulder))
+    bars = {}
+    across = np.array([0.0, 1.0, 0.0])
+    for _, right in pairs:  # a leg's root joint: a bar across its parent (the pelvis) between the hips
+        joint = skeleton.parent_joint_of(right)
+        if joint.parent not in copies and joint.parent in skeleton.bodies:
+            at = np.asarray(joint.placement.translation, dtype=float)
+            bars[joint.parent] = ((at - hip * across, at + hip * across),)
+    if arm:
+        root = skeleton.parent_joint_of(arm[-1])
+        at = np.asarray(root.placement.translation, dtype=float)
+        bars.setdefault(root.parent, ())
+        bars[root.parent] += ((at - shoulder * across, at + shoulder * across),)
+    return Spread(copies, bars)
+
+
+def _sagittal(skeleton) -> bool:
+    """Every body in the plane y = 0: joint placements without a y part, rotations about y, slides in x-z."""
+    from motionspec.skeleton.model import JointKind
+
+    for joint in skeleton.joints:
+        axis = np.asarray(joint.axis, dtype=float)
+        if abs(float(np.asarray(joint.placement.translation, dtype=float)[1])) > 1e-12:
+            return False
+        if not np.allclose(np.asarray(joint.placement.rotation, dtype=float), np.eye(3)):
+            return False
+        if joint.kind is JointKind.REVOLUTE and not np.allclose(np.abs(axis), [0.0, 1.0, 0.0]):
+            return False
+        if joint.kind is JointKind.PRISMATIC and abs(axis[1]) > 1e-12:
+            return False
+    return all(abs(float(p.position[1])) < 1e-12 for p in skeleton.points.values())
+
+
+def _standing_height(skeleton) -> float:
+    """The span of the model's points from the lowest to the highest at q = 0 (standing: about the stature)."""
+    from motionspec.skeleton.poses import body_poses
+
+    poses = body_poses(skeleton, np.zeros(skeleton.n_dof))
+    heights = [float(_world(skeleton, poses, name)[0, 2]) for name in skeleton.points]
+    return max(heights) - min(heights)
+
+
 def scene(source: ExportSource):
     """The trimesh Scene at the first sample, and the moving nodes (for the animation)."""
     import trimesh
@@ -127,7 +270,8 @@ def scene(source: ExportSource):
     for name, (mesh, R, p) in nodes.items():
         mesh = mesh.copy()
         mesh.apply_transform(_to_gltf_axes())
-        mesh.visual.face_colors = COLOURS["load" if name == getattr(source.load, "name", None) else "body"]
+        kind = "load" if name == getattr(source.load, "name", None) else ("head" if name == "head" else "body")
+        mesh.visual.face_colors = COLOURS[kind]
         out.add_geometry(mesh, geom_name=name, node_name=name, transform=_matrix(R[0], p[0]))
     for name, mesh, colour in _static(source, nodes):
         mesh.apply_transform(_to_gltf_axes())

@@ -29,7 +29,7 @@ import numpy as np
 
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import (GYMNAST_MASS_KG, GYMNAST_STATURE_M, STATURE_FRACTIONS, SegmentLengths,
-                                               de_leva_table, gymnast_torque)
+                                               de_leva_table, gymnast_torque, joint_centre_half_widths)
 from motionspec.skeleton.dh import AxisSpec, DHRow, dh_rows, link_frames
 from motionspec.skeleton.model import (WORLD, Body, DerivedAngle, Foot, Hand, Joint, JointKind, Point, Skeleton,
                                        SkeletonRoles)
@@ -41,8 +41,6 @@ from motionspec.skeleton.subject import Subject
 SIDES = (("r", -1.0), ("l", 1.0))  # world y of the subject's right side is negative
 
 # Assumed widths, as fractions of Winter's breadths (his Fig. 4.1 gives the outer breadths, not joint centres).
-HIP_CENTRES_OF_HIP_WIDTH = 0.5  # distance between the hip-joint centres / hip width (0.191 H)
-SHOULDER_CENTRES_OF_SHOULDER_WIDTH = 0.8  # distance between the gleno-humeral centres / shoulder width (0.259 H)
 HEEL_WIDTH_OF_FOOT_WIDTH = 0.65  # heel breadth / foot breadth (0.055 H); the ball and the toes get the full breadth
 TOE_WIDTH_OF_FOOT_WIDTH = 0.8
 HAND_POINT_SPACING = 0.25  # the hand's contact set: level with the grip and +- this fraction of the hand length
@@ -219,8 +217,7 @@ def build_spatial40(stature: float, mass: float, sex: str) -> Skeleton:
 def _centres(g: SegmentLengths) -> dict[str, np.ndarray]:
     """Joint centres and sole landmarks in the reference pose (world, m; hip-joint centre MIDH at the origin)."""
     H = g.stature
-    hw = 0.5 * HIP_CENTRES_OF_HIP_WIDTH * STATURE_FRACTIONS["hip_width"] * H
-    sw = 0.5 * SHOULDER_CENTRES_OF_SHOULDER_WIDTH * STATURE_FRACTIONS["shoulder_width"] * H
+    hw, sw = joint_centre_half_widths(H)
     z_lumbar = g.lower_trunk
     z_thoracic = g.lower_trunk + g.middle_trunk
     c = {"midh": np.zeros(3), "lumbar": np.array([0.0, 0.0, z_lumbar]),
