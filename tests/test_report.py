@@ -251,5 +251,7 @@ def test_report_command(solved_lift, run_cli, tmp_path):
     assert f"wrote {target}" in done.stdout and target.stat().st_size > 1_000_000
     rows = {row[0]: row[1:] for row in Rows(target.read_text(encoding="utf-8"), "measured-table").rows}
     assert rows["knee_r"] == [f"{OFFSET_DEG:.2f}", "1.00"]
+    assert f"measured {measured}: overall RMSE {rows['overall'][0]} deg, r {rows['overall'][1]} over knee_r, hip_r, " \
+           "trunk_pitch" in done.stdout
     missing = run_cli("report", str(tmp_path))
     assert missing.returncode != 0 and "no summary.json" in missing.stderr + missing.stdout

@@ -91,18 +91,26 @@ def _figures(directory: Path) -> list[Figure]:
     return [_embedded(name, fig) for name, fig in build_figures(directory).items()]
 
 
+def measured_paths(measured) -> list:
+    """One measured file or several as a list (empty for None)."""
+    if measured is None:
+        return []
+    return [measured] if isinstance(measured, (str, Path)) else list(measured)
+
+
 def compare_measured(result, measured, radians: bool = False) -> list:
     """``analysis.compare.Comparison`` of the result's motion against each measured file (one path or several)."""
     from motionspec.analysis.compare import compare, load_prediction, read_table
 
-    paths = [measured] if isinstance(measured, (str, Path)) else list(measured)
+    paths = measured_paths(measured)
     predicted = load_prediction(result.directory)  # the stitched motion, or the only phase's
     return [compare(predicted, read_table(path), str(path), degrees=not radians) for path in paths]
 
 
 def _measured(result, measured, radians: bool) -> Measured | None:
     """The report's comparison section, or None when no measured file is given."""
-    if measured is None or (not isinstance(measured, (str, Path)) and not list(measured)):
+    measured = measured_paths(measured)
+    if not measured:
         return None
     import matplotlib
 

@@ -323,6 +323,10 @@ def report_cmd(
     result = load_result(output)
     written = result.report(path, measured=measured or None, radians=radians)
     console().print(f"wrote {written} ({written.stat().st_size / 1e6:.1f} MB); open it in a web browser", markup=False)
+    for trial in result.compare(measured, radians=radians) if measured else ():
+        console().print(f"measured {trial.source}: overall RMSE {trial.overall_rmse_deg:.2f} deg, r "
+                        f"{trial.overall_r:.2f} over {', '.join(trial.rmse_deg)} (read as {trial.assumed})",
+                        markup=False)
     if not result.converged:
         console(True).print(f"warning: the solve did not converge (status {result.status.value}); the report "
                             "shows the solver's last iterate under a NOT CONVERGED banner", style="yellow",
