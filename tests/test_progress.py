@@ -157,3 +157,18 @@ def test_a_real_two_phase_solve_reports_phase_k_of_n_and_the_final_status(tmp_pa
     assert lines[-1].startswith(f"{failed.summary.task}: NOT CONVERGED (2 of 2 phases in ")
     assert "lift: iteration_limit after 3 iterations" in lines[-1]
     assert not [line for line in lines if line.startswith("phase ")]
+
+
+def test_the_console_names_the_lumbar_limit_its_verdict_is_about():
+    """Above 6400 N the line gives that limit and the time above it (and the action limit's), not 3400 N."""
+    from motionspec.api.progress import ergonomics_lines
+
+    lumbar = {"joint": "lumbar", "level": "L5/S1", "action_limit_n": 3400.0, "maximum_permissible_limit_n": 6400.0,
+              "peak_compression_n": 9808.0, "peak_shear_n": -715.0, "time_above_action_limit_s": 0.97,
+              "time_above_maximum_permissible_limit_s": 0.19, "verdict": "above the maximum permissible limit"}
+    (line,) = [x for x in ergonomics_lines({"lumbar": lumbar}) if "lumbar load" in x]
+    assert "above the maximum permissible limit (6400 N) for 0.19 s (above the action limit, 3400 N, for 0.97 s)" in line
+    action = {**lumbar, "peak_compression_n": 4600.0, "verdict": "above the action limit",
+              "time_above_maximum_permissible_limit_s": 0.0}
+    (line,) = [x for x in ergonomics_lines({"lumbar": action}) if "lumbar load" in x]
+    assert "above the action limit (3400 N) for 0.97 s; shear 715 N" in line

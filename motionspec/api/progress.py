@@ -264,9 +264,14 @@ def ergonomics_lines(block: dict) -> list[str]:
     lumbar = block.get("lumbar")
     if lumbar:
         where = lumbar["joint"] + (", not L5/S1" if "not L5/S1" in lumbar.get("level", "") else "")
+        above_maximum = "maximum permissible" in lumbar["verdict"]  # name the limit the verdict is about
+        limit, seconds = ((lumbar["maximum_permissible_limit_n"], lumbar["time_above_maximum_permissible_limit_s"])
+                          if above_maximum else (lumbar["action_limit_n"], lumbar["time_above_action_limit_s"]))
         lines.append(f"  lumbar load ({where}): peak compression {lumbar['peak_compression_n']:.0f} N, "
-                     f"{lumbar['verdict']} ({lumbar['action_limit_n']:.0f} N) for "
-                     f"{lumbar['time_above_action_limit_s']:.2f} s; shear {abs(lumbar['peak_shear_n']):.0f} N")
+                     f"{lumbar['verdict']} ({limit:.0f} N) for {seconds:.2f} s"
+                     + (f" (above the action limit, {lumbar['action_limit_n']:.0f} N, for "
+                        f"{lumbar['time_above_action_limit_s']:.2f} s)" if above_maximum else "")
+                     + f"; shear {abs(lumbar['peak_shear_n']):.0f} N")
     joints = block.get("strength", {}).get("joints", {})
     top = sorted(joints.items(), key=lambda kv: -kv[1]["peak_percent"])[:3]
     if top:
