@@ -279,3 +279,114 @@ def test_the_plot_command_says_when_the_figures_are_of_a_failed_solve(failed_fiv
     assert result.returncode == 0, result.stdout + result.stderr
     assert "wrote 4 files" in result.stdout and "not converged (lift)" in result.stdout
     assert "NOT CONVERGED banner" in result.stdout
+
+
+# ------------------------------------------------------------------------------------------- 3D models
+def _spatial_motion():
+    """A synthesized 3D motion (no solve): spatial-40dof from standing to its 'squat' reference posture
+    with the trunk turned and bent and the right arm abducted, a box welded to the right hand."""
+    from motionspec import Skeleton
+    from motionspec.dynamics.loads import box_load
+    from motionspec.dynamics.spatial import Placement
+    from motionspec.results.figures.data import Motion
+    from motionspec.skeleton.landmarks import standing_pose
+
+    sk = Skeleton.from_preset("spatial-40dof", stature=1.75, mass=72.0, sex="male")
+    start, end = standing_pose(sk), standing_pose(sk)
+    for dof, value in {**sk.roles.postures["squat"], "lumbar_rotation": 0.2, "thoracic_bending": 0.15,
+                       "shoulder_abduction_r": 0.6, "pelvis_ty": 0.1}.items():
+        end[sk.dof_index[dof]] += value
+    end[sk.dof_index["pelvis_tz"]] -= 0.3
+    s = np.linspace(0.0, 1.0, 21)
+    q = start[:, None] + (end - start)[:, None] * s
+    table = {"time": s, "percent": 100 * s, **{f"q.{d}": q[i] for i, d in enumerate(sk.dof_names)}}
+    grip = sk.points["grip_r"]
+    load = box_load(5.0, (0.3, 0.2, 0.15), grip.body, Placement.from_xyz_rpy(grip.position, (0.3, 0.0, 0.0)))
+    summary = {"status": "optimal", "phases": [{"name": "move", "status": "optimal"}]}
+    return Motion(None, table, ["move"] * len(s), [("move", 0.0)], summary, sk, load, [])
+
+
+def test_a_spatial_model_is_drawn_from_the_side_and_from_the_front():
+    """spatial-40dof: a row of sagittal (x-z) panels and a row of frontal (y-z) panels of the same instants;
+    in each, the segments end at the world positions of their points projected onto the view's axes, the
+    head touches the vertex, the box is the outline of its corners, and the limits hold exactly what is
+    drawn, one metre as long in both rows."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Polygon
+
+    from motionspec.results.figures.snapshots import MARGIN, snapshots
+    from motionspec.results.figures.stick import views
+
+    motion = _spatial_motion()
+    sk = motion.skeleton
+    assert views(sk) == ("sagittal", "frontal")
+    fig = snapshots(motion)
+    try:
+        panels = _panels(fig)
+        labels = [ax.get_label() for ax in panels]
+        assert len(labels) == 12 and labels[0].startswith("snapshots:sagittal:t=") and labels[6].startswith(
+            "snapshots:frontal:t=")
+        spans, extent = set(), {}
+        for ax in panels:
+            _, view, when = ax.get_label().split(":")
+            h = {"sagittal": 0, "frontal": 1}[view]
+            i = int(np.argmin(np.abs(motion.table["time"] - float(when.split("=")[1]))))
+            q = motion.q(i)
+
+            def world(name):
+                p = sk.point_position(name, q) if name in sk.points else sk.kinematics(q).bodies[name].p
+                return np.array([float(p[h]), float(p[2])])
+
+            ends = [np.column_stack([ln.get_xdata(), ln.get_ydata()]) for ln in ax.get_lines()
+                    if ln.get_transform() == ax.transData]  # not the floor line
+            for a, b in sk.roles.segments:
+                assert any(len(e) == 2 and np.allclose(e, [world(a), world(b)], atol=1e-9) for e in ends), (a, b)
+            for foot in sk.roles.feet:  # each contact polygon closed, through its corners
+                for support in foot.supports:
+                    corners = np.array([world(p) for p in support])
+                    assert any(len(e) == len(support) + 1 and np.allclose(e[:-1], corners, atol=1e-9) for e in ends)
+            (head,) = [p for p in ax.patches if isinstance(p, Circle)]  # a sphere touching the vertex, seen
+            top, base = (np.asarray(sk.point_position(n, q), dtype=float) for n in ("vertex", sk.roles.head.base))
+            centre = top - head.radius * (top - base) / np.linalg.norm(top - base)
+            assert np.allclose(head.center, centre[[h, 2]], atol=1e-9) and 0.05 < head.radius < 0.15
+            (box,) = [p for p in ax.patches if isinstance(p, Polygon)]
+            kin = sk.kinematics(q)
+            corners = np.array([np.asarray(motion.load.point(kin, tuple(c)), dtype=float)[[h, 2]]
+                                for c in np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+                                * np.asarray(motion.load.size) / 2])
+            outline = box.get_xy()
+            assert np.allclose(outline.min(axis=0), corners.min(axis=0)) and np.allclose(
+                outline.max(axis=0), corners.max(axis=0))
+            # the limits: every drawn point inside, one span for all panels
+            drawn = np.vstack([*ends, outline, np.array(head.center) + [[0, head.radius], [0, -head.radius]],
+                               np.array(head.center) + [[head.radius, 0], [-head.radius, 0]]])
+            (x0, x1), (z0, z1) = ax.get_xlim(), ax.get_ylim()
+            assert x0 <= drawn[:, 0].min() and drawn[:, 0].max() <= x1 and z0 <= drawn[:, 1].min()
+            assert drawn[:, 1].max() <= z1
+            spans.add(round(x1 - x0, 9))
+            low, high = extent.setdefault(view, (np.full(2, np.inf), np.full(2, -np.inf)))
+            extent[view] = (np.minimum(low, drawn.min(axis=0)), np.maximum(high, drawn.max(axis=0)))
+        assert len(spans) == 1  # the same metres in both views
+        widest = max((high - low)[0] for low, high in extent.values())
+        assert spans.pop() == pytest.approx(widest + 2 * MARGIN)  # ... and no more than what is drawn
+        for view, (low, high) in extent.items():  # the heights: the floor (or lower) to the top of the head
+            ax = next(a for a in panels if f":{view}:" in a.get_label())
+            assert ax.get_ylim() == pytest.approx((min(0.0, low[1]) - MARGIN, high[1] + MARGIN))
+        frontal = [ax for ax in panels if ":frontal:" in ax.get_label()]
+        widths = [ax.get_xlim()[1] - ax.get_xlim()[0] for ax in frontal]
+        shoulders = abs(sk.point_position("shoulder_r", motion.q(0))[1] - sk.point_position("shoulder_l",
+                                                                                              motion.q(0))[1])
+        assert min(widths) > shoulders  # the frontal view shows the body's breadth, not a line
+    finally:
+        plt.close(fig)
+
+
+def test_a_planar_model_keeps_one_sagittal_view():
+    from motionspec import Skeleton
+    from motionspec.results.figures.stick import views
+
+    for preset in ("sagittal-14dof", "sagittal-5link"):
+        assert views(Skeleton.from_preset(preset, stature=1.75, mass=70.0)) == ("sagittal",)

@@ -20,11 +20,17 @@ MU = 0.5
 
 
 @pytest.fixture(scope="module")
-def solved(tmp_path_factory, run_cli):
+def solved_dir(tmp_path_factory, run_cli):
     out = tmp_path_factory.mktemp("squat3d") / "out"
     cache = tmp_path_factory.mktemp("cache")
     result = run_cli("solve", str(SPEC), "-o", str(out), env={"MOTIONSPEC_CACHE_DIR": str(cache)})
     assert result.returncode == 0, result.stdout + result.stderr
+    return out
+
+
+@pytest.fixture(scope="module")
+def solved(solved_dir):
+    out = solved_dir
     from motionspec.results.trajectory import read_csv
     from motionspec.skeleton.build import build_skeleton
     from motionspec.spec.loader import load_spec
@@ -109,14 +115,14 @@ def test_dynamic_strength_compiles_on_the_3d_model_and_holds_on_the_squat(solved
     assert len(dofs) == 2 + 2 * 9 and "knee_flexion_r" in dofs and "hip_abduction_r" not in dofs
     ctx = problem.numeric_context(problem.x0)
     rows = {r.label: r for r in term.rows(ctx)}
-    nodes = trajectory_table(problem, problem.x0, np.asarray(ctx.s, dtype=float))  # contact wrenches projected
+    nodes = trajectory_table(problem, problem.x0, np.asarray(ctx.s, dtype=float))  # q, q-dot at the nodes
     limits = dynamic_limits(nodes, problem.skeleton, dofs)
     for dof in dofs:
         peak = problem.skeleton.joint(dof).strength.strongest
         for k in range(ctx.n_nodes):
-            tau = nodes[f"tau.{dof}"][k]
-            assert rows[f"{dof}@{k}:upper"].expr == pytest.approx((tau - limits[dof][1][k]) / peak, abs=1e-4)
-            assert rows[f"{dof}@{k}:lower"].expr == pytest.approx((tau - limits[dof][0][k]) / peak, abs=1e-4)
+            tau = float(ctx.tau(k, dof))  # the model's torque (the table's projects the contact wrenches)
+            assert rows[f"{dof}@{k}:upper"].expr == pytest.approx((tau - limits[dof][1][k]) / peak, abs=1e-9)
+            assert rows[f"{dof}@{k}:lower"].expr == pytest.approx((tau - limits[dof][0][k]) / peak, abs=1e-9)
 
     _, table, sk = solved
     limits = dynamic_limits(table, sk, dofs)
@@ -124,3 +130,39 @@ def test_dynamic_strength_compiles_on_the_3d_model_and_holds_on_the_squat(solved
     worst = max(dofs, key=lambda d: np.nanmax(percent[d]))
     assert np.nanmax(percent[worst]) < 100.0, worst
     assert np.nanmax(percent["knee_flexion_r"]) > 1.0  # the knees do work
+
+
+def test_snapshots_show_the_squat_from_the_side_and_from_the_front(solved_dir):
+    """The snapshot figure of the solved 3D squat: a sagittal (x-z) and a frontal (y-z) row of the same
+    instants; each foot's contact polygons are drawn through their corners' positions in trajectory.csv."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from motionspec.results.figures import build_figures, load_motion
+
+    motion = load_motion(solved_dir)
+    figures = build_figures(motion)
+    try:
+        panels = [ax for ax in figures["snapshots"].axes if ax.get_label().startswith("snapshots:")
+                  and ax.get_label() != "snapshots:time"]
+        rows = {view: [ax for ax in panels if ax.get_label().startswith(f"snapshots:{view}:t=")]
+                for view in ("sagittal", "frontal")}
+        assert len(rows["sagittal"]) == len(rows["frontal"]) == 6 and len(panels) == 12
+        table, sk = motion.table, motion.skeleton
+        for view, axis in (("sagittal", "x"), ("frontal", "y")):
+            for ax in rows[view]:
+                i = int(np.argmin(np.abs(table["time"] - float(ax.get_label().split("=")[1]))))
+                lines = [np.column_stack([ln.get_xdata(), ln.get_ydata()]) for ln in ax.get_lines()
+                         if ln.get_transform() == ax.transData]
+                for foot in sk.roles.feet:
+                    for support in foot.supports:
+                        corners = np.array([[table[f"{p}.{axis}"][i], table[f"{p}.z"][i]] for p in support])
+                        assert any(len(e) == len(support) + 1 and np.allclose(e[:-1], corners, atol=1e-6)
+                                   for e in lines), (view, support)
+                        x0, x1 = ax.get_xlim()
+                        assert x0 < corners[:, 0].min() and corners[:, 0].max() < x1
+    finally:
+        for fig in figures.values():
+            plt.close(fig)

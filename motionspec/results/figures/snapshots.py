@@ -1,16 +1,20 @@
 """Stick-figure snapshots in their true positions, coloured by time, with a colour bar.
 
 * One phase: small multiples, one panel per instant, every panel with the
-  same world x and z limits (the motion's own extent), so a lift in place
-  stays in place and a step shows how far it went.
+  same world limits (the motion's own extent), so a lift in place stays in
+  place and a step shows how far it went.
 * Several phases (a timeline): one panel per phase, in the order the timeline
   first reaches it, the instants of every slot of that phase (the three
   carrying steps) drawn over each other where they happened.  Panels share
   the z scale and are as wide as their x extent, so the metres agree.
 
-The fixed objects the constraints declare (a table) are drawn where they are
-in the world, the floor at z = 0.  Each panel is named ``snapshots:<what>``
-(``Axes.get_label``) and the colour bar ``snapshots:time``.
+A planar model is seen from its right (the sagittal view, x-z); a spatial one
+(``stick.views``) gets a second row of the same instants seen from the front
+(the frontal view, y-z, the subject's left on the right), with the same z
+limits.  The fixed objects the constraints declare (a table) are drawn where
+they are in the world, the floor at z = 0.  Each panel is named
+``snapshots:<what>`` (``Axes.get_label``; ``snapshots:<view>:<what>`` with two
+views) and the colour bar ``snapshots:time``.
 """
 
 from __future__ import annotations
@@ -18,12 +22,15 @@ from __future__ import annotations
 import numpy as np
 
 from motionspec.results.figures.common import FIGURE_WIDTH, time_colormap, title
-from motionspec.results.figures.stick import draw, pose
+from motionspec.results.figures.stick import VIEWS, draw, pose, views
 
 SMALL_MULTIPLES = 6  # instants of a one-phase motion: 0, 20, ... 100 %
 PER_SLOT = 4  # instants of each slot of a timeline (its end is the next slot's start)
 MARGIN = 0.06  # m around what is drawn
 MAX_HEIGHT = 4.0  # inches: a timeline that covers little ground gets a narrower figure, not a taller one
+VIEW_NAMES = {"sagittal": "sagittal view (seen from the right, x forward)",
+              "frontal": "frontal view (seen from the front, y to the subject's left)",
+              "top": "top view (seen from above)"}
 
 
 def snapshots(motion):
@@ -33,27 +40,46 @@ def snapshots(motion):
     return _per_phase(motion)
 
 
+def _caption(shown: tuple[str, ...], where: str) -> str:
+    """What the horizontal axes are (one view), or which row is which view (two, on a line of their own)."""
+    if len(shown) == 1:
+        return f"x (m), world frame: {where}"
+    return "; ".join(f"row {r + 1}: {VIEW_NAMES[v]}" for r, v in enumerate(shown)) + f"\nworld frame: {where}"
+
+
+def _label(shown: tuple[str, ...], view: str, what: str) -> str:
+    return f"snapshots:{what}" if len(shown) == 1 else f"snapshots:{view}:{what}"
+
+
 def _small_multiples(motion):
     import matplotlib.pyplot as plt
 
+    shown = views(motion.skeleton)
     n_rows = len(motion.table["time"])
     rows = np.unique(np.linspace(0, n_rows - 1, SMALL_MULTIPLES).round().astype(int))
     poses = [pose(motion, i) for i in rows]
-    (x0, x1), (z0, z1) = _limits(poses, motion.scenery)
+    limits = _same_scale({view: _limits(poses, motion.scenery, view) for view in shown})
     width = FIGURE_WIDTH / len(rows)
-    height = max(1.5, width * (z1 - z0) / (x1 - x0)) + 0.9
-    fig, axes = plt.subplots(1, len(rows), figsize=(FIGURE_WIDTH + 0.7, height), sharex=True, sharey=True,
-                             constrained_layout=True, squeeze=False)
+    heights = [max(1.5, width * (z1 - z0) / (h1 - h0)) for (h0, h1), (z0, z1) in limits.values()]
+    fig, axes = plt.subplots(len(shown), len(rows), figsize=(FIGURE_WIDTH + 0.7, sum(heights) + 0.9),
+                             sharey="row", constrained_layout=True, squeeze=False,
+                             gridspec_kw={"height_ratios": heights})
     cmap, norm = _time_scale(motion)
-    for ax, i, p in zip(axes[0], rows, poses):
-        t = motion.table["time"][i]
-        _scene(ax, motion.scenery)
-        draw(ax, p, cmap(norm(t)))
-        ax.set_title(f"t = {t:.2f} s", fontsize=8)
-        _frame(ax, (x0, x1), (z0, z1), f"snapshots:t={t:.3f}")
-    axes[0, 0].set_ylabel("z (m)")
-    fig.supxlabel("x (m), world frame: every panel at its true position", fontsize=9)
-    _colour_bar(fig, axes[0], cmap, norm)
+    for r, view in enumerate(shown):
+        (h0, h1), (z0, z1) = limits[view]
+        for ax, i, p in zip(axes[r], rows, poses):
+            t = motion.table["time"][i]
+            _scene(ax, motion.scenery, view)
+            draw(ax, p, cmap(norm(t)), view=view)
+            if r == 0:
+                ax.set_title(f"t = {t:.2f} s", fontsize=8)
+            _frame(ax, (h0, h1), (z0, z1), _label(shown, view, f"t={t:.3f}"))
+            if len(shown) > 1:
+                ax.set_xlabel(VIEWS[view][2], fontsize=7, labelpad=1)
+        axes[r, 0].set_ylabel(VIEWS[view][3] if len(shown) == 1 else f"{view}\n{VIEWS[view][3]}",
+                              fontsize=8 if len(shown) > 1 else None)
+    fig.supxlabel(_caption(shown, "every panel at its true position"), fontsize=9)
+    _colour_bar(fig, axes.ravel(), cmap, norm)
     title(fig, f"snapshots of {motion.phase_order[0]}", motion)
     return fig
 
@@ -61,6 +87,7 @@ def _small_multiples(motion):
 def _per_phase(motion):
     import matplotlib.pyplot as plt
 
+    shown = views(motion.skeleton)
     table, slots = motion.table, motion.slots
     panels = []
     for phase in motion.phase_order:
@@ -72,33 +99,54 @@ def _per_phase(motion):
             picks += list(ends if n == len(own) - 1 else ends[:-1])
         scenery = [s for s in motion.scenery if s.phase == phase]
         poses = [pose(motion, i) for i in picks]
-        panels.append((phase, len(own), picks, poses, _limits(poses, scenery)))
-    z0 = min(lim[1][0] for *_, lim in panels)
-    z1 = max(lim[1][1] for *_, lim in panels)
-    widths = [lim[0][1] - lim[0][0] for *_, lim in panels]
+        panels.append((phase, len(own), picks, poses,
+                       _same_scale({view: _limits(poses, scenery, view) for view in shown})))
+    z0 = min(lim[v][1][0] for *_, lim in panels for v in shown)
+    z1 = max(lim[v][1][1] for *_, lim in panels for v in shown)
+    widths = [lim["sagittal"][0][1] - lim["sagittal"][0][0] for *_, lim in panels]
     inches = min(MAX_HEIGHT, FIGURE_WIDTH * (z1 - z0) / sum(widths))  # the panels' height, metres to scale
     width = inches * sum(widths) / (z1 - z0)
-    fig, axes = plt.subplots(1, len(panels), figsize=(width + 0.9, inches + 1.1), sharey=True,
+    fig, axes = plt.subplots(len(shown), len(panels), figsize=(width + 0.9, len(shown) * inches + 1.1), sharey=True,
                              gridspec_kw={"width_ratios": widths}, constrained_layout=True, squeeze=False)
     cmap, norm = _time_scale(motion)
-    for ax, (phase, repeats, picks, poses, ((x0, x1), _)) in zip(axes[0], panels):
-        _scene(ax, motion.scenery)
-        for i, p in zip(picks, poses):
-            draw(ax, p, cmap(norm(table["time"][i])), lw=1.2)
-        ax.set_title(phase + (f" ({repeats} steps)" if repeats > 1 else ""), fontsize=8)
-        _frame(ax, (x0, x1), (z0, z1), f"snapshots:{phase}")
-    axes[0, 0].set_ylabel("z (m)")
-    fig.supxlabel("x (m), world frame: every phase at its true position", fontsize=9)
-    _colour_bar(fig, axes[0], cmap, norm)
+    for r, view in enumerate(shown):
+        for ax, (phase, repeats, picks, poses, limits) in zip(axes[r], panels):
+            _scene(ax, motion.scenery, view)
+            for i, p in zip(picks, poses):
+                draw(ax, p, cmap(norm(table["time"][i])), lw=1.2, view=view)
+            if r == 0:
+                ax.set_title(phase + (f" ({repeats} steps)" if repeats > 1 else ""), fontsize=8)
+            _frame(ax, limits[view][0], (z0, z1), _label(shown, view, phase))
+            if len(shown) > 1:
+                ax.set_xlabel(VIEWS[view][2], fontsize=7, labelpad=1)
+        axes[r, 0].set_ylabel(VIEWS[view][3] if len(shown) == 1 else f"{view}\n{VIEWS[view][3]}",
+                              fontsize=8 if len(shown) > 1 else None)
+    fig.supxlabel(_caption(shown, "every phase at its true position"), fontsize=9)
+    _colour_bar(fig, axes.ravel(), cmap, norm)
     title(fig, "snapshots, one panel per phase", motion)
     return fig
 
 
-def _limits(poses, scenery) -> tuple[tuple[float, float], tuple[float, float]]:
-    """x and z limits around every pose and object drawn (floor included), MARGIN wide."""
-    xs = [x for p in poses for x in p.xs()] + [v for s in scenery for v in (s.x, s.x + s.width)]
-    zs = [0.0] + [z for p in poses for z in p.zs()] + [s.z + s.height for s in scenery]
-    return (min(xs) - MARGIN, max(xs) + MARGIN), (min(zs) - MARGIN, max(zs) + MARGIN)
+def _same_scale(limits: dict) -> dict:
+    """The views' limits with one horizontal span (the widest, each view centred on what it shows) and one
+    vertical range: a metre is as long in every view of an instant."""
+    span = max(h1 - h0 for (h0, h1), _ in limits.values())
+    z0, z1 = min(v[0] for _, v in limits.values()), max(v[1] for _, v in limits.values())
+    return {view: ((0.5 * (h0 + h1 - span), 0.5 * (h0 + h1 + span)), (z0, z1)) for view, ((h0, h1), _) in limits.items()}
+
+
+def _limits(poses, scenery, view: str = "sagittal") -> tuple[tuple[float, float], tuple[float, float]]:
+    """Horizontal and vertical limits of ``view`` around every pose and object drawn (floor included),
+    MARGIN wide; the scenery (a table, known in x-z only) counts in the sagittal view."""
+    hs, vs = [], [0.0]
+    for p in poses:
+        h, v = p.extent(view)
+        hs += h
+        vs += v
+    if view == "sagittal":
+        hs += [v for s in scenery for v in (s.x, s.x + s.width)]
+        vs += [s.z + s.height for s in scenery]
+    return (min(hs) - MARGIN, max(hs) + MARGIN), (min(vs) - MARGIN, max(vs) + MARGIN)
 
 
 def _time_scale(motion):
@@ -107,13 +155,14 @@ def _time_scale(motion):
     return time_colormap(), Normalize(0.0, float(motion.table["time"][-1]) or 1.0)
 
 
-def _scene(ax, scenery) -> None:
-    """The floor and the fixed objects (light grey, behind everything)."""
+def _scene(ax, scenery, view: str = "sagittal") -> None:
+    """The floor and the fixed objects (light grey, behind everything); the objects, placed in x-z only,
+    in the sagittal view."""
     from matplotlib.patches import Rectangle
 
     ax.axhspan(-1.0, 0.0, color="0.9", lw=0, zorder=0)
     ax.axhline(0.0, color="0.35", lw=0.9, zorder=1)
-    for item in scenery:
+    for item in (scenery if view == "sagittal" else ()):
         ax.add_patch(Rectangle((item.x, item.z), item.width, item.height, fc="0.82", ec="0.55", lw=0.6, zorder=1))
 
 

@@ -33,7 +33,7 @@ from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import (GYMNAST_MASS_KG, GYMNAST_STATURE_M, STATURE_FRACTIONS, SegmentLengths,
                                                de_leva_table, gymnast_torque)
 from motionspec.skeleton.dh import AxisSpec, DHRow, dh_rows, link_frames
-from motionspec.skeleton.model import (WORLD, Body, DerivedAngle, Foot, Hand, Joint, JointKind, Point, Skeleton,
+from motionspec.skeleton.model import (WORLD, Body, DerivedAngle, Foot, Hand, Head, Joint, JointKind, Point, Skeleton,
                                        SkeletonRoles)
 from motionspec.skeleton.presets.sagittal14 import (CIRCLE_RADIUS, HEEL_BEHIND_ANKLE, MTP_FROM_HEEL, MTP_TORQUE_NM,
                                                     OMPHALION_LEVEL, split_foot)
@@ -438,13 +438,18 @@ def _derived_angles() -> dict[str, DerivedAngle]:
     return out
 
 
+# The head as drawn (as sagittal-14dof's): a sphere under the vertex whose diameter is the vertex-to-chin
+# length, on the line from the suprasternale (shoulder level, the neck's root) to the vertex.
+HEAD = Head("suprasternale", "vertex",
+            (1.0 - STATURE_FRACTIONS["chin_height"]) / (1.0 - STATURE_FRACTIONS["shoulder_height"]))
+
+
 def _roles() -> SkeletonRoles:
-    segments = [("pelvis", "lumbar"), ("lumbar", "thoracic"), ("thoracic", "suprasternale"),
-                ("suprasternale", "vertex")]
+    segments = [("pelvis", "lumbar"), ("lumbar", "thoracic"), ("thoracic", "suprasternale")]  # + head, hands
     feet, hands, sides = [], [], []
     for side, _ in SIDES:
         segments += [("suprasternale", f"shoulder_{side}"), (f"shoulder_{side}", f"elbow_{side}"),
-                     (f"elbow_{side}", f"wrist_{side}"), (f"wrist_{side}", f"grip_{side}"),
+                     (f"elbow_{side}", f"wrist_{side}"),
                      ("pelvis", f"hip_{side}"), (f"hip_{side}", f"knee_{side}"), (f"knee_{side}", f"ankle_{side}"),
                      (f"ankle_{side}", f"heel_{side}"), (f"ankle_{side}", f"ball_{side}"),
                      (f"ball_{side}", f"toe_{side}")]
@@ -452,7 +457,7 @@ def _roles() -> SkeletonRoles:
         bodies = (f"rearfoot_{side}", f"forefoot_{side}")
         feet.append(Foot(label, bodies, (f"heel_{side}", f"ball_{side}", f"toe_{side}"),
                          supports=(support_polygon(side, "rearfoot"), support_polygon(side, "forefoot"))))
-        hands.append(Hand(label, f"hand_{side}", tuple(f"palm{i + 1}_{side}" for i in range(3))))
+        hands.append(Hand(label, f"hand_{side}", tuple(f"palm{i + 1}_{side}" for i in range(3)), wrist=f"wrist_{side}"))
     for name in (*ARM_BODIES, *LEG_BODIES, "shoulder", "elbow", "wrist", "grip", "palm1", "palm2", "palm3", "hip",
                  "knee", "ankle", "heel", "ball", "toe", "c_hip", "c_thigh", "c_knee", "c_shank", "c_ankle",
                  "knee_included", "elbow_included",
@@ -468,7 +473,7 @@ def _roles() -> SkeletonRoles:
         plot_torques=("lumbar_flexion", "shoulder_flexion_r", "hip_flexion_r", "knee_flexion_r"),
         lumbar_joint="lumbar_flexion", lumbar_level=OMPHALION_LEVEL,
         landmark_aliases=(("knuckle", "grip_r"),),
-        postures={name: _both_sides(values) for name, values in REFERENCE_POSTURES_DEG.items()},
+        postures={name: _both_sides(values) for name, values in REFERENCE_POSTURES_DEG.items()}, head=HEAD,
     )
 
 
