@@ -40,7 +40,11 @@ def opensim(task: str, folder: Path, **request):
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     return json.loads(answer.read_text())
 
-PRESETS = [("sagittal-14dof", 1.7546, 71.77, "male"), ("sagittal-5link", 1.616, 51.4, "female")]
+PRESETS = [("sagittal-14dof", 1.7546, 71.77, "male"), ("sagittal-5link", 1.616, 51.4, "female"),
+           ("spatial-40dof", 1.75, 72.0, "male")]
+# every preset with each kind of held load; a level-held load is exported for a planar arm only
+CASES = [(preset, kind) for preset in PRESETS for kind in (None, "rigid", "level")
+         if not (kind == "level" and preset[0] == "spatial-40dof")]
 
 
 def _source(skeleton, load, q, name="motion"):
@@ -55,7 +59,7 @@ def _load(skeleton, kind: str):
     from motionspec.dynamics.loads import LevelLoad, box_load
     from motionspec.dynamics.spatial import Placement
 
-    grip = skeleton.points["grip"]
+    grip = skeleton.points["grip"] if "grip" in skeleton.points else skeleton.points["grip_r"]
     size = (0.24, 0.34, 0.26)
     if kind == "rigid":
         return box_load(10.0, size, grip.body, Placement.from_xyz_rpy(grip.position, (0.0, 0.35, 0.0)))
@@ -92,10 +96,10 @@ def _level_gradient(source) -> np.ndarray:
     return np.array([hinge.angles(sk, q0 + step[:, [i]])[0] - hinge.angles(sk, q0)[0] for i in range(sk.n_dof)])
 
 
-@pytest.mark.parametrize("load_kind", [None, "rigid", "level"])
-@pytest.mark.parametrize("preset", PRESETS, ids=[p[0] for p in PRESETS])
+@pytest.mark.parametrize("preset, load_kind", CASES, ids=[f"{p[0]}-{k}" for p, k in CASES])
 def test_osim_inverse_dynamics_matches_ours(preset, load_kind, tmp_path):
-    """Random states inside the joint ranges: OpenSim's generalized forces equal ours (signs as mapped)."""
+    """Random states inside the joint ranges: OpenSim's generalized forces equal ours (signs as mapped); for
+    spatial-40dof through its CustomJoints (the six-DOF floating base, the hips, shoulders, ...)."""
     from motionspec import Skeleton
     from motionspec.results.export.names import opensim_coordinates
     from motionspec.results.export.osim import write_osim
@@ -226,3 +230,103 @@ def read_source_skeleton(directory):
     from motionspec.results.export.source import read_source
 
     return read_source(directory).skeleton
+
+
+# ------------------------------------------------------------------------------------- the 3D model solved
+@pytest.fixture(scope="module")
+def solved_squat_3d(tmp_path_factory):
+    """specs/squat_3d.yaml (spatial-40dof) solved once, and its .mot, .sto and .osim exports (about a minute)."""
+    from conftest import SPECS
+    from motionspec.pipeline import solve_task
+    from motionspec.results.export import export
+    from motionspec.results.files import prepare_output, write_results
+    from motionspec.spec.loader import load_spec
+
+    spec = SPECS / "squat_3d.yaml"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MOTIONSPEC_CACHE_DIR", str(tmp_path_factory.mktemp("cache")))
+        task = load_spec(spec)
+        outcomes = solve_task(task)
+    out = tmp_path_factory.mktemp("squat_3d") / "squat"
+    prepare_output(out, False, phases=list(task.phases))
+    write_results(out, task, outcomes, 1.0, str(spec))
+    folder = tmp_path_factory.mktemp("opensim_3d")
+    return out, {f: export(out, f, folder / f"squat.{f}") for f in ("mot", "sto", "osim")}
+
+
+FEET_3D = {"r_": "rearfoot_r", "l_": "rearfoot_l"}  # each foot's force (.sto) on its rear foot
+
+
+@pytest.mark.slow
+def test_osim_inverse_dynamics_of_the_solved_3d_squat_matches_ours(solved_squat_3d, tmp_path):
+    """The squat's exact states and its ground reactions (the .sto, one force per foot on its rear foot): OpenSim's
+    generalized forces equal ours through the six-DOF floating base, which needs no residual.  The toe joints
+    are left out: the forefoot's share of a foot's force, which loads them, is on the rear foot here."""
+    from motionspec.results.export.names import opensim_coordinates
+    from motionspec.results.export.source import read_source
+    from motionspec.results.io import read_csv
+
+    out, files = solved_squat_3d
+    source = read_source(out)
+    sk = source.skeleton
+    table = read_csv(out / "phases" / "squat" / "trajectory.csv")
+    samples = range(0, len(table["time"]), 5)
+    states = []
+    for k in samples:
+        q, qd, qdd = (np.array([table[f"{kind}.{d}"][k] for d in sk.dof_names]) for kind in ("q", "qd", "qdd"))
+        states.append({"time": float(table["time"][k]), "values": _values(source, q, qd, qdd)})
+    answer = opensim("inverse_dynamics", tmp_path, model=str(files["osim"]), states=states,
+                     external={"sto": str(files["sto"]), "bodies": FEET_3D})
+    assert set(answer["coordinates"]) == set(sk.dof_names)
+    worst, peak = {}, {}
+    for k, theirs in zip(samples, answer["tau"]):
+        for c in opensim_coordinates(sk):
+            if c.dof.startswith("mtp"):
+                continue
+            ours = c.sign * table[f"tau.{c.dof}"][k]
+            worst[c.dof] = max(worst.get(c.dof, 0.0), abs(theirs[c.model_name] - ours))
+            peak[c.dof] = max(peak.get(c.dof, 0.0), abs(ours))
+    assert peak["knee_flexion_r"] > 20 and peak["hip_flexion_l"] > 5  # a real squat
+    assert max(worst[d] for d in sk.floating_dofs) < 1e-3  # no residual on the base
+    assert max(worst.values()) < 1e-3, {d: f"{v:.2e}" for d, v in worst.items() if v >= 1e-3}
+
+
+@pytest.mark.slow
+def test_inverse_dynamics_tool_on_the_exported_3d_files(solved_squat_3d, tmp_path):
+    """OpenSim's own tool from the .mot and .sto alone (it differentiates the angles by splines): the joint
+    moments follow ours within 1 % of their peaks away from the ends and 5 % everywhere, as in 2D (a joint
+    that carries less than a tenth of the largest moment, like the hip's abduction in a symmetric squat,
+    against the largest: measured 0.05 N m inside, 0.26 N m at an end, of 37 N m at the knee), and the
+    floating base's residual stays under 0.1 % of the weight (measured: 0.55 N, at an end)."""
+    from motionspec.results.io import read_csv
+
+    out, files = solved_squat_3d
+    table = read_csv(out / "phases" / "squat" / "trajectory.csv")
+    result = opensim("id_tool", tmp_path, model=str(files["osim"]), mot=str(files["mot"]), sto=str(files["sto"]),
+                     bodies=FEET_3D, start=float(table["time"][0]), end=float(table["time"][-1]),
+                     results=str(tmp_path))
+    assert np.allclose(result["time"], table["time"])
+    inner = slice(10, len(table["time"]) - 10)
+    largest = max(np.max(np.abs(table[f"tau.{d}"])) for d in ("lumbar_flexion", "hip_flexion_r", "knee_flexion_r"))
+    for dof in ("lumbar_flexion", "hip_flexion_r", "knee_flexion_r", "hip_abduction_l", "ankle_dorsiflexion_l",
+                "shoulder_flexion_r", "pelvis_tz", "pelvis_ty", "pelvis_tilt"):
+        kind = "force" if dof.startswith("pelvis_t") and dof != "pelvis_tilt" else "moment"
+        theirs = np.array(result["columns"][f"{dof}_{kind}"])
+        ours = table[f"tau.{dof}"]
+        if dof.startswith("pelvis"):  # ours has no residual on the base; OpenSim's (from its splines) against the
+            weight = sk_weight(out)  # weight: N, and N m for a lever of 1 m
+            assert np.max(np.abs(ours)) < 1e-6 * weight
+            assert np.max(np.abs(theirs)) < 1e-3 * weight, dof
+            continue
+        peak = np.max(np.abs(ours))
+        scale = peak if peak > 0.1 * largest else largest  # a small moment: the error of the whole body's splines
+        assert np.max(np.abs(theirs[inner] - ours[inner])) < 0.01 * scale, dof
+        assert np.max(np.abs(theirs - ours)) < 0.05 * scale, dof
+
+
+def sk_weight(directory) -> float:
+    """The subject's weight (N) of a results directory."""
+    from motionspec.results.export.source import read_source
+
+    sk = read_source(directory).skeleton
+    return sk.total_mass * sk.gravity

@@ -1,10 +1,12 @@
 """The skeleton (scaled to the subject) and its load as an OpenSim model (``.osim``, OpenSim 4 XML).
 
 Every body of the skeleton becomes an OpenSim ``Body`` with its mass, centre of mass and inertia about the
-centre of mass (the massless bodies of a floating base too); every DOF a ``PinJoint`` (revolute) or a
-``SliderJoint`` (prismatic) between the same bodies, named like the DOF, whose coordinate carries the DOF's
-OpenSim name and sign (``names``).  A pin turns about its frames' z axis and a slider moves along x, so each
-joint's two frames are the DOF's placement turned to put that axis on the DOF's (signed) axis.  The world
+centre of mass, except the massless bodies inside a chain of DOFs; every DOF between two such bodies a
+``PinJoint`` (revolute) or a ``SliderJoint`` (prismatic), named like the DOF, whose coordinate carries the
+DOF's OpenSim name and sign (``names``).  A pin turns about its frames' z axis and a slider moves along x, so
+each joint's two frames are the DOF's placement turned to put that axis on the DOF's (signed) axis.  A chain
+of DOFs through massless bodies (a six-DOF floating base, a three-DOF hip of a DH chain) is one
+``CustomJoint`` with the chain's coordinates in its order (``_custom``).  The world
 placements are turned into OpenSim's ground axes (y up); the bodies keep motionspec's own frames.  Gravity is
 along OpenSim's -y.
 
@@ -168,21 +170,35 @@ def _single(jointset: ET.Element, joint, coordinate) -> None:
 
 
 def _custom(jointset: ET.Element, chain, coordinates) -> None:
-    """A chain through massless bodies (a floating base) as one CustomJoint: OpenSim rejects massless bodies
-    at the end of its tree.  The chain must be translations, then at most one rotation, each about an axis of
-    the first joint's frame (no placement after the first, no offset on a translation)."""
+    """A chain through massless bodies (a floating base, a DH joint of two or three DOFs) as one CustomJoint:
+    OpenSim rejects massless bodies at the end of its tree.
+
+    The chain's motion is a product of exponentials, X(q) = exp(ξ_1 q_1) ... exp(ξ_n q_n) X(0), each twist ξ_k
+    the DOF's axis at q = 0 in the parent body's frame.  A CustomJoint is X = X_PF [R_1(q_1) R_2(q_2) R_3(q_3),
+    Σ t_i(q_i) e_i] X_MC, its rotations about axes of F applied one after the other (body-fixed) and its
+    translations along axes of F: the same product when the translations come first and every rotation axis
+    passes through one point o.  So F is the parent frame moved to o (turned into OpenSim's ground axes on the
+    ground), the axes are the DOFs' axes at q = 0 (signed as the coordinates), and M sits at o in the child.
+    Anything else (a translation after a rotation, rotation axes that miss each other, more than three of a
+    kind) is refused."""
     from motionspec.skeleton.model import WORLD, JointKind
 
     first, last = chain[0], chain[-1]
+    axes, X = [], np.eye(4)  # X: the frame before each DOF's motion, then the child's, at q = 0, in the parent
+    for j in chain:
+        X = X @ j.placement.matrix()
+        axes.append((j, X[:3, :3] @ _unit(j.axis), X[:3, 3].copy()))
+        X = X @ _motion(j, j.offset)
+    slides = [(j, a) for j, a, _ in axes if j.kind is JointKind.PRISMATIC]
+    turns = [(j, a, p) for j, a, p in axes if j.kind is JointKind.REVOLUTE]
     kinds = [j.kind for j in chain]
-    slides = [j for j in chain if j.kind is JointKind.PRISMATIC]
-    turns = [j for j in chain if j.kind is JointKind.REVOLUTE]
-    plain = all(np.allclose(j.placement.matrix(), np.eye(4)) for j in chain[1:])
-    if (kinds != sorted(kinds, key=lambda k: k is JointKind.REVOLUTE) or len(slides) > 3 or len(turns) > 1
-            or not plain or any(j.offset for j in slides)):
+    o = turns[0][2] if turns else np.zeros(3)
+    concurrent = all(np.linalg.norm(np.cross(o - p, a)) < 1e-9 for _, a, p in turns)
+    if (kinds != sorted(kinds, key=lambda k: k is JointKind.REVOLUTE) or len(slides) > 3 or len(turns) > 3
+            or not concurrent):
         raise ExportError(f"the joints {', '.join(j.name for j in chain)} (through massless bodies to "
-                          f"{last.child!r}) are not translations followed by one rotation in one frame; the .osim "
-                          "export cannot write them as one OpenSim CustomJoint yet")
+                          f"{last.child!r}) are not translations followed by rotations about axes through one "
+                          "point; the .osim export cannot write them as one OpenSim CustomJoint")
     name = f"{first.parent}_{last.child}" if first.parent != WORLD else f"ground_{last.child}"
     el = ET.SubElement(jointset, "CustomJoint", name=name)
     ET.SubElement(el, "socket_parent_frame").text = f"{name}_in_{first.parent}"
@@ -191,13 +207,12 @@ def _custom(jointset: ET.Element, chain, coordinates) -> None:
     for j in chain:
         _coordinate(coords, coordinates[j.name].model_name, _limits(j, coordinates[j.name].sign))
     transform = ET.SubElement(el, "SpatialTransform")
-    signed = lambda j: coordinates[j.name].sign * np.asarray(j.axis, dtype=float)  # noqa: E731
-    for prefix, used in (("rotation", turns), ("translation", slides)):
-        axes = _complete([signed(j) for j in used])
-        for i, axis in enumerate(axes):
+    for prefix, used in (("rotation", [(j, a) for j, a, _ in turns]), ("translation", slides)):
+        signed = [coordinates[j.name].sign * a for j, a in used]
+        for i, axis in enumerate(_complete(signed)):
             ta = ET.SubElement(transform, "TransformAxis", name=f"{prefix}{i + 1}")
             if i < len(used):
-                ET.SubElement(ta, "coordinates").text = coordinates[used[i].name].model_name
+                ET.SubElement(ta, "coordinates").text = coordinates[used[i][0].name].model_name
                 ET.SubElement(ta, "axis").text = _vec(axis)
                 ET.SubElement(ET.SubElement(ta, "LinearFunction", name="function"), "coefficients").text = "1 0"
             else:
@@ -205,16 +220,31 @@ def _custom(jointset: ET.Element, chain, coordinates) -> None:
                 ET.SubElement(ta, "axis").text = _vec(axis)
                 ET.SubElement(ET.SubElement(ta, "Constant", name="function"), "value").text = "0"
     frames = ET.SubElement(el, "frames")
-    R, t = np.asarray(first.placement.rotation, dtype=float), np.asarray(first.placement.translation, dtype=float)
+    R, t = np.eye(3), o
     if first.parent == WORLD:
         R, t = TO_OPENSIM @ R, TO_OPENSIM @ t
     _frame(frames, f"{name}_in_{first.parent}", first.parent, t, R)
-    B = np.eye(3)
-    if turns:
-        from scipy.spatial.transform import Rotation
+    R0, t0 = X[:3, :3], X[:3, 3]  # the child's frame at q = 0, in the parent's
+    _frame(frames, f"{name}_in_{last.child}", last.child, R0.T @ (o - t0), R0.T)
 
-        B = Rotation.from_rotvec(-turns[0].offset * np.asarray(turns[0].axis, dtype=float)).as_matrix()
-    _frame(frames, f"{name}_in_{last.child}", last.child, np.zeros(3), B)
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
+def _motion(joint, value: float) -> np.ndarray:
+    """The 4x4 motion of ``joint`` at coordinate ``value`` (a turn about its axis or a slide along it)."""
+    from scipy.spatial.transform import Rotation
+
+    from motionspec.skeleton.model import JointKind
+
+    out = np.eye(4)
+    if joint.kind is JointKind.REVOLUTE:
+        out[:3, :3] = Rotation.from_rotvec(value * _unit(joint.axis)).as_matrix()
+    else:
+        out[:3, 3] = value * _unit(joint.axis)
+    return out
 
 
 def _complete(axes: list[np.ndarray]) -> list[np.ndarray]:
