@@ -237,6 +237,12 @@ def test_the_five_link_preset_plots_png_and_svg(failed_five_link):
     ("sagittal-5link", "hip", "vertex", 0, -1),  # hip extension: the trunk goes back
     ("sagittal-5link", "shoulder", "grip", 0, +1),
     ("sagittal-5link", "elbow", "grip", 0, +1),
+    ("spatial-40dof", "knee_flexion_r", "heel_r", 0, -1),  # the 3D preset's sagittal DOFs: as sagittal-14dof's
+    ("spatial-40dof", "hip_flexion_l", "heel_l", 0, +1),
+    ("spatial-40dof", "lumbar_flexion", "vertex", 0, +1),
+    ("spatial-40dof", "ankle_dorsiflexion_r", "toe_r", 1, +1),
+    ("spatial-40dof", "pelvis_tilt", "vertex", 0, +1),
+    ("spatial-40dof", "elbow_flexion_r", "grip_r", 0, +1),
 ])
 def test_the_declared_sign_conventions_match_the_kinematics(preset, dof, point, axis, direction):
     """What the axis labels print (``roles.signs``) is what a positive coordinate does, from q = 0."""

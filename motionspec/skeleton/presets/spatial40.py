@@ -444,6 +444,21 @@ HEAD = Head("suprasternale", "vertex",
             (1.0 - STATURE_FRACTIONS["chin_height"]) / (1.0 - STATURE_FRACTIONS["shoulder_height"]))
 
 
+# What a positive coordinate (and its torque) means, for the figures' axis labels (the class docstring;
+# tests/test_spatial40.py checks each direction against the kinematics).
+LIMB_SIGNS = {"shoulder_flexion": "flexion", "shoulder_abduction": "abduction",
+              "shoulder_rotation": "internal rotation", "elbow_flexion": "flexion", "pronation": "pronation",
+              "wrist_flexion": "palmar flexion",
+              "wrist_deviation": "radial deviation", "hip_flexion": "flexion", "hip_abduction": "abduction",
+              "hip_rotation": "internal rotation", "knee_flexion": "flexion", "ankle_dorsiflexion": "dorsiflexion",
+              "subtalar_inversion": "inversion", "mtp_extension": "toe extension"}
+SIGNS = {"pelvis_tx": "forward", "pelvis_ty": "to the left", "pelvis_tz": "up", "pelvis_rotation": "yaw to the left",
+         "pelvis_list": "lean to the left", "pelvis_tilt": "forward pitch",
+         **{f"{joint}_{motion}": meaning for joint in SPINE for motion, meaning in
+            (("flexion", "flexion"), ("bending", "bending to the left"), ("rotation", "rotation to the left"))},
+         **{f"{stem}_{side}": meaning for stem, meaning in LIMB_SIGNS.items() for side, _ in SIDES}}
+
+
 def _roles() -> SkeletonRoles:
     segments = [("pelvis", "lumbar"), ("lumbar", "thoracic"), ("thoracic", "suprasternale")]  # + head, hands
     feet, hands, sides = [], [], []
@@ -474,6 +489,7 @@ def _roles() -> SkeletonRoles:
         lumbar_joint="lumbar_flexion", lumbar_level=OMPHALION_LEVEL,
         landmark_aliases=(("knuckle", "grip_r"),),
         postures={name: _both_sides(values) for name, values in REFERENCE_POSTURES_DEG.items()}, head=HEAD,
+        signs=SIGNS,
     )
 
 
