@@ -3,7 +3,8 @@
 * joint_angles     the skeleton's ``plot_angles`` in degrees, sign convention in each axis label
 * joint_torques    its ``plot_torques`` in N m with the joints' strength (effort limits)
 * snapshots        stick figures (segments, head, hands, soles) with the box and the scenery, in true
-                   positions: small multiples for one phase, one panel per phase for a timeline
+                   positions: small multiples for one phase, one panel per phase for a timeline; a
+                   spatial model seen from the right and, in a second row, from the front
 * ground_reaction  each foot's vertical share, stacked; ZMP and centres of pressure against the soles
 
 A figure of a solve that did not converge carries a "NOT CONVERGED" banner.
