@@ -111,12 +111,14 @@ def test_preset_bounds_follow_the_model_signs():
         2 * dof_strength("elbow", **SUBJECT).flexion.peak)
 
 
-def test_subject_strength_percentile_reaches_the_preset():
+@pytest.mark.parametrize("preset", ["sagittal-14dof", "sagittal-5link", "spatial-40dof"])
+def test_subject_strength_percentile_reaches_the_preset(preset):
     """skeleton.subject.strength_z scales every joint's surface: P(z) = P(0) (1 + z cv)."""
     from motionspec.skeleton.model import Skeleton
 
-    weak, strong = (Skeleton.from_preset("sagittal-14dof", stature=1.7, mass=70.0, sex="female", strength_z=z)
+    weak, strong = (Skeleton.from_preset(preset, stature=1.7, mass=70.0, sex="female", strength_z=z)
                     for z in (0.0, 1.05))
+    assert any(j.strength is not None for j in weak.joints)
     for a, b in zip(weak.joints, strong.joints):
         if a.strength is None:
             continue
