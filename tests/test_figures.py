@@ -312,11 +312,11 @@ def _spatial_motion():
     return Motion(None, table, ["move"] * len(s), [("move", 0.0)], summary, sk, load, [])
 
 
-def test_a_spatial_model_is_drawn_from_the_side_and_from_the_front():
-    """spatial-40dof: a row of sagittal (x-z) panels and a row of frontal (y-z) panels of the same instants;
-    in each, the segments end at the world positions of their points projected onto the view's axes, the
-    head touches the vertex, the box is the outline of its corners, and the limits hold exactly what is
-    drawn, one metre as long in both rows."""
+def test_a_spatial_model_is_drawn_from_the_side_from_the_front_and_from_above():
+    """spatial-40dof: rows of sagittal (x-z), frontal (y-z) and top (x-y) panels of the same instants; in
+    each, the segments end at the world positions of their points projected onto the view's axes, the feet's
+    contact polygons are closed through their corners, the head is a sphere touching the vertex, the box is
+    the outline of its corners, and the limits hold exactly what is drawn, one metre as long in every row."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -324,27 +324,26 @@ def test_a_spatial_model_is_drawn_from_the_side_and_from_the_front():
     from matplotlib.patches import Circle, Polygon
 
     from motionspec.results.figures.snapshots import MARGIN, snapshots
-    from motionspec.results.figures.stick import views
+    from motionspec.results.figures.stick import VIEWS, views
 
     motion = _spatial_motion()
     sk = motion.skeleton
-    assert views(sk) == ("sagittal", "frontal")
+    assert views(sk) == ("sagittal", "frontal", "top")
     fig = snapshots(motion)
     try:
         panels = _panels(fig)
         labels = [ax.get_label() for ax in panels]
-        assert len(labels) == 12 and labels[0].startswith("snapshots:sagittal:t=") and labels[6].startswith(
-            "snapshots:frontal:t=")
+        assert len(labels) == 18 and [labels[k].split(":")[1] for k in (0, 6, 12)] == ["sagittal", "frontal", "top"]
         spans, extent = set(), {}
         for ax in panels:
             _, view, when = ax.get_label().split(":")
-            h = {"sagittal": 0, "frontal": 1}[view]
+            h, v, *_ = VIEWS[view]
             i = int(np.argmin(np.abs(motion.table["time"] - float(when.split("=")[1]))))
             q = motion.q(i)
 
             def world(name):
                 p = sk.point_position(name, q) if name in sk.points else sk.kinematics(q).bodies[name].p
-                return np.array([float(p[h]), float(p[2])])
+                return np.array([float(p[h]), float(p[v])])
 
             ends = [np.column_stack([ln.get_xdata(), ln.get_ydata()]) for ln in ax.get_lines()
                     if ln.get_transform() == ax.transData]  # not the floor line
@@ -357,10 +356,10 @@ def test_a_spatial_model_is_drawn_from_the_side_and_from_the_front():
             (head,) = [p for p in ax.patches if isinstance(p, Circle)]  # a sphere touching the vertex, seen
             top, base = (np.asarray(sk.point_position(n, q), dtype=float) for n in ("vertex", sk.roles.head.base))
             centre = top - head.radius * (top - base) / np.linalg.norm(top - base)
-            assert np.allclose(head.center, centre[[h, 2]], atol=1e-9) and 0.05 < head.radius < 0.15
+            assert np.allclose(head.center, centre[[h, v]], atol=1e-9) and 0.05 < head.radius < 0.15
             (box,) = [p for p in ax.patches if isinstance(p, Polygon)]
             kin = sk.kinematics(q)
-            corners = np.array([np.asarray(motion.load.point(kin, tuple(c)), dtype=float)[[h, 2]]
+            corners = np.array([np.asarray(motion.load.point(kin, tuple(c)), dtype=float)[[h, v]]
                                 for c in np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
                                 * np.asarray(motion.load.size) / 2])
             outline = box.get_xy()
@@ -375,12 +374,13 @@ def test_a_spatial_model_is_drawn_from_the_side_and_from_the_front():
             spans.add(round(x1 - x0, 9))
             low, high = extent.setdefault(view, (np.full(2, np.inf), np.full(2, -np.inf)))
             extent[view] = (np.minimum(low, drawn.min(axis=0)), np.maximum(high, drawn.max(axis=0)))
-        assert len(spans) == 1  # the same metres in both views
+        assert len(spans) == 1  # the same metres in every view
         widest = max((high - low)[0] for low, high in extent.values())
         assert spans.pop() == pytest.approx(widest + 2 * MARGIN)  # ... and no more than what is drawn
-        for view, (low, high) in extent.items():  # the heights: the floor (or lower) to the top of the head
-            ax = next(a for a in panels if f":{view}:" in a.get_label())
-            assert ax.get_ylim() == pytest.approx((min(0.0, low[1]) - MARGIN, high[1] + MARGIN))
+        for view, (low, high) in extent.items():  # the heights: the floor (or lower) to the top of the head,
+            ax = next(a for a in panels if f":{view}:" in a.get_label())  # from above: what is drawn
+            floor = min(0.0, low[1]) if view != "top" else low[1]
+            assert ax.get_ylim() == pytest.approx((floor - MARGIN, high[1] + MARGIN))
         frontal = [ax for ax in panels if ":frontal:" in ax.get_label()]
         widths = [ax.get_xlim()[1] - ax.get_xlim()[0] for ax in frontal]
         shoulders = abs(sk.point_position("shoulder_r", motion.q(0))[1] - sk.point_position("shoulder_l",

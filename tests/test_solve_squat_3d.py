@@ -133,8 +133,8 @@ def test_dynamic_strength_compiles_on_the_3d_model_and_holds_on_the_squat(solved
 
 
 def test_snapshots_show_the_squat_from_the_side_and_from_the_front(solved_dir):
-    """The snapshot figure of the solved 3D squat: a sagittal (x-z) and a frontal (y-z) row of the same
-    instants; each foot's contact polygons are drawn through their corners' positions in trajectory.csv."""
+    """The snapshot figure of the solved 3D squat: sagittal (x-z), frontal (y-z) and top (x-y) rows of the
+    same instants; each foot's contact polygons are drawn through their corners' positions in trajectory.csv."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -148,17 +148,17 @@ def test_snapshots_show_the_squat_from_the_side_and_from_the_front(solved_dir):
         panels = [ax for ax in figures["snapshots"].axes if ax.get_label().startswith("snapshots:")
                   and ax.get_label() != "snapshots:time"]
         rows = {view: [ax for ax in panels if ax.get_label().startswith(f"snapshots:{view}:t=")]
-                for view in ("sagittal", "frontal")}
-        assert len(rows["sagittal"]) == len(rows["frontal"]) == 6 and len(panels) == 12
+                for view in ("sagittal", "frontal", "top")}
+        assert [len(r) for r in rows.values()] == [6, 6, 6] and len(panels) == 18
         table, sk = motion.table, motion.skeleton
-        for view, axis in (("sagittal", "x"), ("frontal", "y")):
+        for view, (across, up) in (("sagittal", "xz"), ("frontal", "yz"), ("top", "xy")):
             for ax in rows[view]:
                 i = int(np.argmin(np.abs(table["time"] - float(ax.get_label().split("=")[1]))))
                 lines = [np.column_stack([ln.get_xdata(), ln.get_ydata()]) for ln in ax.get_lines()
                          if ln.get_transform() == ax.transData]
                 for foot in sk.roles.feet:
                     for support in foot.supports:
-                        corners = np.array([[table[f"{p}.{axis}"][i], table[f"{p}.z"][i]] for p in support])
+                        corners = np.array([[table[f"{p}.{across}"][i], table[f"{p}.{up}"][i]] for p in support])
                         assert any(len(e) == len(support) + 1 and np.allclose(e[:-1], corners, atol=1e-6)
                                    for e in lines), (view, support)
                         x0, x1 = ax.get_xlim()

@@ -4,7 +4,7 @@
 * joint_torques    its ``plot_torques`` in N m with the joints' strength (effort limits)
 * snapshots        stick figures (segments, head, hands, soles) with the box and the scenery, in true
                    positions: small multiples for one phase, one panel per phase for a timeline; a
-                   spatial model seen from the right and, in a second row, from the front
+                   spatial model seen from the right, from the front and from above (one row each)
 * ground_reaction  each foot's vertical share, stacked; ZMP and centres of pressure against the soles
 
 A figure of a solve that did not converge carries a "NOT CONVERGED" banner.

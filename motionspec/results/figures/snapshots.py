@@ -9,12 +9,13 @@
   the z scale and are as wide as their x extent, so the metres agree.
 
 A planar model is seen from its right (the sagittal view, x-z); a spatial one
-(``stick.views``) gets a second row of the same instants seen from the front
-(the frontal view, y-z, the subject's left on the right), with the same z
-limits.  The fixed objects the constraints declare (a table) are drawn where
-they are in the world, the floor at z = 0.  Each panel is named
-``snapshots:<what>`` (``Axes.get_label``; ``snapshots:<view>:<what>`` with two
-views) and the colour bar ``snapshots:time``.
+(``stick.views``) gets rows of the same instants seen from the front (the
+frontal view, y-z, the subject's left on the right, with the sagittal row's z
+limits) and from above (the top view, x-y), every row with the same
+horizontal span.  The fixed objects the constraints declare (a table) are
+drawn where they are in the world, the floor at z = 0.  Each panel is named
+``snapshots:<what>`` (``Axes.get_label``; ``snapshots:<view>:<what>`` with
+several views) and the colour bar ``snapshots:time``.
 """
 
 from __future__ import annotations
@@ -28,9 +29,8 @@ SMALL_MULTIPLES = 6  # instants of a one-phase motion: 0, 20, ... 100 %
 PER_SLOT = 4  # instants of each slot of a timeline (its end is the next slot's start)
 MARGIN = 0.06  # m around what is drawn
 MAX_HEIGHT = 4.0  # inches: a timeline that covers little ground gets a narrower figure, not a taller one
-VIEW_NAMES = {"sagittal": "sagittal view (seen from the right, x forward)",
-              "frontal": "frontal view (seen from the front, y to the subject's left)",
-              "top": "top view (seen from above)"}
+VIEW_NAMES = {"sagittal": "sagittal (from the right)", "frontal": "frontal (from the front, y to the subject's left)",
+              "top": "top (from above)"}
 
 
 def snapshots(motion):
@@ -44,7 +44,7 @@ def _caption(shown: tuple[str, ...], where: str) -> str:
     """What the horizontal axes are (one view), or which row is which view (two, on a line of their own)."""
     if len(shown) == 1:
         return f"x (m), world frame: {where}"
-    return "; ".join(f"row {r + 1}: {VIEW_NAMES[v]}" for r, v in enumerate(shown)) + f"\nworld frame: {where}"
+    return "rows: " + ", ".join(VIEW_NAMES[v] for v in shown) + f"\nworld frame: {where}"
 
 
 def _label(shown: tuple[str, ...], view: str, what: str) -> str:
@@ -60,7 +60,8 @@ def _small_multiples(motion):
     poses = [pose(motion, i) for i in rows]
     limits = _same_scale({view: _limits(poses, motion.scenery, view) for view in shown})
     width = FIGURE_WIDTH / len(rows)
-    heights = [max(1.5, width * (z1 - z0) / (h1 - h0)) for (h0, h1), (z0, z1) in limits.values()]
+    least = 1.5 if len(shown) == 1 else 0.6  # inches
+    heights = [max(least, width * (z1 - z0) / (h1 - h0)) for (h0, h1), (z0, z1) in limits.values()]
     fig, axes = plt.subplots(len(shown), len(rows), figsize=(FIGURE_WIDTH + 0.7, sum(heights) + 0.9),
                              sharey="row", constrained_layout=True, squeeze=False,
                              gridspec_kw={"height_ratios": heights})
@@ -101,13 +102,15 @@ def _per_phase(motion):
         poses = [pose(motion, i) for i in picks]
         panels.append((phase, len(own), picks, poses,
                        _same_scale({view: _limits(poses, scenery, view) for view in shown})))
-    z0 = min(lim[v][1][0] for *_, lim in panels for v in shown)
-    z1 = max(lim[v][1][1] for *_, lim in panels for v in shown)
+    vertical = {v: (min(lim[v][1][0] for *_, lim in panels), max(lim[v][1][1] for *_, lim in panels)) for v in shown}
+    z0, z1 = vertical["sagittal"]
     widths = [lim["sagittal"][0][1] - lim["sagittal"][0][0] for *_, lim in panels]
-    inches = min(MAX_HEIGHT, FIGURE_WIDTH * (z1 - z0) / sum(widths))  # the panels' height, metres to scale
+    inches = min(MAX_HEIGHT, FIGURE_WIDTH * (z1 - z0) / sum(widths))  # the sagittal row's height, metres to scale
     width = inches * sum(widths) / (z1 - z0)
-    fig, axes = plt.subplots(len(shown), len(panels), figsize=(width + 0.9, len(shown) * inches + 1.1), sharey=True,
-                             gridspec_kw={"width_ratios": widths}, constrained_layout=True, squeeze=False)
+    heights = [inches * (v1 - v0) / (z1 - z0) for v0, v1 in vertical.values()]
+    fig, axes = plt.subplots(len(shown), len(panels), figsize=(width + 0.9, sum(heights) + 1.1), sharey="row",
+                             gridspec_kw={"width_ratios": widths, "height_ratios": heights}, constrained_layout=True,
+                             squeeze=False)
     cmap, norm = _time_scale(motion)
     for r, view in enumerate(shown):
         for ax, (phase, repeats, picks, poses, limits) in zip(axes[r], panels):
@@ -116,7 +119,7 @@ def _per_phase(motion):
                 draw(ax, p, cmap(norm(table["time"][i])), lw=1.2, view=view)
             if r == 0:
                 ax.set_title(phase + (f" ({repeats} steps)" if repeats > 1 else ""), fontsize=8)
-            _frame(ax, limits[view][0], (z0, z1), _label(shown, view, phase))
+            _frame(ax, limits[view][0], vertical[view], _label(shown, view, phase))
             if len(shown) > 1:
                 ax.set_xlabel(VIEWS[view][2], fontsize=7, labelpad=1)
         axes[r, 0].set_ylabel(VIEWS[view][3] if len(shown) == 1 else f"{view}\n{VIEWS[view][3]}",
@@ -129,16 +132,19 @@ def _per_phase(motion):
 
 def _same_scale(limits: dict) -> dict:
     """The views' limits with one horizontal span (the widest, each view centred on what it shows) and one
-    vertical range: a metre is as long in every view of an instant."""
+    vertical range for the views that stand on the floor (z up; the top view keeps its own): a metre is as
+    long in every view of an instant."""
     span = max(h1 - h0 for (h0, h1), _ in limits.values())
-    z0, z1 = min(v[0] for _, v in limits.values()), max(v[1] for _, v in limits.values())
-    return {view: ((0.5 * (h0 + h1 - span), 0.5 * (h0 + h1 + span)), (z0, z1)) for view, ((h0, h1), _) in limits.items()}
+    upright = [v for view, (_, v) in limits.items() if VIEWS[view][1] == 2]
+    z = (min(v[0] for v in upright), max(v[1] for v in upright)) if upright else None
+    return {view: ((0.5 * (h0 + h1 - span), 0.5 * (h0 + h1 + span)), z if VIEWS[view][1] == 2 else v)
+            for view, ((h0, h1), v) in limits.items()}
 
 
 def _limits(poses, scenery, view: str = "sagittal") -> tuple[tuple[float, float], tuple[float, float]]:
     """Horizontal and vertical limits of ``view`` around every pose and object drawn (floor included),
     MARGIN wide; the scenery (a table, known in x-z only) counts in the sagittal view."""
-    hs, vs = [], [0.0]
+    hs, vs = [], [0.0] if VIEWS[view][1] == 2 else []  # the floor, in a view with z up
     for p in poses:
         h, v = p.extent(view)
         hs += h
@@ -156,10 +162,12 @@ def _time_scale(motion):
 
 
 def _scene(ax, scenery, view: str = "sagittal") -> None:
-    """The floor and the fixed objects (light grey, behind everything); the objects, placed in x-z only,
-    in the sagittal view."""
+    """The floor (in a view with z up) and the fixed objects (light grey, behind everything); the objects,
+    placed in x-z only, in the sagittal view."""
     from matplotlib.patches import Rectangle
 
+    if VIEWS[view][1] != 2:
+        return
     ax.axhspan(-1.0, 0.0, color="0.9", lw=0, zorder=0)
     ax.axhline(0.0, color="0.35", lw=0.9, zorder=1)
     for item in (scenery if view == "sagittal" else ()):

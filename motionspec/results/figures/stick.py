@@ -15,8 +15,8 @@ a projection drops one world coordinate and scales nothing.  In the
 sagittal view the far side (the left names of ``roles.mirror_names``) is
 drawn paler; the load is behind the body and the hands in front of it.
 ``views(skeleton)`` is what the snapshots show: the sagittal view alone for
-a model that moves in the x-z plane only, the sagittal and frontal views
-for a spatial one.
+a model that moves in the x-z plane only, the sagittal, frontal and top
+views for a spatial one.
 """
 
 from __future__ import annotations
@@ -60,13 +60,13 @@ class Pose:
 
 def views(skeleton) -> tuple[str, ...]:
     """('sagittal',) for a model whose joints all move in the x-z plane (revolute axes along y, slides
-    across it, at q = 0), ('sagittal', 'frontal') otherwise."""
+    across it, at q = 0), ('sagittal', 'frontal', 'top') otherwise."""
     kin = skeleton.kinematics(np.zeros(skeleton.n_dof))
     for joint in skeleton.joints:
         axis = np.asarray(kin.axes[joint.name], dtype=float).ravel()
         revolute = joint.kind.name == "REVOLUTE"
         if (revolute and abs(abs(axis[1]) - 1.0) > 1e-9) or (not revolute and abs(axis[1]) > 1e-9):
-            return ("sagittal", "frontal")
+            return ("sagittal", "frontal", "top")
     return ("sagittal",)
 
 
