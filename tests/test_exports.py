@@ -319,3 +319,20 @@ def test_a_sample_repeated_at_a_seam_is_exported_once():
     kept = _increasing(table)
     assert list(kept["time"]) == [0.0, 0.1, 0.2, 0.3] and list(kept["q.x"]) == [0, 1, 3, 5]
     assert list(kept["phase"]) == ["a", "a", "b", "b"]
+
+
+def test_osim_of_a_box_between_two_hands_is_refused_with_what_to_do_instead():
+    """A spatial-40dof model exports (its DH chains and six-DOF base as CustomJoints); a box held between both
+    hands would close a loop in OpenSim: a located export error naming the formats that work, not a crash."""
+    from test_two_hand_load import two_hand_box
+
+    from motionspec import Skeleton
+    from motionspec.results.export import ExportError
+    from motionspec.results.export.osim import osim_text
+    from motionspec.results.export.source import ExportSource
+
+    sk = Skeleton.from_preset("spatial-40dof", stature=1.75, mass=72.0, sex="male")
+    table = {"time": np.zeros(1), **{f"q.{d}": np.zeros(1) for d in sk.dof_names}}
+    assert "<CustomJoint name=\"ground_pelvis\">" in osim_text(ExportSource("squat", sk, None, table))
+    with pytest.raises(ExportError, match="between two hands.*'mjcf' or 'glb'"):
+        osim_text(ExportSource("lift", sk, two_hand_box(sk), table))

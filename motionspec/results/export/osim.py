@@ -260,10 +260,17 @@ def _complete(axes: list[np.ndarray]) -> list[np.ndarray]:
 
 
 def _add_load(bodyset: ET.Element, jointset: ET.Element, source: ExportSource) -> None:
-    from motionspec.dynamics.loads import LevelLoad
+    from motionspec.dynamics.loads import LevelLoad, RigidLoad
     from motionspec.skeleton.poses import level_hinge
 
     load = source.load
+    if not isinstance(load, (LevelLoad, RigidLoad)):
+        what = type(load).__name__
+        if hasattr(load, "bodies"):
+            what = f"held between two hands ({', '.join(load.bodies)}): in OpenSim that closes a loop through both arms"
+        raise ExportError(f"the load {load.name!r} is {what}, which the .osim export does not write (it writes a "
+                          "load welded to one hand or held level by one planar arm); export 'mjcf' or 'glb' to see "
+                          "the motion with its box, or 'mot' and 'sto' for the joint angles and ground reactions")
     mass = float(load.mass)
     inertia = [[float(x) for x in row] for row in load.inertia]
     if isinstance(load, LevelLoad):

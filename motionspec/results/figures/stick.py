@@ -13,10 +13,10 @@ the subject's right), ``frontal`` (y-z, seen from the front: the subject's
 left on the right) or ``top`` (x-y, seen from above).  Positions are true:
 a projection drops one world coordinate and scales nothing.  In the
 sagittal view the far side (the left names of ``roles.mirror_names``) is
-drawn paler; the load is behind the body and the hands in front of it.
-``views(skeleton)`` is what the snapshots show: the sagittal view alone for
-a model that moves in the x-z plane only, the sagittal, frontal and top
-views for a spatial one.
+drawn paler; the load is behind the body (before it in the frontal view)
+and the hands in front of it.  ``views(skeleton)`` is what the snapshots
+show: the sagittal view alone for a model that moves in the x-z plane only,
+the sagittal, frontal and top views for a spatial one.
 """
 
 from __future__ import annotations
@@ -157,8 +157,8 @@ def outline(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
 
 
 def draw(ax, p: Pose, colour, lw: float = 1.5, view: str = "sagittal") -> None:
-    """Put a pose on ``ax`` in ``view``: load (behind), far side (pale, sagittal view), near side, head,
-    hands (thick, in front)."""
+    """Put a pose on ``ax`` in ``view``: load (behind; in the frontal view before the body), far side (pale,
+    sagittal view), near side, head, hands (thick, in front)."""
     from matplotlib.patches import Circle, Polygon
 
     h, v, *_ = VIEWS[view]
@@ -169,9 +169,9 @@ def draw(ax, p: Pose, colour, lw: float = 1.5, view: str = "sagittal") -> None:
     def pale(far):
         return 0.45 if far and view == "sagittal" else 1.0
 
-    if p.load:
+    if p.load:  # held in front: behind the body seen from the side or from above, before it from the front
         ax.add_patch(Polygon(outline([flat(c) for c in p.load]), closed=True, fc=(*colour[:3], 0.10), ec=colour,
-                             lw=0.9 * lw, zorder=2))
+                             lw=0.9 * lw, zorder=5 if view == "frontal" else 2))
     for a, b, far in p.segments:
         ax.plot([a[h], b[h]], [a[v], b[v]], color=colour, lw=lw, alpha=pale(far), zorder=3 if pale(far) < 1 else 4,
                 solid_capstyle="round")
