@@ -23,13 +23,13 @@ phases:
     constraints:
       - name: joint_limits
       - name: torque_limits
-      - name: foot_contact            # the feet stay where they stand (antero-posterior position of the heels)
-        params:
+      - name: foot_contact            # the feet stay where they stand (the heels' forward and lateral positions;
+        params:                       # without y the feet slide apart)
           targets:
-            - {point: heel_lateral_r, x: heel_lateral_r_x}
-            - {point: heel_medial_r, x: heel_medial_r_x}
-            - {point: heel_lateral_l, x: heel_lateral_l_x}
-            - {point: heel_medial_l, x: heel_medial_l_x}
+            - {point: heel_lateral_r, x: heel_lateral_r_x, y: heel_lateral_r_y}
+            - {point: heel_medial_r, x: heel_medial_r_x, y: heel_medial_r_y}
+            - {point: heel_lateral_l, x: heel_lateral_l_x, y: heel_lateral_l_y}
+            - {point: heel_medial_l, x: heel_medial_l_x, y: heel_medial_l_y}
       - name: posture                 # quiet standing: the preset's reference pose, hip centre at its standing height
         params:                       # (every DOF given, so the initial guess needs no placement of free DOFs)
           at: start

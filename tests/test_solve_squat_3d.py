@@ -97,6 +97,20 @@ def test_no_net_vertical_impulse_and_a_symmetric_motion(solved):
     assert np.abs(table["q.pelvis_ty"]).max() < 1e-6
 
 
+def test_the_feet_stay_where_they_stand(solved):
+    """Flat and still: every sole corner of both feet within a few millimetres of its standing position
+    (forward, sideways and height) over the whole squat, between the nodes too."""
+    from motionspec.skeleton.landmarks import point_positions, standing_pose
+
+    _, table, sk = solved
+    standing = point_positions(sk, standing_pose(sk))
+    for side in ("r", "l"):
+        for name in (f"heel_lateral_{side}", f"heel_medial_{side}", f"ball_lateral_{side}", f"ball_medial_{side}"):
+            for i, axis in enumerate("xyz"):
+                drift = np.abs(np.asarray(table[f"{name}.{axis}"]) - standing[name][i]).max()
+                assert drift < 0.01, (name, axis, drift)
+
+
 def test_dynamic_strength_compiles_on_the_3d_model_and_holds_on_the_squat(solved):
     """spatial-40dof's dynamic strength (skeleton.strength): the ``dynamic_strength`` rows compile on the
     squat task and equal (tau - S) / P evaluated from the motion at the nodes; on the solved squat every

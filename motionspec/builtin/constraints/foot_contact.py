@@ -12,6 +12,8 @@ class Target(PluginParams):
     point: str = Field(description="A skeleton point of kind 'contact' (e.g. heel_r).")
     x: Length = Field(description="Required antero-posterior position (m).")
     z: Length = Field(0.0, description="Required height (m); 0 is the floor.")
+    y: Length | None = Field(None, description="Required medio-lateral position (m; a 3D model: without it the "
+                             "foot may slide sideways); default: free.")
 
 
 class FootContact(ConstraintTerm):
@@ -40,3 +42,5 @@ class FootContact(ConstraintTerm):
                 p = ctx.point(k, target.point).p
                 yield Row(f"{target.point}.x@{k}", p[0], target.x - tol, target.x + tol, s=ctx.s[k])
                 yield Row(f"{target.point}.z@{k}", p[2], target.z - tol, target.z + tol, s=ctx.s[k])
+                if target.y is not None:
+                    yield Row(f"{target.point}.y@{k}", p[1], target.y - tol, target.y + tol, s=ctx.s[k])
