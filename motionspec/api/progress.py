@@ -117,6 +117,31 @@ class ConsoleProgress:
         for line in ergonomics_lines(block):
             self.out.print(line, markup=False, highlight=False)
 
+    def report_analysis(self, summary_path) -> None:
+        """What the spec's ``analysis:`` step did (``summary.json`` ``analysis``): a line per analysis; a failed
+        or skipped one as a warning on stderr even when quiet (the solve's results are kept either way)."""
+        import json
+
+        try:
+            block = json.loads(Path(summary_path).read_text(encoding="utf-8")).get("analysis") or {}
+        except (OSError, ValueError, AttributeError):
+            return
+        for name, entry in block.items():
+            if not isinstance(entry, dict):
+                continue
+            if entry.get("status") == "ok":
+                if not self.quiet:
+                    bad = entry.get("infeasible_frames", 0)
+                    self.out.print(f"analysis {name}: {entry.get('frames')} frames of {entry.get('motion')} -> "
+                                   f"{', '.join(entry.get('files', []))}"
+                                   + (f"; contact cannot carry the motion at {bad} frames (flagged)" if bad else ""),
+                                   markup=False, highlight=False)
+                continue
+            from rich.console import Console
+
+            Console(stderr=True, highlight=False, soft_wrap=True).print(f"warning: analysis {name} {entry.get('status')}: {entry.get('error')}; the solve's "
+                                "results are kept (summary.json 'analysis')", style="yellow", markup=False)
+
 
 def ergonomics_lines(block: dict) -> list[str]:
     """The console's summary of a task's ``ergonomics`` block, one line per index."""

@@ -144,12 +144,21 @@ def solve_loaded(task, out: str | Path | None = None, *, source: str | None = No
     except BaseException:
         release_output(out)
         raise
-    write_results(out, task, outcomes, time.perf_counter() - started, source, stitched)
+    write_results(out, task, outcomes, time.perf_counter() - started, source, stitched, _analyses(task))
     result = Result(out, verify_results(out), keep=keep)
     if interrupted is not None:
         interrupted.written = result
         raise interrupted
     return result
+
+
+def _analyses(task):
+    """The analysis step of the spec's ``analysis:`` section (``motion.analysis.run_analyses``), or None."""
+    if task.analysis is None or task.analysis.grf is None:
+        return None
+    from motionspec.motion.analysis import run_analyses
+
+    return run_analyses
 
 
 def _check_phases(names: Sequence[str], task) -> None:

@@ -168,6 +168,7 @@ def solve(
         interrupted, result = exc, exc.written
     progress.report_checks(result.directory / "summary.json")
     progress.report_ergonomics(result.directory / "summary.json")
+    progress.report_analysis(result.directory / "summary.json")
     console().print(f"results written to {out}/ (summary.json, phases/*/trajectory.csv)")
     if interrupted is not None:
         _report_interrupt(interrupted, phase or list(task.phases))

@@ -13,6 +13,7 @@ from typing import Annotated, Optional
 import typer
 
 from motionspec.cli.output import console, handle_errors
+from motionspec.errors import MotionspecError
 
 
 def _windows(values: list[str]) -> tuple[tuple[float, float], ...] | str:
@@ -83,7 +84,6 @@ def grf(
     estimated from a motion (paper 004); frames contact cannot carry are flagged, never zeroed."""
     import time
 
-    from motionspec.errors import MotionspecError
     from motionspec.motion.filtering import FilterOptions
     from motionspec.motion.forceplates import compare
     from motionspec.motion.grf import GrfOptions, estimate_grf
@@ -164,7 +164,6 @@ def grf(
 
 def _detected_windows(skeleton, moved, load_spec) -> tuple[tuple[tuple[float, float], ...], dict]:
     """The transfer windows detected from the hand-load distance (``motion.phases``), and their summary."""
-    from motionspec.errors import MotionspecError
     from motionspec.motion.phases import TRANSFER, phases_of_recording
 
     if load_spec is None:
@@ -178,8 +177,21 @@ def _detected_windows(skeleton, moved, load_spec) -> tuple[tuple[tuple[float, fl
 
 
 def _default_output(motion: Path, spec_found: Path | None) -> Path:
+    """``MOTION/grf`` for a results directory; ``MOTION/grf-2``, ``-3`` ... when its ``grf/`` was written by the
+    solve's analysis step (listed in the manifest: rewriting it would make the directory fail its check)."""
     from motionspec.results.files import default_output
+    from motionspec.results.manifest import MANIFEST_KEY, load_summary
 
-    if spec_found is not None:
-        return spec_found.parent / "grf"
-    return default_output(f"{motion.stem}-grf")
+    if spec_found is None:
+        return default_output(f"{motion.stem}-grf")
+    root = spec_found.parent
+    try:
+        listed = load_summary(root).get(MANIFEST_KEY) or {}
+    except MotionspecError:
+        listed = {}
+    if not any(str(name).startswith("grf/") for name in listed):
+        return root / "grf"
+    n = 2
+    while (root / f"grf-{n}").exists():
+        n += 1
+    return root / f"grf-{n}"

@@ -11,6 +11,9 @@ OUT/phases/<phase>/constraints.csv   every constraint row at the solution: value
 OUT/phases/<phase>/solution.json     the design vector by name (reusable as an initial guess)
 OUT/phases/<phase>/iterations.csv    solver history: iteration, objective, primal infeasibility
 OUT/phases/<phase>/ergonomics.csv    time, lumbar moment/compression/shear, percent of strength per joint
+OUT/grf/                             with the spec's ``analysis: {grf: ...}``: ground reactions estimated from
+                                     the motion (grf.csv, grf.json, grf.png; motion.analysis), summary
+                                     ``analysis``
 
 How a directory is written, so that a reader never sees half of one:
 
@@ -357,8 +360,11 @@ def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str,
 
 
 def write_results(out: Path, task, outcomes: list[PhaseOutcome], total_time: float, spec_path: str | None,
-                  stitched=None) -> None:
+                  stitched=None, analyses=None) -> None:
     """Write the results into a new sibling directory and swap it in for ``out`` (see the module docstring).
+
+    ``analyses``: ``motion.analysis.run_analyses`` (passed in by the caller: this layer does not import the
+    motion layer) when the spec requests analyses of the solved motion; see ``write_contents``.
 
     ``OutputError`` (exit 2) if the disk refuses (``out`` is then left as it was); the lock is released.
     """
@@ -369,7 +375,7 @@ def write_results(out: Path, task, outcomes: list[PhaseOutcome], total_time: flo
         _make_parent(out)
         staging = _sibling(out, "new")
         staging.mkdir()
-        write_contents(staging, task, outcomes, total_time, spec_path, stitched)
+        write_contents(staging, task, outcomes, total_time, spec_path, stitched, analyses)
         _swap_in(staging, out)
         staging = None
     except OSError as exc:
@@ -396,8 +402,12 @@ def _subject_summary(task) -> dict:
 
 
 def write_contents(directory: Path, task, outcomes: list[PhaseOutcome], total_time: float,
-                   spec_path: str | None, stitched=None) -> None:
-    """Every result file into ``directory``; ``summary.json`` with the manifest last."""
+                   spec_path: str | None, stitched=None, analyses=None) -> None:
+    """Every result file into ``directory``; ``summary.json`` with the manifest last.
+
+    ``analyses(directory, task, stitched, phases, status) -> dict``, if given, runs after every other file is
+    written and before the manifest, so what it writes (``grf/``) is listed; its dict is ``summary["analysis"]``.
+    """
     from motionspec import __version__
 
     summary = {
@@ -421,6 +431,9 @@ def write_contents(directory: Path, task, outcomes: list[PhaseOutcome], total_ti
         write_phase(directory / "phases" / outcome.name, outcome)
     add_checks(summary, task, outcomes, stitched)  # plausibility, per phase and for the motion
     add_ergonomics(summary, task, outcomes, directory)  # NIOSH, lumbar load, strength; phases/*/ergonomics.csv
+    if analyses is not None:  # e.g. ground reactions from the motion (motion.analysis): grf/
+        summary["analysis"] = analyses(directory, task, stitched is not None, [o.name for o in outcomes],
+                                       summary["status"])
     summary[MANIFEST_KEY] = build_manifest(directory)
     write_json(directory / SUMMARY, summary)
 

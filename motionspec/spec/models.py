@@ -26,7 +26,7 @@ from pydantic import (
 )
 
 from motionspec.skeleton.subject import Subject
-from motionspec.units import Angle, AngularAcceleration, Frequency, Length, Mass, SpecPath, Time
+from motionspec.units import Angle, AngularAcceleration, Frequency, Length, Mass, SpecPath, Time, Velocity
 
 NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_\-]*$"
 
@@ -806,6 +806,46 @@ class ErgonomicsSpec(Strict):
                                    "the lumbar joint.")
 
 
+# -------------------------------------------------------------------------------- analysis
+class GrfAnalysisSpec(Strict):
+    """Ground reactions estimated from the solved motion after the solve, as ``motionspec grf OUT`` does
+    (paper 004; docs/grf.md): ``OUT/grf/`` (grf.csv, grf.json, grf.png), listed in the manifest.
+
+    The options are the command's, with its names and defaults.  A failed estimation keeps the solve's
+    results (``summary.json`` ``analysis.grf.status`` is ``failed``, with the reason) and the exit code.
+    """
+
+    cutoff: Frequency | None = Field(None, ge=0, le=1000, description="Low-pass cut-off (Hz) before "
+                                     "differentiating; 0: differentiate unfiltered; default: the solve's own exact "
+                                     "spline derivatives.")
+    order: int = Field(4, ge=1, le=10, description="Butterworth order (applied forwards and backwards).")
+    height: Length = Field(0.02, gt=0, le=1, description="A contact point carries force within this height of "
+                           "the floor (m).")
+    speed: Velocity = Field(0.8, gt=0, le=100, description="... and when slower than this (m/s).")
+    cap: float = Field(0.4, gt=0, le=100, description="Largest normal force of one point (body weights).")
+    friction: float = Field(0.5, gt=0, le=10, description="Coulomb friction coefficient.")
+    cone: bool = Field(False, description="Friction as the exact cone (second-order cone) instead of the pyramid.")
+    hold: list[tuple[Time, Time]] | None = Field(None, description="[start, end] windows (s, on the stitched "
+                                                  "time line) while the load is held; default: the whole motion.")
+    no_load: bool = Field(False, description="Ignore the spec's load.")
+    no_plot: bool = Field(False, description="Do not draw grf.png.")
+
+    @field_validator("hold")
+    @classmethod
+    def _ordered_windows(cls, v):
+        for start, end in v or ():
+            if not start <= end:
+                raise ValueError(f"a holding window must end after it starts, got [{start:g}, {end:g}] s")
+        return v
+
+
+class AnalysisSpec(Strict):
+    """Analyses run on the solved motion after 'motionspec solve' (docs/grf.md, 'After a solve')."""
+
+    grf: GrfAnalysisSpec | None = Field(None, description="Ground reactions, hand loads and joint moments "
+                                        "estimated from the motion (paper 004), written to OUT/grf/.")
+
+
 # -------------------------------------------------------------------------------- task
 class TaskSpec(Strict):
     """A complete task: who moves (skeleton), what they hold (load), the phases and how they chain."""
@@ -832,6 +872,8 @@ class TaskSpec(Strict):
     ergonomics: ErgonomicsSpec | None = Field(None, description="Task inputs of the ergonomic indices (NIOSH "
                                               "lifting equation, lumbar load); omitted: the defaults, reported "
                                               "as such in summary.json.")
+    analysis: AnalysisSpec | None = Field(None, description="Analyses of the solved motion that 'solve' runs "
+                                          "after writing it (ground reactions from the motion: 'grf').")
 
     def objective_of(self, phase: str) -> ObjectiveSpec:
         """The phase's own objective if it sets one, else the task-level one."""
