@@ -1,8 +1,8 @@
 """Joint angles from marker trajectories: inverse kinematics frame by frame on the skeleton's marker set.
 
-The marker set is the skeleton's points of kind ``marker`` (defined by the
-preset from the subject's segment lengths, so it scales with the subject;
-``skeleton.presets``).  At each frame the coordinates q minimize
+The marker set is the points ``SkeletonRoles.marker_set`` names, or without
+one the skeleton's points of kind ``marker`` (defined by the preset from the
+subject's segment lengths, so it scales with the subject; ``skeleton.presets``).  At each frame the coordinates q minimize
 
     sum_markers || p_i(q) - m_i ||^2
 
@@ -86,8 +86,9 @@ class IkResult:
 
 
 def marker_names(skeleton) -> list[str]:
-    """The skeleton's marker set: its points of kind ``marker``, in declaration order."""
-    return [p.name for p in skeleton.points_of_kind(MARKER)]
+    """The skeleton's marker set: ``SkeletonRoles.marker_set`` if it names one, else its points of kind
+    ``marker``, in declaration order."""
+    return list(skeleton.roles.marker_set) or [p.name for p in skeleton.points_of_kind(MARKER)]
 
 
 def fitted_axes(skeleton) -> list[int]:
@@ -141,7 +142,7 @@ def check_markers(skeleton, labels, source: str, options: IkOptions | None = Non
     names = marker_names(skeleton)
     if not names:
         raise IkError(f"skeleton {skeleton.name!r} defines no markers (points of kind 'marker'), so marker "
-                      "trajectories cannot be fitted; use a preset with a marker set (sagittal-14dof)")
+                      "trajectories cannot be fitted; use a preset with a marker set (sagittal-14dof, spatial-40dof)")
     mapping = dict(options.labels)
     unknown = sorted(set(mapping) - set(names))
     if unknown:
@@ -177,7 +178,8 @@ def _check_determined(skeleton, used: list[str]) -> None:
     from motionspec.skeleton.landmarks import standing_pose
 
     model = MarkerModel(skeleton, used)
-    moved = [i for i, d in enumerate(skeleton.dof_names) if d not in set(unobserved(skeleton, used))]
+    held = set(unobserved(skeleton, used))  # once: a MarkerModel per DOF cost 10 s on spatial-40dof
+    moved = [i for i, d in enumerate(skeleton.dof_names) if d not in held]
     for q in (standing_pose(skeleton), standing_pose(skeleton) + 0.3):
         J = model.jacobian(q)[:, moved]
         s = np.linalg.svd(J, compute_uv=False)
@@ -275,8 +277,8 @@ def _starts(skeleton, model: MarkerModel, frame: np.ndarray, seen: np.ndarray) -
             shift[model.axes] = (frame[seen] - model.positions(q)[seen]).mean(axis=0)
             for dof in skeleton.roles.floating_base:
                 joint = skeleton.joint(dof)
-                if joint.kind is JointKind.PRISMATIC:
-                    axis = np.asarray(joint.placement.rotation, dtype=float) @ np.asarray(joint.axis, dtype=float)
+                if joint.kind is JointKind.PRISMATIC:  # its world direction: the parent's frame need not be the
+                    axis = skeleton.axis_in_world(dof, q)  # world's (a DH chain's link frames are not)
                     q[skeleton.dof_index[dof]] += float(axis @ shift)
         out.append(q)
     return out

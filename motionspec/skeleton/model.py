@@ -206,7 +206,12 @@ class SkeletonRoles:
       same sense.  The figures print it in their axis labels
       (``knee_r (deg, + = flexion)``); a DOF without one is labelled with
       its joint axis;
-    * ``head``: how the figures draw the head (``Head``), None for none.
+    * ``head``: how the figures draw the head (``Head``), None for none;
+    * ``marker_set``: the points that stand for a lab's skin markers, fitted
+      to measured marker trajectories by inverse kinematics (``motion.ik``);
+      empty: every point of kind ``marker`` (a model whose ``marker`` points
+      are also joint centres and landmarks, as ``spatial-40dof``'s, names its
+      set here).
     """
 
     floating_base: tuple[str, ...] = ()
@@ -224,6 +229,7 @@ class SkeletonRoles:
     postures: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
     signs: Mapping[str, str] = field(default_factory=dict)
     head: Head | None = None
+    marker_set: tuple[str, ...] = ()
 
     @property
     def contact_bodies(self) -> tuple[str, ...]:
@@ -516,6 +522,9 @@ def _checked_roles(skeleton: Skeleton, roles: SkeletonRoles) -> SkeletonRoles:
         if hand.wrist is not None and (hand.wrist not in skeleton.points or skeleton.points[hand.wrist].body
                                        != hand.body):
             raise SkeletonError(f"hand {hand.name!r}: wrist {hand.wrist!r} is not a point of {hand.body!r}")
+    for name in roles.marker_set:
+        if name not in skeleton.points:
+            raise SkeletonError(f"marker set names unknown point {name!r}")
     for dof in roles.signs:
         if dof not in dofs:
             raise SkeletonError(f"sign convention names unknown DOF {dof!r}")

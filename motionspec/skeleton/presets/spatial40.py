@@ -48,6 +48,39 @@ TOE_WIDTH_OF_FOOT_WIDTH = 0.8
 HAND_POINT_SPACING = 0.25  # the hand's contact set: level with the grip and +- this fraction of the hand length
 PALM_DEPTH = 0.01  # the palm's surface in front of the hand's long axis, fraction of stature (half a hand's thickness)
 
+# The marker set (SkeletonRoles.marker_set; motion.ik fits it to measured marker trajectories): a conventional
+# full-body set with Plug-in-Gait-like names in lower case (_r / _l per side), placed in the reference pose from the
+# joint centres and skin offsets (forward x, left y, up z) as fractions of stature, so it scales with the subject.
+# The offsets are rough adult surface positions (assumed, not measured; a real marker sits within a few
+# centimetres of them).  Every body carries two or more markers away from its joint axes (or one for a body of
+# one or two DOFs that moves it in independent directions), so the Jacobian has full column rank (tested).
+# Keys: (name, body, reference point of _centres, offset); "side" entries are mirrored (y of the right side < 0).
+# Plug-in-Gait's asymmetric RBAK (on the right scapula, to tell the sides apart when labelling) is left out: the set
+# is its own mirror image, like every point of the preset.
+TRUNK_MARKERS = (
+    ("strn", "abdomen", "thoracic", (0.055, 0.0, 0.0)),  # sternum at the xiphoid (top of de Leva's middle trunk)
+    ("t10", "abdomen", "thoracic", (-0.045, 0.0, -0.02)),  # 10th thoracic vertebra, just below the xiphoid level
+    ("c7", "thorax", "suprasternale", (-0.040, 0.0, 0.0)),  # 7th cervical vertebra, shoulder level
+    ("clav", "thorax", "suprasternale", (0.025, 0.0, 0.0)),  # jugular notch
+)
+SIDE_MARKERS = (  # (name, body stem, reference point stem, offset for the left side; y mirrored for the right)
+    ("asis", "pelvis", "midh", (0.030, 0.068, 0.045)),  # anterior superior iliac spine
+    ("psis", "pelvis", "midh", (-0.075, 0.025, 0.055)),  # posterior superior iliac spine
+    ("fhd", "thorax", "vertex", (0.055, 0.035, -0.060)),  # front of the head (temple)
+    ("bhd", "thorax", "vertex", (-0.060, 0.035, -0.060)),  # back of the head
+    ("sho", "thorax", "shoulder", (0.0, 0.012, 0.025)),  # acromion (the model has no shoulder girdle: on the trunk)
+    ("upa", "upper_arm", "shoulder", (0.0, 0.030, None)),  # lateral upper arm, halfway to the elbow
+    ("elb", "upper_arm", "elbow", (0.0, 0.018, 0.0)),  # lateral epicondyle of the humerus
+    ("frm", "forearm", "elbow", (0.0, 0.020, None)),  # dorsal forearm, halfway to the wrist
+    ("wra", "forearm", "wrist", (0.020, 0.0, 0.0)),  # radial styloid (thumbs forward in the reference pose)
+    ("wrb", "forearm", "wrist", (-0.015, 0.0, 0.0)),  # ulnar styloid
+    ("fin", "hand", "wrist", (0.010, 0.010, "hand")),  # dorsal 2nd metacarpal head
+    ("thi", "thigh", "hip", (0.0, 0.050, None)),  # lateral thigh, halfway to the knee
+    ("kne", "thigh", "knee", (0.0, 0.028, 0.0)),  # lateral epicondyle of the femur
+    ("tib", "shank", "knee", (0.0, 0.035, None)),  # lateral shank, halfway to the ankle
+    ("ank", "shank", "ankle", (0.0, 0.020, 0.0)),  # lateral malleolus
+)
+
 # Assumed ranges of motion (deg), rounded from AAOS (1965) averages; the thoraco-lumbar range is split
 # between the lumbar and thoracic joints (about two thirds lumbar in flexion, one third in rotation).
 ROM_DEG = {
@@ -380,7 +413,47 @@ def _points(rows, g: SegmentLengths) -> list[tuple[str, str, np.ndarray, str, fl
             for where, lateral in (("lateral", 1.0), ("medial", -1.0)):
                 y = ankle[1] + s * lateral * 0.5 * width  # lateral is away from the mid-line
                 pts.append((f"{name}_{where}_{side}", body, np.array([x, y, sole]), "contact", None))
-    return pts
+    return pts + _marker_set(g)
+
+
+def _marker_set(g: SegmentLengths) -> list[tuple[str, str, np.ndarray, str, None]]:
+    """The marker set (``TRUNK_MARKERS``, ``SIDE_MARKERS`` and the foot markers) in the reference pose, world."""
+    H = g.stature
+    c = _centres(g)
+    next_centre = {"shoulder": "elbow", "elbow": "wrist", "hip": "knee", "knee": "ankle"}
+    out = [(name, body, c[at] + H * np.array(offset), "marker", None) for name, body, at, offset in TRUNK_MARKERS]
+    for side, s in SIDES:
+        for name, stem_, at, (x, y, z) in SIDE_MARKERS:
+            body = stem_ if stem_ in ("pelvis", "thorax") else f"{stem_}_{side}"
+            centre = c[at] if at in ("midh", "vertex") else c[f"{at}_{side}"]
+            if z is None:  # halfway along the segment to the next joint
+                down = 0.5 * (c[f"{next_centre[at]}_{side}"] - centre)
+            elif z == "hand":  # the knuckle line: one hand length (wrist to MET3) below the wrist
+                down = np.array([0.0, 0.0, -g.hand])
+            else:
+                down = np.array([0.0, 0.0, z * H])
+            out.append((f"{name}_{side}", body, centre + down + H * np.array([x, s * y, 0.0]), "marker", None))
+        ankle = c[f"ankle_{side}"]
+        sole = ankle[2] - g.ankle_height
+        x_heel = -HEEL_BEHIND_ANKLE * g.foot
+        x_mtp = c[f"mtp_{side}"][0]
+        out += [  # heel, dorsal 2nd metatarsal head, hallux: above the sole by fractions of the ankle height (as 2D)
+            (f"hee_{side}", f"rearfoot_{side}", np.array([x_heel, ankle[1], sole + 0.4 * g.ankle_height]), "marker",
+             None),
+            (f"mt2_{side}", f"rearfoot_{side}", np.array([x_mtp, ankle[1], sole + 0.3 * g.ankle_height]), "marker",
+             None),
+            (f"hlx_{side}", f"forefoot_{side}", np.array([x_mtp + 0.6 * (1.0 - MTP_FROM_HEEL) * g.foot, ankle[1],
+                                                          sole + 0.2 * g.ankle_height]), "marker", None),
+        ]
+    return out
+
+
+def marker_set_names() -> tuple[str, ...]:
+    """The marker set's names in order (``SkeletonRoles.marker_set``)."""
+    names = [name for name, *_ in TRUNK_MARKERS]
+    for side, _ in SIDES:
+        names += [f"{name}_{side}" for name, *_ in SIDE_MARKERS] + [f"{n}_{side}" for n in ("hee", "mt2", "hlx")]
+    return tuple(names)
 
 
 def support_polygon(side: str, body: str) -> tuple[str, ...]:
@@ -431,7 +504,8 @@ def _roles() -> SkeletonRoles:
     for name in (*ARM_BODIES, *LEG_BODIES, "shoulder", "elbow", "wrist", "grip", "palm1", "palm2", "palm3", "hip",
                  "knee", "ankle", "heel", "ball", "toe", "c_hip", "c_thigh", "c_knee", "c_shank", "c_ankle",
                  "knee_included", "elbow_included",
-                 *(f"{n}_{w}" for n in ("heel", "mtp", "ball", "toe") for w in ("lateral", "medial"))):
+                 *(f"{n}_{w}" for n in ("heel", "mtp", "ball", "toe") for w in ("lateral", "medial")),
+                 *(name for name, *_ in SIDE_MARKERS), "hee", "mt2", "hlx"):
         sides.append((f"{name}_l", f"{name}_r"))
     negate = ("pelvis_ty", "pelvis_rotation", "pelvis_list", *(f"{j}_{m}" for j in SPINE for m in SPINE_MOTIONS[1:]))
     return SkeletonRoles(
@@ -444,6 +518,7 @@ def _roles() -> SkeletonRoles:
         lumbar_joint="lumbar_flexion", lumbar_level=OMPHALION_LEVEL,
         landmark_aliases=(("knuckle", "grip_r"),),
         postures={name: _both_sides(values) for name, values in REFERENCE_POSTURES_DEG.items()},
+        marker_set=marker_set_names(),
     )
 
 
