@@ -7,10 +7,6 @@ import numpy as np
 import pytest
 
 STATURE, MASS = 1.75, 75.0
-# an upper-body motion over 2 s with the feet flat on the floor: every DOF starts and ends at rest
-MOVES = {"lumbar_flexion": 0.35, "lumbar_bending": 0.1, "lumbar_rotation": 0.12, "thoracic_flexion": 0.15,
-         "thoracic_rotation": 0.2, "shoulder_flexion_r": 0.8, "shoulder_abduction_l": 0.6, "elbow_flexion_r": 0.9,
-         "elbow_flexion_l": 0.5, "pronation_r": 0.4, "wrist_flexion_l": 0.3}
 
 
 @pytest.fixture(scope="module")
@@ -22,20 +18,10 @@ def skeleton():
 
 @pytest.fixture(scope="module")
 def bending(skeleton):
-    """The motion with exact derivatives: q = q_stand + a (1 - cos wt) / 2 for the DOFs of ``MOVES``."""
-    from motionspec.motion.source import Motion
-    from motionspec.skeleton.landmarks import standing_pose
+    """The upper body bending, turning and swinging its arms over 2 s, feet flat; exact derivatives, 100 Hz."""
+    from motionspec.motion.synthetic import SWAY_3D, swaying_motion
 
-    t = np.linspace(0.0, 2.0, 201)
-    w = np.pi
-    q = np.repeat(standing_pose(skeleton)[:, None], len(t), axis=1)
-    qd, qdd = np.zeros_like(q), np.zeros_like(q)
-    for dof, a in MOVES.items():
-        i = skeleton.dof_index[dof]
-        q[i] += 0.5 * a * (1.0 - np.cos(w * t))
-        qd[i] = 0.5 * a * w * np.sin(w * t)
-        qdd[i] = 0.5 * a * w * w * np.cos(w * t)
-    return Motion(t, q, qd, qdd, tuple(skeleton.dof_names), "synthetic", "exact")
+    return swaying_motion(skeleton, SWAY_3D, duration=2.0, rate=100.0)
 
 
 @pytest.fixture(scope="module")
@@ -100,6 +86,8 @@ def test_the_first_ik_frame_starts_on_the_markers_of_a_displaced_3d_subject(skel
 def test_the_estimate_carries_the_implied_3d_wrench_at_every_frame(skeleton, bending, box):
     from motionspec.motion.grf import GrfOptions, estimate_grf
 
+    dt = bending.time[1] - bending.time[0]  # the fixture's derivatives are those of its q
+    np.testing.assert_allclose(np.gradient(bending.q, dt, axis=1)[:, 1:-1], bending.qd[:, 1:-1], atol=2e-4)
     for load in (None, box):
         e = estimate_grf(skeleton, bending, load)
         assert list(e.components) == [0, 1, 2, 3, 4, 5]  # the 3D base spans every component

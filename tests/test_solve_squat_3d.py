@@ -20,18 +20,41 @@ MU = 0.5
 
 
 @pytest.fixture(scope="module")
-def solved(tmp_path_factory, run_cli):
+def solved_out(tmp_path_factory, run_cli):
+    """The results directory of the squat, solved with the ground reactions estimated after it (``analysis``)."""
     out = tmp_path_factory.mktemp("squat3d") / "out"
     cache = tmp_path_factory.mktemp("cache")
-    result = run_cli("solve", str(SPEC), "-o", str(out), env={"MOTIONSPEC_CACHE_DIR": str(cache)})
+    result = run_cli("solve", str(SPEC), "-o", str(out), "--set", "analysis={grf: {}}",
+                     env={"MOTIONSPEC_CACHE_DIR": str(cache)})
     assert result.returncode == 0, result.stdout + result.stderr
+    return out
+
+
+@pytest.fixture(scope="module")
+def solved(solved_out):
     from motionspec.results.trajectory import read_csv
     from motionspec.skeleton.build import build_skeleton
     from motionspec.spec.loader import load_spec
 
-    summary = json.loads((out / "summary.json").read_text())
-    table = read_csv(out / "phases" / "squat" / "trajectory.csv")
+    summary = json.loads((solved_out / "summary.json").read_text())
+    table = read_csv(solved_out / "phases" / "squat" / "trajectory.csv")
     return summary, table, build_skeleton(load_spec(SPEC).skeleton)
+
+
+def test_the_analysis_step_estimates_the_3d_ground_reaction_of_the_solved_squat(solved, solved_out):
+    """``analysis: {grf: {}}`` on a 3D solve (docs/grf.md, "After a solve"): the estimate from the motion alone
+    carries the six-component wrench the solve found, at every frame (the split between the feet is not unique)."""
+    summary, table, _ = solved
+    entry = summary["analysis"]["grf"]
+    assert entry["status"] == "ok" and "grf/grf.csv" in summary["files"] and entry["infeasible_frames"] == 0
+    from motionspec.results.trajectory import read_csv
+
+    grf = read_csv(solved_out / "grf" / "grf.csv")
+    scale = max(np.abs(table["grf.z"]).max(), 1.0)
+    for name in ("grf.x", "grf.y", "grf.z", "grm.x", "grm.y", "grm.z"):
+        np.testing.assert_allclose(grf[name], table[name], atol=1e-6 * scale, err_msg=name)
+    for side in "rl":  # each foot in its own contact: the estimate loads both
+        assert np.all(grf[f"grf.rearfoot_{side}.z"] + grf[f"grf.forefoot_{side}.z"] > 0.2 * scale)
 
 
 def test_solves_optimal_and_bends_the_knees(solved):

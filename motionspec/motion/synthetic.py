@@ -21,6 +21,33 @@ PLATE_LENGTH = 0.6  # m, along x
 PLATE_WIDTH = 0.2  # m, along y
 
 
+# A made-up upper-body motion of spatial-40dof (DOF: amplitude, rad) with the feet flat on the floor:
+# ``swaying_motion``, for tests and benchmarks of the 3D estimate.
+SWAY_3D = {"lumbar_flexion": 0.35, "lumbar_bending": 0.1, "lumbar_rotation": 0.12, "thoracic_flexion": 0.15,
+           "thoracic_rotation": 0.2, "shoulder_flexion_r": 0.8, "shoulder_abduction_l": 0.6, "elbow_flexion_r": 0.9,
+           "elbow_flexion_l": 0.5, "pronation_r": 0.4, "wrist_flexion_l": 0.3}
+
+
+def swaying_motion(skeleton, amplitudes: dict[str, float], duration: float = 2.0, rate: float = 100.0,
+                   cycles: float = 1.0):
+    """A ``motion.source.Motion`` with exact derivatives: from the standing pose (feet flat on the floor), each DOF
+    of ``amplitudes`` moves as a (1 - cos) / 2 over ``cycles`` periods in ``duration`` (s), starting at rest; the
+    others stay standing.  Sampled at ``rate`` (Hz)."""
+    from motionspec.motion.source import Motion
+    from motionspec.skeleton.landmarks import standing_pose
+
+    t = np.arange(int(round(duration * rate)) + 1) / rate
+    w = 2.0 * np.pi * cycles / duration
+    q = np.repeat(standing_pose(skeleton)[:, None], len(t), axis=1)
+    qd, qdd = np.zeros_like(q), np.zeros_like(q)
+    for dof, a in amplitudes.items():
+        i = skeleton.dof_index[dof]
+        q[i] += 0.5 * a * (1.0 - np.cos(w * t))
+        qd[i] = 0.5 * a * w * np.sin(w * t)
+        qdd[i] = 0.5 * a * w * w * np.cos(w * t)
+    return Motion(t, q, qd, qdd, tuple(skeleton.dof_names), "synthetic", "exact")
+
+
 def marker_trajectories(skeleton, q: np.ndarray) -> tuple[list[str], np.ndarray]:
     """The marker set's names and positions (n, m, 3) m at the coordinates ``q`` (n_dof, n)."""
     from motionspec.motion.ik import MarkerModel, marker_names
