@@ -332,3 +332,40 @@ def test_a_foot_off_the_plates_is_left_out_of_the_comparison(lift, recorded):
     assert [p["foot"] for p in summary["plates"]] == ["right", None]
     assert set(summary["feet"]) == {"right"} and summary["frames_seen"] == {"right": 121, "left": 0}
     assert summary["total"]["grf.z"]["rmse"] is None and summary["lumbar"]["samples"] == 0
+
+
+def test_a_lab_with_y_up_is_turned_into_the_models_frame(lift, recorded, solved_lift, run_cli, tmp_path):
+    """``--vertical y``: the same recording written in a lab with x forward, y up, z to the right gives the same
+    fit and the same estimate; read as z up it fails naming the option; it is refused for coordinate tables."""
+    from motionspec.motion.c3d import read_c3d, world_from_lab
+    from motionspec.motion.synthetic import write_recording
+    from motionspec.results.trajectory import read_csv
+
+    skeleton, _, motion, estimate = lift
+    rotation = world_from_lab("y")
+    assert np.linalg.det(rotation) == pytest.approx(1.0) and np.allclose(rotation @ rotation.T, np.eye(3))
+    path, _ = recorded
+    lab = write_recording(tmp_path / "lab_y.c3d", skeleton, motion, estimate, vertical="y")
+    world, raw = read_c3d(path), read_c3d(lab)  # raw: the y-up file's own axes
+    np.testing.assert_allclose(raw.markers[..., 1], world.markers[..., 2], atol=1e-6)  # up is the lab's y
+    np.testing.assert_allclose(raw.markers[..., 2], -world.markers[..., 1], atol=1e-6)  # its z to the right
+    turned = read_c3d(lab, "y")
+    np.testing.assert_allclose(turned.markers, world.markers, atol=1e-9)
+    for a, b in zip(turned.plates, world.plates):
+        np.testing.assert_allclose(a.force, b.force, atol=1e-6)
+        np.testing.assert_allclose(a.moment, b.moment, atol=1e-6)
+        np.testing.assert_allclose(a.corners, b.corners, atol=1e-9)
+    spec = solved_lift / "spec.resolved.yaml"
+    done = run_cli("grf", str(lab), "--spec", str(spec), "--vertical", "y", "-o", str(tmp_path / "y"), "--no-plot")
+    assert done.returncode == 0, done.stderr
+    plain = run_cli("grf", str(path), "--spec", str(spec), "-o", str(tmp_path / "z"), "--no-plot")
+    assert plain.returncode == 0, plain.stderr
+    a, b = read_csv(tmp_path / "y" / "grf.csv"), read_csv(tmp_path / "z" / "grf.csv")
+    for name in ("grf.z", "grf.x", "grm.y", "tau.lumbar"):
+        np.testing.assert_allclose(a[name], b[name], atol=1e-6 * estimate.weight, err_msg=name)
+    wrong = run_cli("grf", str(lab), "--spec", str(spec), "-o", str(tmp_path / "wrong"))
+    assert wrong.returncode == 1 and "--vertical y" in wrong.stderr
+    table = run_cli("grf", str(solved_lift / "phases" / "lift" / "trajectory.csv"), "--spec", str(spec),
+                    "--vertical", "y", "-o", str(tmp_path / "table"))
+    assert table.returncode == 1 and "C3D marker and force-plate data only" in table.stderr
+    assert run_cli("grf", str(lab), "--spec", str(spec), "--vertical", "x").returncode == 2

@@ -78,6 +78,10 @@ def grf(
     marker: Annotated[Optional[list[str]], typer.Option("--marker", help="C3D: NAME=LABEL fits the set's marker "
                                                         "NAME to the file's LABEL (repeatable); NAME= leaves it "
                                                         "out.")] = None,
+    vertical: Annotated[str, typer.Option("--vertical", help="C3D: the lab axis pointing up, z (the model's frame: "
+                                          "x forward, y left, z up) or y (x forward, y up, z to the subject's "
+                                          "right; markers and plates turned a quarter turn about x into the "
+                                          "model's frame).")] = "z",
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only print the outcome.")] = False,
 ) -> None:
     """Ground reactions per foot (forces, moments, centres of pressure), hand loads, residuals and joint moments
@@ -110,8 +114,10 @@ def grf(
         filtering = FilterOptions(cutoff_hz=cutoff if cutoff > 0 else None, order=order)
     if not ik_tolerance > 0:
         raise typer.BadParameter(f"must be positive, got {ik_tolerance:g}", param_hint="--ik-tolerance")
+    if vertical not in ("z", "y"):
+        raise typer.BadParameter(f"must be z or y, got {vertical!r}", param_hint="--vertical")
     moved = read_motion(motion, skeleton, filtering,
-                        IkOptions(tolerance=ik_tolerance * 1e-3, labels=_marker_map(marker or [])))
+                        IkOptions(tolerance=ik_tolerance * 1e-3, labels=_marker_map(marker or [])), vertical)
     extra = {}
     if windows == "auto":
         windows, extra = _detected_windows(skeleton, moved, task.load if load is not None else None)

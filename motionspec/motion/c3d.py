@@ -7,8 +7,10 @@ Read and written with ``ezc3d`` (a maintained C3D library; the optional extra
 dropped, as Vicon writes it), their positions converted from ``POINT:UNITS``
 (mm or m) to metres, a sample with a negative residual or a NaN as not seen;
 the frames' times from ``POINT:RATE``.  The lab frame is taken as the model's
-world frame: x forward, y to the subject's left, z up, the floor at z = 0
-(rotate the data first if the lab's axes differ).  Force plates, when
+world frame: x forward, y to the subject's left, z up, the floor at z = 0;
+a lab with **y up** (``vertical="y"``: x forward, y up, z to the subject's
+right, the floor at y = 0, as OpenSim's ground) is turned a quarter turn
+about x into it (:func:`world_from_lab`), markers and force plates alike.  Force plates, when
 ``FORCE_PLATFORM`` is filled, through ezc3d's platform module
 (``ezc3d.c3d(path, extract_forceplat_data=True)``: calibration, corners,
 origin and the plate types it knows), here expressed about the world origin
@@ -37,6 +39,7 @@ import numpy as np
 from motionspec.errors import MotionspecError
 
 LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
+VERTICAL_AXES = ("z", "y")  # the lab axis that points up
 MOMENT_UNITS = {"nmm": 1e-3, "nm": 1.0, "n.mm": 1e-3, "n.m": 1.0}
 
 
@@ -90,12 +93,25 @@ def _ezc3d():
     return ezc3d
 
 
+def world_from_lab(vertical: str = "z") -> np.ndarray:
+    """The rotation R (3, 3) with world = R lab for a lab whose ``vertical`` axis points up: the identity for z;
+    for y (x forward, y up, z to the subject's right) the quarter turn about x taking lab y to world z and lab z
+    to world -y.  Forward stays x: a lab whose subject faces another axis must be rotated before."""
+    if vertical == "z":
+        return np.eye(3)
+    if vertical == "y":
+        return np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+    raise C3dError(f"vertical axis {vertical!r} not understood (expected one of {', '.join(VERTICAL_AXES)})")
+
+
 def _label(text: str) -> str:
     return text.strip().rpartition(":")[2].strip()
 
 
-def read_c3d(path: str | Path) -> C3dData:
-    """Markers and force plates of the C3D file ``path`` (module docstring)."""
+def read_c3d(path: str | Path, vertical: str = "z") -> C3dData:
+    """Markers and force plates of the C3D file ``path`` (module docstring), in the model's world frame;
+    ``vertical``: the lab axis that points up (``world_from_lab``)."""
+    rotation = world_from_lab(vertical)
     ezc3d = _ezc3d()
     path = Path(path)
     if not path.is_file():
@@ -124,13 +140,13 @@ def read_c3d(path: str | Path) -> C3dData:
         raise C3dError(f"{path}: holds no marker trajectories (POINT:USED = {data.shape[1]}, "
                        f"{data.shape[2]} frames)")
     scale = _length_unit(path, _text(point, "UNITS") or "mm")
-    markers = np.transpose(data[:3], (2, 1, 0)) * scale
+    markers = np.transpose(data[:3], (2, 1, 0)) * scale @ rotation.T
     residuals = np.asarray(c3d["data"]["meta_points"]["residuals"], dtype=float)
     if residuals.size:
         markers[np.transpose(residuals[0], (1, 0)) < 0] = np.nan
     n = markers.shape[0]
     time = np.arange(n) / rate
-    plates = _plates(path, c3d, n)
+    plates = _plates(path, c3d, n, rotation)
     return C3dData(str(path), time, labels, markers, plates, plate_error)
 
 
@@ -148,7 +164,8 @@ def _length_unit(path: Path, unit: str) -> float:
     return LENGTH_UNITS[key]
 
 
-def _plates(path: Path, c3d, n: int) -> list[Plate]:
+def _plates(path: Path, c3d, n: int, rotation: np.ndarray) -> list[Plate]:
+    """The plates' ground reactions on the subject, turned into the world frame (``rotation``: world = R lab)."""
     platforms = c3d["data"]["platform"] if "platform" in c3d["data"] else []
     if not platforms:
         return []
@@ -159,11 +176,13 @@ def _plates(path: Path, c3d, n: int) -> list[Plate]:
         moment_unit = str(plate["unit_moment"]).strip().lower().replace(" ", "")
         if moment_unit not in MOMENT_UNITS:
             raise C3dError(f"{path}: force-plate moment unit {plate['unit_moment']!r} not understood")
-        force_on_plate = np.asarray(plate["force"], dtype=float)[:, ::ratio][:, :n].T  # as ezc3d gives them
-        moment_on_plate = np.asarray(plate["moment"], dtype=float)[:, ::ratio][:, :n].T * MOMENT_UNITS[moment_unit]
-        corners = np.asarray(plate["corners"], dtype=float).T * length
+        r = rotation.T  # row vectors: v_world = v_lab @ R^T
+        force_on_plate = np.asarray(plate["force"], dtype=float)[:, ::ratio][:, :n].T @ r  # as ezc3d gives them
+        moment_on_plate = (np.asarray(plate["moment"], dtype=float)[:, ::ratio][:, :n].T
+                           * MOMENT_UNITS[moment_unit]) @ r
+        corners = np.asarray(plate["corners"], dtype=float).T * length @ r
         centre = corners.mean(axis=0)
-        cop = np.asarray(plate["center_of_pressure"], dtype=float)[:, ::ratio][:, :n].T * length
+        cop = np.asarray(plate["center_of_pressure"], dtype=float)[:, ::ratio][:, :n].T * length @ r
         flipped = bool(np.sum(force_on_plate[:, 2]) < 0.0)  # pointing down: the force on the plate
         sign = -1.0 if flipped else 1.0
         force = sign * force_on_plate
@@ -201,11 +220,15 @@ def plate_corners(centre_xy: Sequence[float], length: float, width: float) -> np
 
 
 def write_c3d(path: str | Path, rate: float, labels: Sequence[str], markers: np.ndarray,
-              plates: Sequence[PlateRecord] = (), analog_ratio: int = 1) -> Path:
-    """Write markers (n, m, 3) m (NaN: not seen) and force plates to ``path`` (module docstring)."""
+              plates: Sequence[PlateRecord] = (), analog_ratio: int = 1, vertical: str = "z") -> Path:
+    """Write markers (n, m, 3) m (NaN: not seen) and force plates to ``path`` (module docstring), all given in the
+    world frame; ``vertical="y"`` writes them in a lab with y up (``world_from_lab``): markers and plate corners
+    turned into it, the analog channels unchanged (they are in the plate's own frame, which turns with its
+    corners)."""
     ezc3d = _ezc3d()
     path = Path(path)
-    markers = np.asarray(markers, dtype=float)
+    lab = world_from_lab(vertical)  # lab = R^T world: row vectors times R
+    markers = np.asarray(markers, dtype=float) @ lab
     n, m, _ = markers.shape
     c3d = ezc3d.c3d()
     c3d["parameters"]["POINT"]["RATE"]["value"] = np.array([float(rate)])
@@ -238,7 +261,7 @@ def write_c3d(path: str | Path, rate: float, labels: Sequence[str], markers: np.
         _integers(ezc3d, c3d, "USED", np.array([used]))
         _integers(ezc3d, c3d, "TYPE", np.full(used, 2))
         _integers(ezc3d, c3d, "ZERO", np.array([1, 0]))
-        corners = np.stack([np.asarray(p.corners, dtype=float).T * 1e3 for p in plates], axis=2)  # (3, 4, k) mm
+        corners = np.stack([(np.asarray(p.corners, dtype=float) @ lab).T * 1e3 for p in plates], axis=2)  # (3,4,k) mm
         c3d.add_parameter("FORCE_PLATFORM", "CORNERS", corners)
         c3d.add_parameter("FORCE_PLATFORM", "ORIGIN", np.zeros((3, used)))
         _integers(ezc3d, c3d, "CHANNEL", np.arange(1, 6 * used + 1).reshape(used, 6).T)

@@ -75,14 +75,18 @@ def spec_of(path: str | Path) -> Path | None:
     return None
 
 
-def read_motion(path: str | Path, skeleton, filtering: FilterOptions | None = None, ik_options=None) -> Motion:
+def read_motion(path: str | Path, skeleton, filtering: FilterOptions | None = None, ik_options=None,
+                vertical: str = "z") -> Motion:
     """The motion at ``path`` for ``skeleton`` (see the module docstring).
 
     ``filtering`` None: a file's own derivatives where it has them, else the
     paper's filter (4th order, 5 Hz) and central differences; a
     ``FilterOptions``: q filtered with it and differentiated in every case
     (``cutoff_hz=None``: differentiated unfiltered).  ``ik_options``: a
-    ``motion.ik.IkOptions`` for a C3D file.
+    ``motion.ik.IkOptions`` for a C3D file.  ``vertical``: the axis of a C3D
+    file's lab that points up (``motion.c3d.world_from_lab``: "z", or "y" for
+    x forward, y up, z to the right); the other inputs are model coordinates,
+    so anything but "z" is refused for them.
     """
     path = Path(path)
     if not path.exists():
@@ -91,7 +95,11 @@ def read_motion(path: str | Path, skeleton, filtering: FilterOptions | None = No
     if path.is_dir():
         path = _results_trajectory(path)
     if path.suffix.lower() == C3D_SUFFIX:
-        return _from_c3d(path, skeleton, filtering, ik_options)
+        return _from_c3d(path, skeleton, filtering, ik_options, vertical)
+    if vertical != "z":
+        raise MotionError(f"{path}: a lab's vertical axis ({vertical!r}) applies to C3D marker and force-plate data "
+                          "only; a trajectory table or .mot holds the model's coordinates (an OpenSim .mot with "
+                          "OpenSim's names is turned from its y-up ground already: pelvis_ty is read as pelvis_tz)")
     if path.suffix.lower() in MOT_SUFFIXES:
         time, q, qd, qdd = _from_mot(path, skeleton)
     else:
@@ -109,18 +117,19 @@ def read_motion(path: str | Path, skeleton, filtering: FilterOptions | None = No
     return Motion(time, smooth, qd_f, qdd_f, tuple(skeleton.dof_names), str(path), how)
 
 
-def _from_c3d(path: Path, skeleton, filtering: FilterOptions | None, ik_options) -> Motion:
+def _from_c3d(path: Path, skeleton, filtering: FilterOptions | None, ik_options, vertical: str = "z") -> Motion:
     """Markers of the C3D file fitted frame by frame; flagged frames bridged (``ik.fill_flagged``), then
     filtered and differentiated like any measured coordinates."""
     from motionspec.motion.c3d import read_c3d
     from motionspec.motion.ik import check_markers, fill_flagged, solve_ik
 
-    recording = read_c3d(path)
+    recording = read_c3d(path, vertical)
     names, labels = check_markers(skeleton, recording.labels, str(path), ik_options)
     fit = solve_ik(skeleton, recording.time, recording.positions(labels), names, ik_options, labels)
     if not fit.ok.any():
         raise MotionError(f"{path}: inverse kinematics failed at every frame ({fit.reasons[0]}); are the markers in "
-                          "the model's frame (x forward, z up, floor at z = 0) and of this subject (--spec)?")
+                          "the model's frame (x forward, z up, floor at z = 0; a lab with y up: --vertical y) and of "
+                          "this subject (--spec)?")
     q = fill_flagged(fit)
     options = filtering or FilterOptions()
     rate = sample_rate(recording.time)

@@ -72,9 +72,11 @@ def _side(skeleton, name: str) -> float:
     return 0.0
 
 
-def write_recording(path: str | Path, skeleton, motion, estimate=None, analog_ratio: int = 10) -> Path:
+def write_recording(path: str | Path, skeleton, motion, estimate=None, analog_ratio: int = 10,
+                    vertical: str = "z") -> Path:
     """Write ``motion`` (a ``motion.source.Motion`` on a uniform time grid) to the C3D file ``path``: markers,
-    and with ``estimate`` (a ``motion.grf.GrfEstimate`` of the motion) one plate per foot carrying its wrench."""
+    and with ``estimate`` (a ``motion.grf.GrfEstimate`` of the motion) one plate per foot carrying its wrench;
+    ``vertical="y"``: as a lab with y up records it (``motion.c3d.world_from_lab``)."""
     from motionspec.motion.c3d import PlateRecord, plate_corners, write_c3d
     from motionspec.motion.filtering import sample_rate
 
@@ -89,4 +91,4 @@ def write_recording(path: str | Path, skeleton, motion, estimate=None, analog_ra
             centre = np.nanmean(markers[:, index, :2], axis=(0, 1))
             wrench = estimate.body_wrenches[:, groups].sum(axis=1)
             plates.append(PlateRecord(plate_corners(centre, PLATE_LENGTH, PLATE_WIDTH), wrench[:, :3], wrench[:, 3:]))
-    return write_c3d(path, sample_rate(motion.time), names, markers, plates, analog_ratio)
+    return write_c3d(path, sample_rate(motion.time), names, markers, plates, analog_ratio, vertical)
