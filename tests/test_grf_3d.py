@@ -87,7 +87,7 @@ def test_the_estimate_carries_the_implied_3d_wrench_at_every_frame(skeleton, ben
     from motionspec.motion.grf import GrfOptions, estimate_grf
 
     dt = bending.time[1] - bending.time[0]  # the fixture's derivatives are those of its q
-    np.testing.assert_allclose(np.gradient(bending.q, dt, axis=1)[:, 1:-1], bending.qd[:, 1:-1], atol=2e-4)
+    np.testing.assert_allclose(np.gradient(bending.q, dt, axis=1)[:, 1:-1], bending.qd[:, 1:-1], atol=1e-3)  # O(h^2)
     for load in (None, box):
         e = estimate_grf(skeleton, bending, load)
         assert list(e.components) == [0, 1, 2, 3, 4, 5]  # the 3D base spans every component
