@@ -86,3 +86,31 @@ def test_a_phase_subset_without_a_timeline_is_reported_not_guessed(tmp_path):
     entry = run_analyses(tmp_path, task, False, ["lift", "carry"], "solved")["grf"]
     assert entry["status"] == "failed" and "2 phases were written without a stitched trajectory" in entry["error"]
     assert run_analyses(tmp_path, task, True, ["lift"], "interrupted")["grf"]["status"] == "skipped"
+
+
+def test_a_skeleton_without_a_floating_base_is_refused_before_solving(tmp_path):
+    import pytest
+
+    from motionspec.errors import SpecError
+    from motionspec.spec.loader import load_spec
+
+    spec = tmp_path / "fixed.yaml"
+    spec.write_text("""
+version: 1
+name: fixed
+skeleton: {preset: sagittal-5link, subject: {stature: 175 cm, mass: 70 kg, sex: male}}
+phases:
+  move:
+    duration: 1 s
+    transcription: {bspline: {control_points: 4}}
+    costs: [{name: torque_squared}]
+analysis:
+  grf: {friction: 0.6}
+""", encoding="utf-8")
+    with pytest.raises(SpecError) as info:
+        load_spec(spec)
+    (problem,) = info.value.diagnostics
+    assert problem.path == ("analysis", "grf") and "no floating base" in problem.message and problem.line == 11
+    spec.write_text(spec.read_text(encoding="utf-8").replace("analysis:\n  grf: {friction: 0.6}\n", ""),
+                    encoding="utf-8")
+    assert load_spec(spec).analysis is None

@@ -53,6 +53,7 @@ def semantic_diagnostics(raw: dict, smap: SourceMap, task_model: type[BaseModel]
         _check_terms(raw.get("phases"), task_model, skeleton, add, fail, _phase_infos(raw, skeleton),
                      has_load=raw.get("load") is not None)
         _check_contacts(raw.get("phases"), skeleton, add)
+        _check_analysis(raw.get("analysis"), skeleton, add)
     _check_graph(raw, add)
     _check_ergonomics(raw, add)
     _check_strategy(raw, add, where)
@@ -118,6 +119,19 @@ def _check_load(raw_load: Any, skeleton: "Skeleton", add, raw_phases: Any = None
         grips = [p.name for p in skeleton.points_of_kind("grip")]
         add(("load", "grip", "point"), f"skeleton {skeleton.name!r} has no point {name!r}",
             did_you_mean(name, grips, "grip point"))
+
+
+def _check_analysis(raw_analysis: Any, skeleton: "Skeleton", add) -> None:
+    """``analysis: grf`` needs a floating base and feet with contact points (motion.grf): said before solving."""
+    if not isinstance(raw_analysis, dict) or raw_analysis.get("grf", None) is None:
+        return
+    if not skeleton.floating_dofs:
+        add(("analysis", "grf"), f"ground reactions cannot be estimated for skeleton {skeleton.name!r}: it has no "
+            "floating base (its feet are fixed to the world)",
+            "remove 'analysis: grf', or use a model with a floating base (sagittal-14dof, spatial-40dof)")
+    elif not any(foot.force_points() for foot in skeleton.roles.feet):
+        add(("analysis", "grf"), f"ground reactions cannot be estimated for skeleton {skeleton.name!r}: it declares "
+            "no feet with contact points", "remove 'analysis: grf', or give the skeleton feet with contact points")
 
 
 def _entry_models(task_model: type[BaseModel], key: str) -> dict[str, type[BaseModel]]:
