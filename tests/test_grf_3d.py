@@ -153,3 +153,23 @@ def test_the_3d_round_trip_through_c3d_recovers_the_angles_and_the_plates(skelet
             assert summary["feet"][foot][f"cop.{axis}"]["rmse"] < 1e-6
     for name, row in summary["total"].items():
         assert row["rmse"] < 1e-6 * estimate.weight, name
+
+
+def test_an_opensim_mot_of_the_3d_model_is_filtered_differentiated_and_estimated(skeleton, bending, tmp_path):
+    from motionspec.motion.grf import estimate_grf
+    from motionspec.motion.mot import mot_text
+    from motionspec.motion.source import read_motion
+    from motionspec.skeleton.model import JointKind
+
+    columns = {j.name: np.degrees(bending.q[i]) if j.kind is JointKind.REVOLUTE else bending.q[i]
+               for i, j in enumerate(skeleton.joints)}
+    (tmp_path / "bend.mot").write_text(mot_text(bending.time, columns, in_degrees=True), encoding="utf-8")
+    motion = read_motion(tmp_path / "bend.mot", skeleton)  # the paper's filter (5 Hz) and central differences
+    assert "order 4, 5 Hz" in motion.derivatives
+    np.testing.assert_allclose(motion.q, bending.q, atol=2e-3)
+    e, exact = estimate_grf(skeleton, motion), estimate_grf(skeleton, bending)
+    assert e.feasible.all() and _relative(e).max() < 1e-6
+    lumbar = skeleton.dof_index["lumbar_flexion"]
+    peak = np.abs(exact.tau[lumbar]).max()
+    error = np.abs(e.tau[lumbar] - exact.tau[lumbar])  # what the filter costs: 1.3 N m of 48 N m away from the
+    assert error[10:-10].max() < 0.05 * peak  # ends (0.1 s), 6.5 N m at the ends (the filter's edge effects)
