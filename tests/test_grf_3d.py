@@ -65,6 +65,24 @@ def test_the_3d_marker_set_scales_with_the_subject_and_fixes_all_40_coordinates(
         np.testing.assert_allclose(model.jacobian(q), fd, atol=1e-7)
 
 
+def test_each_foot_has_paper_004s_14_contact_points_spanning_its_contact_polygons(skeleton):
+    from motionspec import Skeleton
+    from motionspec.skeleton.landmarks import standing_pose
+
+    q = standing_pose(skeleton)
+    tall = Skeleton.from_preset("spatial-40dof", stature=1.95, mass=MASS)
+    for foot in skeleton.roles.feet:
+        names = foot.contact_set
+        assert len(names) == 14 and {skeleton.points[n].body for n in names} == set(foot.bodies)
+        at = np.array([skeleton.point_position(n, q) for n in names])
+        np.testing.assert_allclose(at[:, 2], 0.0, atol=1e-12)  # on the floor, standing
+        corners = np.array([skeleton.point_position(n, q) for support in foot.supports for n in support])
+        for corner in corners:  # every corner of the contact polygons is a point of the set
+            assert np.min(np.linalg.norm(at - corner, axis=1)) < 1e-12
+        big = np.array([tall.point_position(n, standing_pose(tall)) for n in names])
+        np.testing.assert_allclose(big, at * 1.95 / STATURE, atol=1e-12)  # scaled with the subject
+
+
 def test_the_first_ik_frame_starts_on_the_markers_of_a_displaced_3d_subject(skeleton):
     """The start moves the model along the floating base's world axes (``Skeleton.axis_in_world``): a joint's axis
     in its DH parent frame is not a world direction (read as one, the start was 0.65 m off here)."""
@@ -91,6 +109,7 @@ def test_the_estimate_carries_the_implied_3d_wrench_at_every_frame(skeleton, ben
     for load in (None, box):
         e = estimate_grf(skeleton, bending, load)
         assert list(e.components) == [0, 1, 2, 3, 4, 5]  # the 3D base spans every component
+        assert len(e.feet.names) == 28 and len(e.hands.names) == (6 if load is not None else 0)
         assert e.feasible.all()
         assert _relative(e).max() < 1e-6
         assert np.abs(e.residual_after).max() < 1e-6 * e.weight and np.abs(e.residual_before).max() > 500.0

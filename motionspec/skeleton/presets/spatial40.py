@@ -45,6 +45,8 @@ HIP_CENTRES_OF_HIP_WIDTH = 0.5  # distance between the hip-joint centres / hip w
 SHOULDER_CENTRES_OF_SHOULDER_WIDTH = 0.8  # distance between the gleno-humeral centres / shoulder width (0.259 H)
 HEEL_WIDTH_OF_FOOT_WIDTH = 0.65  # heel breadth / foot breadth (0.055 H); the ball and the toes get the full breadth
 TOE_WIDTH_OF_FOOT_WIDTH = 0.8
+SOLE_ROWS = (4, 3)  # the feet's contact sets (paper 004: 14 points per foot): rows of a lateral and a medial point,
+# 4 on the rear foot from the heel to the ball line, 3 on the forefoot from there to the toes
 HAND_POINT_SPACING = 0.25  # the hand's contact set: level with the grip and +- this fraction of the hand length
 PALM_DEPTH = 0.01  # the palm's surface in front of the hand's long axis, fraction of stature (half a hand's thickness)
 
@@ -413,7 +415,26 @@ def _points(rows, g: SegmentLengths) -> list[tuple[str, str, np.ndarray, str, fl
             for where, lateral in (("lateral", 1.0), ("medial", -1.0)):
                 y = ankle[1] + s * lateral * 0.5 * width  # lateral is away from the mid-line
                 pts.append((f"{name}_{where}_{side}", body, np.array([x, y, sole]), "contact", None))
+        pts += _sole_set(side, s, rear, fore, ankle, sole, x_heel, c[f"mtp_{side}"][0], x_toe, foot_w)
     return pts + _marker_set(g)
+
+
+def _sole_set(side: str, s: float, rear: str, fore: str, ankle: np.ndarray, sole: float, x_heel: float, x_mtp: float,
+              x_toe: float, foot_w: float) -> list[tuple[str, str, np.ndarray, str, None]]:
+    """One foot's contact set (``Foot.contact_set``, kind ``contact_set``): ``SOLE_ROWS`` rows of a lateral and a
+    medial point on the sole, ``sole1`` (heel, lateral) to ``sole14`` (toes, medial); the width is the contact
+    polygons' (heel breadth to the full foot breadth at the ball line to the toes'), so the set spans them."""
+    n_rear, n_fore = SOLE_ROWS
+    rows = [(x, rear) for x in np.linspace(x_heel, x_mtp, n_rear)]
+    rows += [(x, fore) for x in np.linspace(x_mtp, x_toe, n_fore + 1)[1:]]
+    widths = np.interp([x for x, _ in rows], [x_heel, x_mtp, x_toe],
+                       [HEEL_WIDTH_OF_FOOT_WIDTH * foot_w, foot_w, TOE_WIDTH_OF_FOOT_WIDTH * foot_w])
+    out = []
+    for (x, body), width in zip(rows, widths):
+        for lateral in (1.0, -1.0):
+            y = ankle[1] + s * lateral * 0.5 * width
+            out.append((f"sole{len(out) + 1}_{side}", body, np.array([x, y, sole]), "contact_set", None))
+    return out
 
 
 def _marker_set(g: SegmentLengths) -> list[tuple[str, str, np.ndarray, str, None]]:
@@ -499,13 +520,15 @@ def _roles() -> SkeletonRoles:
         label = "right" if side == "r" else "left"
         bodies = (f"rearfoot_{side}", f"forefoot_{side}")
         feet.append(Foot(label, bodies, (f"heel_{side}", f"ball_{side}", f"toe_{side}"),
-                         supports=(support_polygon(side, "rearfoot"), support_polygon(side, "forefoot"))))
+                         supports=(support_polygon(side, "rearfoot"), support_polygon(side, "forefoot")),
+                         contact_set=tuple(f"sole{k + 1}_{side}" for k in range(2 * sum(SOLE_ROWS)))))
         hands.append(Hand(label, f"hand_{side}", tuple(f"palm{i + 1}_{side}" for i in range(3))))
     for name in (*ARM_BODIES, *LEG_BODIES, "shoulder", "elbow", "wrist", "grip", "palm1", "palm2", "palm3", "hip",
                  "knee", "ankle", "heel", "ball", "toe", "c_hip", "c_thigh", "c_knee", "c_shank", "c_ankle",
                  "knee_included", "elbow_included",
                  *(f"{n}_{w}" for n in ("heel", "mtp", "ball", "toe") for w in ("lateral", "medial")),
-                 *(name for name, *_ in SIDE_MARKERS), "hee", "mt2", "hlx"):
+                 *(name for name, *_ in SIDE_MARKERS), "hee", "mt2", "hlx",
+                 *(f"sole{k + 1}" for k in range(2 * sum(SOLE_ROWS)))):
         sides.append((f"{name}_l", f"{name}_r"))
     negate = ("pelvis_ty", "pelvis_rotation", "pelvis_list", *(f"{j}_{m}" for j in SPINE for m in SPINE_MOTIONS[1:]))
     return SkeletonRoles(
