@@ -8,7 +8,7 @@ the 22 markers of the model's marker set, each frame warm-started from the previ
 reading a C3D file of it (ezc3d).
 
 3D: ``spatial-40dof`` (1.75 m, 75 kg) swaying its upper body with the feet flat (``motion.synthetic.swaying_motion``,
-five sways in 10 s at 100 Hz: 1001 frames; 11 foot points per foot, 3 palm points per hand), with a 5 kg box in
+five sways in 10 s at 100 Hz: 1001 frames; 14 points under each foot, 3 on each palm), with a 5 kg box in
 the right hand, without it and with the cone; then the inverse kinematics of its 40 markers from a C3D file.
 
 Run:  python benchmarks/grf.py [2d|3d]   (default: both)
