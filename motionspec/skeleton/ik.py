@@ -10,7 +10,8 @@ that
 * keeps the feet where the subject stands (``landmarks.standing_pose``): the
   first sole point (heel) at its standing position, every other sole point on
   the floor;
-* puts the load centre (the grip point without a load) at the target;
+* puts the load centre (the grip point without a load) at the target; a load held between two hands
+  has its grips its width apart, level and square (as the constraint ``grasp``);
 * keeps the load's circle (radius half its depth) clear of the body's
   collision circles (paper 000, eq. 15);
 * holds the static centre of mass of body and load at least ``com_margin``
@@ -93,16 +94,23 @@ def solve_posture(skeleton: Skeleton, goal: PostureGoal, load=None) -> PostureSo
 def _inputs_digest(skeleton: Skeleton, goal: PostureGoal, load) -> bytes | None:
     """SHA-256 of the pickled inputs (equal bytes: equal content), or None when one is not plain data.
 
-    Only ever compared, never unpickled.  A load whose mass is an expression (a design variable) is not
-    plain data and is solved every time.
+    Only ever compared, never unpickled.  A load enters by its geometry and ``reference_load_mass``, the
+    one number of it the posture uses (the static centre of mass): the same load with its mass a design
+    variable (the Pyomo model), a number at the initial guess or at the solution (the numeric re-evaluation
+    of the rows) gives the same digest, as it gives the same posture.
     """
+    import dataclasses
     import hashlib
     import pickle
 
-    if load is not None and not isinstance(getattr(load, "mass", 0.0), (int, float)):
-        return None
+    from motionspec.dynamics.loads import reference_load_mass
+
+    held = load
+    if load is not None and dataclasses.is_dataclass(load):
+        held = (type(load), reference_load_mass(load), [(f.name, getattr(load, f.name)) for f in dataclasses.fields(load)
+                                                        if f.name not in ("mass", "inertia", "reference_mass")])
     try:
-        data = pickle.dumps((type(skeleton), vars(skeleton), goal, load), protocol=pickle.HIGHEST_PROTOCOL)
+        data = pickle.dumps((type(skeleton), vars(skeleton), goal, held), protocol=pickle.HIGHEST_PROTOCOL)
     except Exception:  # noqa: BLE001 - anything unpicklable just goes without the memo
         return None
     return hashlib.sha256(data).digest()
@@ -240,6 +248,7 @@ class _Problem:
         for axis in axes:
             self._row(centre[axis], float(self.goal.load_at[axis]), float(self.goal.load_at[axis]))
         size = getattr(self.load, "size", None)
+        self._grasp_rows(size)
         if not self.goal.clearance or size is None:
             return
         r_box = 0.5 * float(size[0])
@@ -247,6 +256,17 @@ class _Problem:
             c = point_position(self.kin, point.body, point.position)
             dx, dz = centre[0] - c[0], centre[2] - c[2]
             self._row(dx * dx + dz * dz, (r_box + float(point.radius or 0.0)) ** 2, np.inf)
+
+    def _grasp_rows(self, size) -> None:
+        """A load held between two hands: the grips its width apart, level and square (constraint ``grasp``)."""
+        grips = getattr(self.load, "grips", None)
+        if grips is None or size is None:
+            return
+        a, b = (point_position(self.kin, body, grip) for body, grip in zip(self.load.bodies, grips))
+        gap = [a[i] - b[i] for i in range(3)]
+        self._row(gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2], float(size[1]) ** 2, float(size[1]) ** 2)
+        self._row(gap[0], 0.0, 0.0)
+        self._row(gap[2], 0.0, 0.0)
 
     def _com_expr(self, kin, load_centre):
         moment, mass = 0.0, 0.0
