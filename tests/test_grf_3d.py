@@ -192,3 +192,19 @@ def test_an_opensim_mot_of_the_3d_model_is_filtered_differentiated_and_estimated
     peak = np.abs(exact.tau[lumbar]).max()
     error = np.abs(e.tau[lumbar] - exact.tau[lumbar])  # what the filter costs: 1.3 N m of 48 N m away from the
     assert error[10:-10].max() < 0.05 * peak  # ends (0.1 s), 6.5 N m at the ends (the filter's edge effects)
+
+
+def test_a_box_held_in_both_hands_is_shared_by_their_contact_points(skeleton, bending):
+    """The two-hand load of the 3D lift (``load.grip.point: [grip_r, grip_l]``): the palms of both hands carry the
+    box's own equations, and the ground the rest, exactly."""
+    from motionspec.motion.grf import estimate_grf
+    from motionspec.skeleton.build import build_load
+    from motionspec.spec.models import LoadSpec
+
+    load = build_load(LoadSpec(name="box", mass=10.0, depth=0.3, width=0.4, height=0.3,
+                               grip={"point": ["grip_r", "grip_l"]}), skeleton)
+    e = estimate_grf(skeleton, bending, load)
+    assert e.feasible.all() and _relative(e).max() < 1e-6
+    assert e.hands.groups == ["hand_r", "hand_l"]
+    np.testing.assert_allclose(e.hand_wrenches.sum(axis=1), e.load_wrench, atol=1e-7 * e.weight)
+    assert np.all(e.hand_wrenches[:, :, 2] < -0.2 * 10.0 * 9.81)  # each hand carries a good share of the weight
