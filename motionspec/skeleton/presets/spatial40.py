@@ -31,9 +31,9 @@ import numpy as np
 
 from motionspec.registry.plugin import SkeletonPreset
 from motionspec.skeleton.anthropometry import (GYMNAST_MASS_KG, GYMNAST_STATURE_M, STATURE_FRACTIONS, SegmentLengths,
-                                               de_leva_table, gymnast_torque)
+                                               de_leva_table, gymnast_torque, joint_centre_half_widths)
 from motionspec.skeleton.dh import AxisSpec, DHRow, dh_rows, link_frames
-from motionspec.skeleton.model import (WORLD, Body, DerivedAngle, Foot, Hand, Joint, JointKind, Point, Skeleton,
+from motionspec.skeleton.model import (WORLD, Body, DerivedAngle, Foot, Hand, Head, Joint, JointKind, Point, Skeleton,
                                        SkeletonRoles)
 from motionspec.skeleton.presets.sagittal14 import (CIRCLE_RADIUS, HEEL_BEHIND_ANKLE, MTP_FROM_HEEL, MTP_TORQUE_NM,
                                                     OMPHALION_LEVEL, split_foot)
@@ -43,8 +43,6 @@ from motionspec.skeleton.subject import Subject
 SIDES = (("r", -1.0), ("l", 1.0))  # world y of the subject's right side is negative
 
 # Assumed widths, as fractions of Winter's breadths (his Fig. 4.1 gives the outer breadths, not joint centres).
-HIP_CENTRES_OF_HIP_WIDTH = 0.5  # distance between the hip-joint centres / hip width (0.191 H)
-SHOULDER_CENTRES_OF_SHOULDER_WIDTH = 0.8  # distance between the gleno-humeral centres / shoulder width (0.259 H)
 HEEL_WIDTH_OF_FOOT_WIDTH = 0.65  # heel breadth / foot breadth (0.055 H); the ball and the toes get the full breadth
 TOE_WIDTH_OF_FOOT_WIDTH = 0.8
 SOLE_ROWS = (4, 3)  # the feet's contact sets (paper 004: 14 points per foot): rows of a lateral and a medial point,
@@ -279,8 +277,7 @@ def build_spatial40(stature: float, mass: float, sex: str, strength_z: float = 0
 def _centres(g: SegmentLengths) -> dict[str, np.ndarray]:
     """Joint centres and sole landmarks in the reference pose (world, m; hip-joint centre MIDH at the origin)."""
     H = g.stature
-    hw = 0.5 * HIP_CENTRES_OF_HIP_WIDTH * STATURE_FRACTIONS["hip_width"] * H
-    sw = 0.5 * SHOULDER_CENTRES_OF_SHOULDER_WIDTH * STATURE_FRACTIONS["shoulder_width"] * H
+    hw, sw = joint_centre_half_widths(H)
     z_lumbar = g.lower_trunk
     z_thoracic = g.lower_trunk + g.middle_trunk
     c = {"midh": np.zeros(3), "lumbar": np.array([0.0, 0.0, z_lumbar]),
@@ -532,13 +529,33 @@ def _derived_angles() -> dict[str, DerivedAngle]:
     return out
 
 
+# The head as drawn (as sagittal-14dof's): a sphere under the vertex whose diameter is the vertex-to-chin
+# length, on the line from the suprasternale (shoulder level, the neck's root) to the vertex.
+HEAD = Head("suprasternale", "vertex",
+            (1.0 - STATURE_FRACTIONS["chin_height"]) / (1.0 - STATURE_FRACTIONS["shoulder_height"]))
+
+
+# What a positive coordinate (and its torque) means, for the figures' axis labels (the class docstring;
+# tests/test_spatial40.py checks each direction against the kinematics).
+LIMB_SIGNS = {"shoulder_flexion": "flexion", "shoulder_abduction": "abduction",
+              "shoulder_rotation": "internal rotation", "elbow_flexion": "flexion", "pronation": "pronation",
+              "wrist_flexion": "palmar flexion",
+              "wrist_deviation": "radial deviation", "hip_flexion": "flexion", "hip_abduction": "abduction",
+              "hip_rotation": "internal rotation", "knee_flexion": "flexion", "ankle_dorsiflexion": "dorsiflexion",
+              "subtalar_inversion": "inversion", "mtp_extension": "toe extension"}
+SIGNS = {"pelvis_tx": "forward", "pelvis_ty": "to the left", "pelvis_tz": "up", "pelvis_rotation": "yaw to the left",
+         "pelvis_list": "lean to the left", "pelvis_tilt": "forward pitch",
+         **{f"{joint}_{motion}": meaning for joint in SPINE for motion, meaning in
+            (("flexion", "flexion"), ("bending", "bending to the left"), ("rotation", "rotation to the left"))},
+         **{f"{stem}_{side}": meaning for stem, meaning in LIMB_SIGNS.items() for side, _ in SIDES}}
+
+
 def _roles() -> SkeletonRoles:
-    segments = [("pelvis", "lumbar"), ("lumbar", "thoracic"), ("thoracic", "suprasternale"),
-                ("suprasternale", "vertex")]
+    segments = [("pelvis", "lumbar"), ("lumbar", "thoracic"), ("thoracic", "suprasternale")]  # + head, hands
     feet, hands, sides = [], [], []
     for side, _ in SIDES:
         segments += [("suprasternale", f"shoulder_{side}"), (f"shoulder_{side}", f"elbow_{side}"),
-                     (f"elbow_{side}", f"wrist_{side}"), (f"wrist_{side}", f"grip_{side}"),
+                     (f"elbow_{side}", f"wrist_{side}"),
                      ("pelvis", f"hip_{side}"), (f"hip_{side}", f"knee_{side}"), (f"knee_{side}", f"ankle_{side}"),
                      (f"ankle_{side}", f"heel_{side}"), (f"ankle_{side}", f"ball_{side}"),
                      (f"ball_{side}", f"toe_{side}")]
@@ -547,7 +564,7 @@ def _roles() -> SkeletonRoles:
         feet.append(Foot(label, bodies, (f"heel_{side}", f"ball_{side}", f"toe_{side}"),
                          supports=(support_polygon(side, "rearfoot"), support_polygon(side, "forefoot")),
                          contact_set=tuple(f"sole{k + 1}_{side}" for k in range(2 * sum(SOLE_ROWS)))))
-        hands.append(Hand(label, f"hand_{side}", tuple(f"palm{i + 1}_{side}" for i in range(3))))
+        hands.append(Hand(label, f"hand_{side}", tuple(f"palm{i + 1}_{side}" for i in range(3)), wrist=f"wrist_{side}"))
     for name in (*ARM_BODIES, *LEG_BODIES, "shoulder", "elbow", "wrist", "grip", "palm1", "palm2", "palm3", "hip",
                  "knee", "ankle", "heel", "ball", "toe", "c_hip", "c_thigh", "c_knee", "c_shank", "c_ankle",
                  "knee_included", "elbow_included",
@@ -565,8 +582,8 @@ def _roles() -> SkeletonRoles:
         plot_torques=("lumbar_flexion", "shoulder_flexion_r", "hip_flexion_r", "knee_flexion_r"),
         lumbar_joint="lumbar_flexion", lumbar_level=OMPHALION_LEVEL,
         landmark_aliases=(("knuckle", "grip_r"),),
-        postures={name: _both_sides(values) for name, values in REFERENCE_POSTURES_DEG.items()},
-        marker_set=marker_set_names(),
+        postures={name: _both_sides(values) for name, values in REFERENCE_POSTURES_DEG.items()}, head=HEAD,
+        signs=SIGNS, marker_set=marker_set_names(),
     )
 
 
