@@ -537,17 +537,18 @@ HEAD = Head("suprasternale", "vertex",
 
 # What a positive coordinate (and its torque) means, for the figures' axis labels (the class docstring;
 # tests/test_spatial40.py checks each direction against the kinematics).
-LIMB_SIGNS = {"shoulder_flexion": "flexion", "shoulder_abduction": "abduction",
-              "shoulder_rotation": "internal rotation", "elbow_flexion": "flexion", "pronation": "pronation",
-              "wrist_flexion": "palmar flexion",
-              "wrist_deviation": "radial deviation", "hip_flexion": "flexion", "hip_abduction": "abduction",
-              "hip_rotation": "internal rotation", "knee_flexion": "flexion", "ankle_dorsiflexion": "dorsiflexion",
-              "subtalar_inversion": "inversion", "mtp_extension": "toe extension"}
+LIMB_SIGNS = {("shoulder", "flexion"): "flexion", ("shoulder", "abduction"): "abduction",
+              ("shoulder", "rotation"): "internal rotation", ("elbow", "flexion"): "flexion",
+              ("forearm", "pronation"): "pronation", ("wrist", "flexion"): "palmar flexion",
+              ("wrist", "deviation"): "radial deviation", ("hip", "flexion"): "flexion",
+              ("hip", "abduction"): "abduction", ("hip", "rotation"): "internal rotation",
+              ("knee", "flexion"): "flexion", ("ankle", "dorsiflexion"): "dorsiflexion",
+              ("subtalar", "inversion"): "inversion", ("mtp", "extension"): "toe extension"}
 SIGNS = {"pelvis_tx": "forward", "pelvis_ty": "to the left", "pelvis_tz": "up", "pelvis_rotation": "yaw to the left",
          "pelvis_list": "lean to the left", "pelvis_tilt": "forward pitch",
          **{f"{joint}_{motion}": meaning for joint in SPINE for motion, meaning in
             (("flexion", "flexion"), ("bending", "bending to the left"), ("rotation", "rotation to the left"))},
-         **{f"{stem}_{side}": meaning for stem, meaning in LIMB_SIGNS.items() for side, _ in SIDES}}
+         **{f"{stem(key)}_{side}": meaning for key, meaning in LIMB_SIGNS.items() for side, _ in SIDES}}
 
 
 def _roles() -> SkeletonRoles:
