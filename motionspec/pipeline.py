@@ -55,7 +55,7 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
     problem = build_problem(task, phase_name, initial_guess=reused[1] if reused is not None else None,
                             scales=scales, extra_constraints=list(extra_constraints))
     guess_s = time.perf_counter() - t
-    bounds = evaluate_rows(problem, problem.x0)
+    bounds = _rows_at_guess(structure, problem)
     if reused is not None:
         oracle, _, cache_state, load_s = reused
         say(phase_name, "cache", {"hit": True, "source": cache_state})
@@ -66,7 +66,7 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
         if cache is not None and derivatives:
             cache.store(structure[0], oracle, problem.x0, {t.key: t.scale for t in problem.costs})
             cache_state = "miss"
-    _remember(structure, oracle, problem.x0)
+    _remember(structure, oracle, problem.x0, bounds)
     if _warm_start(problem, (initial_guesses or {}).get(phase_name)):
         bounds = evaluate_rows(problem, problem.x0)
         say(phase_name, "warm_start", {})
@@ -148,15 +148,29 @@ def _reusable_oracle(structure: tuple[str, bool], cache) -> tuple | None:
     """(oracle, initial guess, cache state, load seconds) of an oracle of the same structure, if one exists:
     built earlier in this process ("memory"), else from the disk cache ("hit", derivative routes only)."""
     if structure in _RECENT:
-        oracle, x0 = _RECENT[structure]
+        oracle, x0, _ = _RECENT[structure]
         return oracle, x0, "memory", 0.0
     key, derivatives = structure
     entry = cache.load(key) if cache is not None and derivatives else None
     return (entry.oracle, entry.x0, "hit", entry.load_s) if entry is not None else None
 
 
-def _remember(structure: tuple[str, bool], oracle, x0: np.ndarray) -> None:
-    _RECENT[structure] = (oracle, np.array(x0, dtype=float))
+def _rows_at_guess(structure: tuple[str, bool], problem: PhaseProblem) -> RowTable:
+    """The numeric rows at the phase's initial guess: those of the last solve of the same structure when its
+    guess is this one (labels, bounds and values are functions of what the structure key hashes and of the
+    guess, like the oracle itself; a sweep worker's weight cases skip one evaluation), else evaluated."""
+    recent = _RECENT.get(structure)
+    if recent is not None and recent[2] is not None and np.array_equal(recent[1], problem.x0):
+        return _copy_rows(recent[2])
+    return evaluate_rows(problem, problem.x0)
+
+
+def _copy_rows(rows: RowTable) -> RowTable:
+    return RowTable(list(rows.terms), list(rows.labels), rows.lower.copy(), rows.upper.copy(), rows.values.copy())
+
+
+def _remember(structure: tuple[str, bool], oracle, x0: np.ndarray, rows: RowTable | None = None) -> None:
+    _RECENT[structure] = (oracle, np.array(x0, dtype=float), None if rows is None else _copy_rows(rows))
     _RECENT.move_to_end(structure)
     while len(_RECENT) > RECENT_ORACLES:
         _RECENT.popitem(last=False)

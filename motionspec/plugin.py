@@ -28,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import Field
 
 from motionspec.dynamics.kinematics import PointState
@@ -151,7 +152,10 @@ def limit_rows(ctx: Context, name: str, value: Callable[[Callable[[str], Scalar]
     if between_nodes == "nodes":
         return
     lo, hi = window if window is not None else (0.0, 1.0)
-    taken = [float(ctx.s[k]) for k in nodes]
-    for s in (lo + (hi - lo) * i / (grid_points - 1) for i in range(grid_points)):
-        if min((abs(s - t) for t in taken), default=1.0) > 1e-9:
+    taken = np.array([float(ctx.s[k]) for k in nodes])
+    grid = [lo + (hi - lo) * i / (grid_points - 1) for i in range(grid_points)]
+    apart = (np.min(np.abs(np.array(grid)[:, None] - taken[None, :]), axis=1) > 1e-9 if taken.size
+             else np.ones(len(grid), dtype=bool))  # away from every node
+    for s, keep in zip(grid, apart):
+        if keep:
             yield Row(f"{name}@s={s:.6g}", value(lambda dof, s=s: ctx.q_at(s, dof)), lower, upper, s=s)

@@ -130,6 +130,9 @@ def _convert(value: Any, si_unit: str, references: Mapping[str, Any] | None = No
     import pint
 
     text = value.strip()
+    hit = _PARSED.get((text, si_unit))
+    if hit is not None:
+        return hit
     try:
         quantity = registry().Quantity(text)
     except pint.errors.UndefinedUnitError as exc:
@@ -142,7 +145,17 @@ def _convert(value: Any, si_unit: str, references: Mapping[str, Any] | None = No
         raise ValueError(
             f"cannot read {text!r} as {_NAMES[si_unit]}; write a number and a unit such as {_EXAMPLES[si_unit]!r}"
         ) from None
-    return _in_unit(quantity, text, si_unit)
+    si = _in_unit(quantity, text, si_unit)
+    if len(_PARSED) < PARSED_MAX:
+        _PARSED[(text, si_unit)] = si
+    return si
+
+
+# Strings already converted in this process, (text, SI unit) -> value: a sweep's worker reads the same
+# spec for every case and pint takes ~1 ms per quantity (issue 15).  Only successes are kept; a
+# failure is parsed again to say why.  Text without reference names converts the same in any spec.
+_PARSED: dict[tuple[str, str], float] = {}
+PARSED_MAX = 20_000
 
 
 def _unknown_name(text: str, si_unit: str, exc, references) -> str:

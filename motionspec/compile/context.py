@@ -273,6 +273,8 @@ class NumericPhaseContext(PhaseContext):
         self.project_contact = project_contact  # move the given wrenches onto the contact conditions (samples)
         self.contact_values = contact_values  # the design vector's contact forces (at the nodes); else a static split
         self._per_node: dict[int, DynamicsResult] = {}
+        self._basis_rows: dict[tuple[int, float], np.ndarray] = {}  # (order, s) -> basis row at s
+        self._whole: dict = {}  # vectorized: point states over all nodes (arrays), computed once each
         if not vectorized:
             self.ops = ops_for(0.0)
         self.params = np.asarray(params, dtype=float)
@@ -284,8 +286,30 @@ class NumericPhaseContext(PhaseContext):
         return float(self.coords[order][i, k])
 
     def _at(self, order, s, i):
-        row = self.transcription.basis(np.array([s]), order)[0]
+        key = (order, float(s))
+        row = self._basis_rows.get(key)
+        if row is None:  # one basis evaluation per time and order, not per DOF (rows between the nodes)
+            row = self._basis_rows[key] = self.transcription.basis(np.array([s]), order)[0]
         return float(row @ self.params[i]) / self.duration**order
+
+    def body_point(self, k: int, body: str, local: Vec3) -> PointState:
+        """As ``PhaseContext.body_point``; vectorized, the kinematics of all nodes are computed once per point."""
+        if not self.vectorized:
+            return super().body_point(k, body, local)
+        key = ("body_point", body, tuple(float(v) for v in local))
+        state = self._whole.get(key)
+        if state is None:
+            state = self._whole[key] = point_kinematics(self._all.kinematics, body, local)
+        return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
+
+    def load_state(self, k: int) -> PointState:
+        """As ``PhaseContext.load_state``; vectorized, computed once for all nodes."""
+        if not self.vectorized or self.load is None:
+            return super().load_state(k)
+        state = self._whole.get("load_state")
+        if state is None:
+            state = self._whole["load_state"] = self.load.state(self._all.kinematics)
+        return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
 
     def _parameters(self, i):
         return [float(v) for v in self.params[i]]

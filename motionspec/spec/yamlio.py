@@ -129,8 +129,31 @@ def _too_big(file: str, size: int) -> YamlError:
                                  f"really is that large, raise the limit with {MAX_SPEC_MB_ENV}=<megabytes>")])
 
 
+# Documents parsed in this process: (text, file, limits) -> (data, source map).  A sweep's worker reads
+# the same spec (and often the same --set values) for every case, and ruamel's pure-Python parser takes
+# ~40 ms for a bundled spec (issue 15).  Callers get deep copies (overrides and the loader change them);
+# only documents that parsed are kept, and at most ``PARSED_DOCUMENTS`` of them.
+_PARSED: dict[tuple, tuple[Any, SourceMap]] = {}
+PARSED_DOCUMENTS = 64
+PARSED_MAX_CHARS = 200_000
+
+
 def read_yaml_text(text: str, file: str) -> tuple[Any, SourceMap]:
     """Parse ``text``; return (data, source map) or raise ``YamlError``."""
+    import copy
+
+    key = (text, file, max_spec_bytes(), max_nodes())
+    hit = _PARSED.get(key)
+    if hit is None:
+        hit = _parse_yaml_text(text, file)
+        if len(text) <= PARSED_MAX_CHARS:
+            if len(_PARSED) >= PARSED_DOCUMENTS:
+                _PARSED.pop(next(iter(_PARSED)))  # the oldest
+            _PARSED[key] = hit
+    return copy.deepcopy(hit)
+
+
+def _parse_yaml_text(text: str, file: str) -> tuple[Any, SourceMap]:
     from ruamel.yaml import YAML
     from ruamel.yaml.composer import MaxDepthExceededError
     from ruamel.yaml.error import MarkedYAMLError, YAMLError
