@@ -309,6 +309,17 @@ def test_an_entry_larger_than_the_bound_is_not_stored(oracle, tmp_path):
         assert not _cache(tmp_path / "cache", max_bytes=1000).store(KEY_A, o, x0, {})
 
 
+def test_a_read_only_cache_loads_entries_and_stores_none(oracle, tmp_path):
+    o, x0 = oracle
+    assert _cache(tmp_path / "cache").store(KEY_A, o, x0, {})
+    reader = _cache(tmp_path / "cache", read_only=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # not storing is no problem to warn about
+        assert not reader.store(KEY_B, o, x0, {})
+    assert sorted(p.name for p in (tmp_path / "cache").glob("*.msc")) == [f"{KEY_A}.msc"]
+    assert _no_warning_load(reader, KEY_A) is not None
+
+
 def test_the_bound_comes_from_the_environment(monkeypatch, tmp_path):
     from motionspec.nlp.cache import CacheWarning
 

@@ -83,7 +83,28 @@ def _solved(out: Path) -> dict[str, int]:
     return counts
 
 
+def _told(job):
+    """A job function that solves nothing and says whether the worker was told to store derivatives."""
+    from motionspec.study.case import write_row
+
+    row = {"case": job.label, "key": job.key, **job.values, "status": "optimal", "objective": 1.0,
+           "store": job.store_derivatives}
+    write_row(Path(job.directory), row)
+    return row
+
+
 # ------------------------------------------------------------------ identity
+def test_a_case_stores_derivatives_only_when_another_case_shares_its_structure(tmp_path):
+    from motionspec.sweep import Case, run_sweep
+
+    cases = [Case("tall", {"skeleton.subject.stature": 1.8}, ["skeleton.subject.stature=1.8 m"]),
+             Case("short", {"skeleton.subject.stature": 1.6}, ["skeleton.subject.stature=1.6 m"]),
+             Case("tol6", {"solver.options.tol": 1e-6}, ["solver.options.tol=1e-6"]),  # the solver is no part
+             Case("tol7", {"solver.options.tol": 1e-7}, ["solver.options.tol=1e-7"])]  # of the NLP's structure
+    rows = run_sweep(str(LIFT), cases, tmp_path / "s", workers=1, fn=_told, front=False)
+    assert {r["case"]: r["store"] for r in rows} == {"tall": False, "short": False, "tol6": True, "tol7": True}
+
+
 def test_a_case_is_named_by_its_resolved_spec():
     from motionspec.spec.loader import load_spec
     from motionspec.study.keys import case_key

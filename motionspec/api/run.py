@@ -111,7 +111,7 @@ def _plain(value: Any) -> Any:
 
 
 def solve_loaded(task, out: str | Path | None = None, *, source: str | None = None, overwrite: bool = False,
-                 phases: Sequence[str] | None = None, cache: bool = True, progress: bool | Progress = True,
+                 phases: Sequence[str] | None = None, cache: bool | str = True, progress: bool | Progress = True,
                  started: float | None = None, warm_start: str | Path | None = None,
                  perturb: tuple[int, float] | None = None) -> Result:
     """Solve a validated ``TaskSpec`` and write its results (``solve`` once the spec is read; the CLI's entry).
@@ -122,6 +122,8 @@ def solve_loaded(task, out: str | Path | None = None, *, source: str | None = No
     are the initial guesses of the phases with the same design variables (others start cold).
     ``perturb=(seed, scale)``: start every phase without such a vector from its own initial guess moved by seeded
     uniform noise of ``scale`` times each free variable's range (a multistart's later starts).
+    ``cache``: True reads and writes the derivative cache, ``"read"`` only reads it (a sweep case whose
+    structure no other case shares: its entry would only push others out of the bounded cache), False neither.
     """
     from motionspec.results.files import prepare_output, release_output, write_results
     from motionspec.results.manifest import verify_results
@@ -193,7 +195,7 @@ def warm_start_vectors(directory: str | Path) -> dict[str, tuple[list[str], list
     return out
 
 
-def _solve(task, phases: list[str] | None, progress: Progress | None, cache: bool, guesses=None):
+def _solve(task, phases: list[str] | None, progress: Progress | None, cache: bool | str, guesses=None):
     """(outcomes, None), or (the outcomes kept, the ``Interrupted``) after SIGINT/SIGTERM stopped a phase."""
     from motionspec.nlp.cache import default_cache
     from motionspec.nlp.interrupts import raise_on_signal
@@ -201,8 +203,8 @@ def _solve(task, phases: list[str] | None, progress: Progress | None, cache: boo
 
     try:
         with raise_on_signal():  # Ctrl-C and SIGTERM stop the solve; what was solved is written
-            return solve_task(task, progress=progress, cache=default_cache() if cache else None, phases=phases,
-                              initial_guesses=guesses), None
+            store = default_cache(read_only=cache == "read") if cache else None
+            return solve_task(task, progress=progress, cache=store, phases=phases, initial_guesses=guesses), None
     except Interrupted as exc:
         if not exc.outcomes:
             raise

@@ -323,9 +323,10 @@ def _directory_problem(directory: Path) -> str | None:
 class OracleCache:
     """Entries ``<key>.msc`` in one directory (see the module docstring for the guarantees)."""
 
-    def __init__(self, directory: Path, max_bytes: int | None = None):
+    def __init__(self, directory: Path, max_bytes: int | None = None, read_only: bool = False):
         self.directory = Path(directory)
         self.max_bytes = _max_bytes() if max_bytes is None else int(max_bytes)
+        self.read_only = read_only  # load entries, never store one (a sweep case no other case shares)
         self._problem: str | None = None
         self._checked = False
         self._secret_value: bytes | None = None
@@ -449,9 +450,10 @@ class OracleCache:
 
     # ------------------------------------------------------------ store
     def store(self, key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, float]) -> bool:
-        """Write the entry of ``key``; False (with a warning) when it could not be stored."""
+        """Write the entry of ``key``; False (with a warning) when it could not be stored, False without one
+        for a ``read_only`` cache."""
         path = self._path(key)
-        if not self._usable(create=True):
+        if self.read_only or not self._usable(create=True):
             return False
         payload = encode_entry(key, oracle, x0, scales)
         size = len(MAGIC) + TAG_LENGTH + 1 + len(payload)
@@ -581,5 +583,5 @@ def default_directory() -> Path:
     return Path(xdg) / "motionspec" if xdg else Path.home() / ".cache" / "motionspec"
 
 
-def default_cache() -> OracleCache:
-    return OracleCache(default_directory())
+def default_cache(read_only: bool = False) -> OracleCache:
+    return OracleCache(default_directory(), read_only=read_only)

@@ -35,6 +35,7 @@ class Job:
     warm_from: str | None = None    # that case's label, recorded in the row
     kind: str = "case"              # "case", "anchor" or "resolve" (the front check's second solve)
     multistart: int = 1             # starts: the first from the usual guess, the others from perturbed ones
+    store_derivatives: bool = True  # False: read the derivative cache only (no other solve shares the structure)
 
 
 MULTISTART_SCALE = 0.1  # a later start moves each free variable by up to 10 % of its range (pipeline.perturbed_guess)
@@ -49,7 +50,8 @@ def run_case(job: Job) -> dict:
 
         task, source = read_task(job.spec_path, job.overrides, job.allow_paths)
         result = solve_loaded(task, out, source=source, overwrite=True, progress=False,
-                              warm_start=job.warm_start, started=start)
+                              warm_start=job.warm_start, started=start,
+                              cache=True if job.store_derivatives else "read")
         summary, starts, kept = result.summary, [_objective(result)], 0
         for i in range(1, job.multistart):
             better = _other_start(task, source, out, i, starts)

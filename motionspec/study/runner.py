@@ -28,6 +28,7 @@ import json
 import os
 import shutil
 import time
+from collections import Counter
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -116,6 +117,7 @@ class Study:
         from motionspec.spec.loader import load_spec
 
         jobs, anchors, invalid = [], {}, []
+        structures: list[tuple[str, ...]] = []  # per case job: its phases' derivative-cache keys
         anchor_keys: dict[tuple[str, ...], str] = {}  # effective overrides -> key: weight cases share anchors
         for case in cases:
             overrides = list(case.overrides) + self.extra
@@ -140,6 +142,10 @@ class Study:
                                                 kind="anchor"))
                 self.anchors_of.setdefault(job.key, {})[phase] = prefix
             jobs.append(job)
+            structures.append(structure_of(task))
+        shared = Counter(structures)
+        jobs = [job if shared[structure] > 1 or job.key in self.anchors_of else replace(job, store_derivatives=False)
+                for job, structure in zip(jobs, structures)]
         return jobs, anchors, invalid
 
     def _job(self, key: str, label: str, values: dict, overrides: list[str]) -> Job:
@@ -305,6 +311,17 @@ class Study:
             shutil.rmtree(job.directory, ignore_errors=True)
             self.rows[job.key] = old
         return better
+
+
+def structure_of(task) -> tuple[str, ...]:
+    """The derivative-cache keys of a task's phases (``nlp.cache.oracle_key``, without the phase graph's
+    conditions): cases with equal ones share their oracles, so a case whose structure no other case of the
+    study has (a subject sweep: the subject's lengths and masses are constants of the NLP) reads the cache
+    but stores nothing: its entry would serve no other case and push the user's entries out of the bounded
+    cache (0.2 s per case for the 2D lift, measured; docs/performance.md, "Sweeps")."""
+    from motionspec.nlp.cache import oracle_key
+
+    return tuple(oracle_key(task, name) for name in task.phases)
 
 
 def _replaced(overrides: list[str]) -> list[str]:
