@@ -115,8 +115,8 @@ def main() -> None:
 
             with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
                 executor = make_executor("dask", {"scheduler": cluster.scheduler_address})
-                measure("dask LocalCluster, 2 workers (warm-up)", executor, 2, spec=spec,
-                        case_list=case_list)  # the workers' first imports
+                warm_up = (case_list or cases())[:4]  # the workers' first imports, not the whole sweep again
+                measure("dask LocalCluster, 2 workers (warm-up)", executor, 2, spec=spec, case_list=warm_up)
                 results.append(measure("dask LocalCluster, 2 workers", executor, 2, spec=spec, case_list=case_list))
         if with_front and not args.one_worker:
             results.append(measure("local, 2 workers, front check", make_executor("local", {"workers": 2}), 2,
@@ -147,7 +147,8 @@ def report(title: str, results: list[dict]) -> None:
             print(f"  {'total':42} {total:7.3f} s; overhead (total - solve) / solve = {(total - solve) / solve:.1%}")
     base = results[0]["per_min"]
     for r in results[1:]:
-        print(f"scaling against 1 local worker: {r['name']}: {r['per_min'] / base:.2f}x")
+        speedup = r["per_min"] / base
+        print(f"scaling against 1 local worker: {r['name']}: {speedup:.2f}x, efficiency {speedup / 2:.0%} of the ideal 2x")
 
 
 if __name__ == "__main__":

@@ -345,3 +345,30 @@ def test_read_csv_reads_the_corridor_file_and_the_sweep_table(tmp_path):
     assert read_csv(tmp_path / "odd.csv")["q.knee_r"].tolist() == [0.5, 0.6]
     trial = read_trials([tmp_path / "odd.csv"])["odd"]  # a trial with a text column: the label is left out
     assert list(trial) == ["time", "q.knee_r"]
+
+
+@pytest.mark.parametrize("spec, overrides", [("lift_2d.yaml", []), ("lift_2d.yaml", ["skeleton.subject.stature=160 cm"]),
+                                             ("lift_2d_moo.yaml", ["objective.weighted_sum.terms.effort=0.3"]),
+                                             ("squat_3d.yaml", []), ("box_delivery_2d.yaml", [])])
+def test_the_resolved_spec_written_by_sections_is_the_whole_documents_yaml(tmp_path, spec, overrides):
+    """``write_resolved_spec`` dumps the top-level sections one by one (each kept for the next case of a
+    sweep): the text must be ruamel's dump of the whole document, and read back to the same data."""
+    import io
+
+    from ruamel.yaml import YAML
+
+    from motionspec.results.files import write_resolved_spec
+    from motionspec.spec.loader import load_spec
+
+    task = load_spec(SPECS / spec, overrides)
+    data = json.loads(task.model_dump_json(by_alias=True))
+    yaml = YAML()
+    yaml.default_flow_style = None
+    whole = io.StringIO()
+    yaml.dump(data, whole)
+    for attempt in range(2):  # the second from the kept sections
+        path = tmp_path / f"spec{attempt}.resolved.yaml"
+        write_resolved_spec(path, task)
+        text = path.read_text()
+        assert text.split("\n", 1)[1] == whole.getvalue()
+        assert YAML(typ="safe", pure=True).load(text) == data

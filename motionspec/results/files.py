@@ -448,17 +448,54 @@ def write_stitched(path: Path, stitched) -> None:
 
 
 def write_resolved_spec(path: Path, task) -> None:
+    data = json.loads(task.model_dump_json(by_alias=True))
+    text = "".join(_yaml_chunk(chunk) for chunk in _top_level_chunks(data))
+    write_text(path, "# The spec as solved: overrides applied, every quantity in SI units (rad, m, kg, s, N).\n" + text)
+
+
+# The YAML of the resolved spec's top-level sections, by their JSON: the cases of a sweep differ in a few
+# values, and ruamel's pure-Python emitter takes 20-45 ms per spec (issue 15), so a worker writes the
+# sections that did not change from memory.  Bounded; the oldest entry goes first.
+_YAML_CHUNKS: dict[str, str] = {}
+YAML_CHUNKS_MAX = 256
+
+
+def _top_level_chunks(data: dict) -> list[dict]:
+    """The top-level items in order, cut after each one whose value is a list or mapping (scalars join the
+    next such item, trailing ones the last): each chunk then dumps in block style as it does within the
+    whole document, so the chunks' YAML joined is the document's (``tests/test_results_files.py``)."""
+    chunks: list[dict] = []
+    current: dict = {}
+    for key, value in data.items():
+        current[key] = value
+        if isinstance(value, (dict, list)):
+            chunks.append(current)
+            current = {}
+    if current:
+        if chunks:
+            chunks[-1].update(current)
+        else:
+            chunks.append(current)
+    return chunks
+
+
+def _yaml_chunk(chunk: dict) -> str:
     import io
 
     from ruamel.yaml import YAML
 
-    data = json.loads(task.model_dump_json(by_alias=True))
-    yaml = YAML()
-    yaml.default_flow_style = None
-    buffer = io.StringIO()
-    buffer.write("# The spec as solved: overrides applied, every quantity in SI units (rad, m, kg, s, N).\n")
-    yaml.dump(data, buffer)
-    write_text(path, buffer.getvalue())
+    key = json.dumps(chunk, allow_nan=True)
+    text = _YAML_CHUNKS.get(key)
+    if text is None:
+        yaml = YAML()
+        yaml.default_flow_style = None
+        buffer = io.StringIO()
+        yaml.dump(chunk, buffer)
+        text = buffer.getvalue()
+        if len(_YAML_CHUNKS) >= YAML_CHUNKS_MAX:
+            _YAML_CHUNKS.pop(next(iter(_YAML_CHUNKS)))
+        _YAML_CHUNKS[key] = text
+    return text
 
 
 def _swap_in(staging: Path, out: Path) -> None:
