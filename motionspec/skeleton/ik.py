@@ -66,9 +66,12 @@ class PostureSolution:
 
 
 # Solutions of this process by a digest of their inputs: checking a spec and building its phase ask for the
-# same postures (with skeletons and loads built apart), and each solve costs 0.03-0.06 s.
+# same postures (with skeletons and loads built apart), and each solve costs 0.03-0.06 s.  A sweep's parent
+# checks every case's spec (two postures per subject) before it forks its workers, which inherit these: with
+# 32 kept, the workers of a 100-subject sweep solved the first 84 subjects' postures again (0.6 s per case,
+# measured; docs/performance.md, "Sweeps").  A solution is a few hundred bytes.
 _SOLVED: "OrderedDict[bytes, PostureSolution]" = OrderedDict()
-SOLVED_KEPT = 32
+SOLVED_KEPT = 4096
 
 
 def solve_posture(skeleton: Skeleton, goal: PostureGoal, load=None) -> PostureSolution:
