@@ -208,6 +208,8 @@ def test_a_local_sweep_writes_the_aggregate_table_and_warm_starts_from_the_neare
     compression = table["lumbar_compression_n"].tolist()  # the ergonomic indices (results.ergonomics)
     assert compression[0] < compression[1] < compression[2]
     assert table["niosh_lifting_index"].is_monotonic_increasing and table["load_mass_kg"].tolist() == [4, 5, 6]
+    assert table["load_weight_n"].tolist() == pytest.approx([9.81 * m for m in (4, 5, 6)], rel=1e-3)
+    assert (table["duration_s"] > 0).all() and table["duration_s"].nunique() == 1  # the spec's fixed duration
     assert (table["strength_peak_percent"] > 0).all() and all(isinstance(j, str) and j for j in table["strength_peak_joint"])
     folders = sorted(p.name for p in (tmp_path / "s" / "cases").iterdir())
     assert folders == sorted(table["key"])

@@ -117,9 +117,9 @@ def result_row(summary, task) -> dict:
     """The figures of one solved case: status, objective, iterations, every cost term (value and normalized),
     the weights of a weighted sum, every plausibility check (value, status, numeric details) and the
     headline figures (``peak_lumbar_moment_n_m``; with the ergonomic indices the NIOSH lifting index,
-    lumbar compression and shear, the peak percent of strength: ``FIGURES``; the load mass, which is
-    the maximum acceptable weight where the spec leaves it free); a term or check is prefixed by its
-    phase with several."""
+    lumbar compression and shear, the peak percent of strength: ``FIGURES``; the phase's duration, the
+    optimal one where it is free; the load mass and weight, the maximum acceptable where it is free); a
+    term or check is prefixed by its phase with several."""
     many = len(summary.phases) > 1
     row = {"status": summary.status.value,
            "objective": sum(p.objective for p in summary.phases if p.objective is not None),
@@ -155,7 +155,8 @@ def result_row(summary, task) -> dict:
 
 
 # Headline figures of a phase's ``summary.json`` entry (results.ergonomics), as (column, path in the entry).
-FIGURES = [("load_mass_kg", ("load_mass_kg",)), ("load_mass_free", ("load_mass_free",)),
+FIGURES = [("duration_s", ("duration_s",)), ("load_mass_kg", ("load_mass_kg",)),
+           ("load_weight_n", ("load_weight_N",)), ("load_mass_free", ("load_mass_free",)),
            ("niosh_lifting_index", ("ergonomics", "niosh", "lifting_index")),
            ("niosh_rwl_kg", ("ergonomics", "niosh", "rwl_kg")),
            ("niosh_governing", ("ergonomics", "niosh", "governing")),
