@@ -57,8 +57,8 @@ __all__ = [
     "MathOps", "PhaseInfo", "PhaseTime", "Plugin", "PluginParams", "Point", "PointState", "PostureGoal",
     "PostureNotFound", "PostureSolution", "Row", "Scalar", "Scenery",
     "Skeleton", "SkeletonPreset", "SolverCapabilities", "SolverPlugin", "TranscriptionPlugin", "Vec3", "Window",
-    "check_dofs", "check_points", "check_window",
-    "dof_quantity", "fraction", "landmarks", "limit_rows", "nodes_in", "solve_posture", "standing_pose",
+    "check_dofs", "check_node_time", "check_points", "check_window",
+    "dof_quantity", "fraction", "landmarks", "limit_rows", "node_at", "nodes_in", "solve_posture", "standing_pose",
     "unknown_names",
 ]
 
@@ -86,6 +86,30 @@ def nodes_in(ctx: Context, window: Window | None) -> list[int]:
         return list(range(ctx.n_nodes))
     lo, hi = window
     return [k for k in range(ctx.n_nodes) if lo - 1e-9 <= ctx.s[k] <= hi + 1e-9]
+
+
+def check_node_time(at: str | float, phase: PhaseInfo, field: tuple = ("at",)) -> list[Issue]:
+    """An issue when ``at`` is not one of the phase's node times (for rows evaluated at a node, e.g. the load's
+    or the contact's state), naming the nearest node times."""
+    s = fraction(at)
+    if not phase.s or min(abs(node - s) for node in phase.s) <= 1e-9:
+        return []
+    near = [t for t in (max((n for n in phase.s if n < s), default=None),
+                        min((n for n in phase.s if n > s), default=None)) if t is not None]
+    return [Issue(field, f"at = {s:g} is not a node time of phase {phase.name!r} ({phase.n_nodes} nodes)",
+                  f"use 'start', 'end' or a node time such as {' or '.join(f'{t:.6g}' for t in near)}, "
+                  "or change the phase's 'nodes'")]
+
+
+def node_at(ctx: Context, at: str | float) -> int:
+    """The index of the node at ``at`` (a node time: ``check_node_time`` says so before compiling)."""
+    import numpy as np
+
+    s = fraction(at)
+    k = int(np.argmin(np.abs(np.asarray(ctx.s, dtype=float) - s)))
+    if abs(float(ctx.s[k]) - s) > 1e-9:
+        raise ValueError(f"at = {s:g} is not a node time; use 'start', 'end' or a node time")
+    return k
 
 
 def check_window(window: Window | None, field: str = "during") -> list[Issue]:

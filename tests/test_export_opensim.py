@@ -67,6 +67,32 @@ def _load(skeleton, kind: str):
     return LevelLoad("box", grip.body, grip.position, 10.0, (0.05, 0.0, -0.02), box.inertia, size)
 
 
+def _table_states(source, table, samples, gradient=None) -> list[dict]:
+    """OpenSim states (time, coordinate values) of the result table's rows ``samples``."""
+    names = source.skeleton.dof_names
+    states = []
+    for k in samples:
+        q, qd, qdd = (np.array([table[f"{kind}.{d}"][k] for d in names]) for kind in ("q", "qd", "qdd"))
+        states.append({"time": float(table["time"][k]), "values": _values(source, q, qd, qdd, gradient)})
+    return states
+
+
+def _worst_and_peak(sk, table, samples, taus) -> tuple[dict, dict]:
+    """Per DOF (the toes left out: their contact is not in the .sto), the largest difference between OpenSim's
+    generalized forces ``taus`` at ``samples`` and ours, and our largest magnitude (N m or N)."""
+    from motionspec.results.export.names import opensim_coordinates
+
+    worst, peak = {}, {}
+    for k, theirs in zip(samples, taus):
+        for c in opensim_coordinates(sk):
+            if c.dof.startswith("mtp"):
+                continue
+            ours = c.sign * table[f"tau.{c.dof}"][k]
+            worst[c.dof] = max(worst.get(c.dof, 0.0), abs(theirs[c.model_name] - ours))
+            peak[c.dof] = max(peak.get(c.dof, 0.0), abs(ours))
+    return worst, peak
+
+
 def _values(source, q, qd, qdd, gradient=None) -> dict[str, tuple[float, float, float]]:
     """OpenSim coordinate -> (q, qd, qdd) for one state, the level hinge's from its (linear) angle, whose
     ``gradient`` (``_level_gradient``) may be given."""
@@ -176,7 +202,6 @@ def test_osim_inverse_dynamics_of_the_solved_lift_matches_ours(solved_lift, lift
     """The lift's motion and its ground reactions (from the .sto, one force per foot on its hind-foot): OpenSim's
     joint moments equal ours and the floating base needs no residual.  The toe joint is left out: the .sto
     gives a foot one force, so the fore-foot's own share, which loads the toe joint, is on the hind-foot."""
-    from motionspec.results.export.names import opensim_coordinates
     from motionspec.results.export.source import read_source
     from motionspec.results.io import read_csv
 
@@ -185,20 +210,10 @@ def test_osim_inverse_dynamics_of_the_solved_lift_matches_ours(solved_lift, lift
     table = read_csv(solved_lift / "phases" / "lift" / "trajectory.csv")
     samples = range(0, len(table["time"]), 4)
     gradient = _level_gradient(source)
-    states = []
-    for k in samples:
-        q, qd, qdd = (np.array([table[f"{kind}.{d}"][k] for d in sk.dof_names]) for kind in ("q", "qd", "qdd"))
-        states.append({"time": float(table["time"][k]), "values": _values(source, q, qd, qdd, gradient)})
-    answer = opensim("inverse_dynamics", tmp_path, model=str(lift_files["osim"]), states=states,
+    answer = opensim("inverse_dynamics", tmp_path, model=str(lift_files["osim"]),
+                     states=_table_states(source, table, samples, gradient),
                      external={"sto": str(lift_files["sto"]), "bodies": {"r_": "hindfoot_r", "l_": "hindfoot_l"}})
-    worst, peak = {}, {}
-    for k, theirs in zip(samples, answer["tau"]):
-        for c in opensim_coordinates(sk):
-            if c.dof.startswith("mtp"):
-                continue
-            ours = c.sign * table[f"tau.{c.dof}"][k]
-            worst[c.dof] = max(worst.get(c.dof, 0.0), abs(theirs[c.model_name] - ours))
-            peak[c.dof] = max(peak.get(c.dof, 0.0), abs(ours))
+    worst, peak = _worst_and_peak(sk, table, samples, answer["tau"])
     assert peak["lumbar"] > 50 and peak["hip_r"] > 50  # a real lift, not a standing pose
     assert max(worst.values()) < 1e-3, {d: f"{v:.2e} N m" for d, v in worst.items()}
 
@@ -307,7 +322,6 @@ def test_osim_inverse_dynamics_of_the_solved_3d_squat_matches_ours(solved_squat_
     """The squat's exact states and its ground reactions (the .sto, one force per foot on its rear foot): OpenSim's
     generalized forces equal ours through the six-DOF floating base, which needs no residual.  The toe joints
     are left out: the forefoot's share of a foot's force, which loads them, is on the rear foot here."""
-    from motionspec.results.export.names import opensim_coordinates
     from motionspec.results.export.source import read_source
     from motionspec.results.io import read_csv
 
@@ -316,21 +330,10 @@ def test_osim_inverse_dynamics_of_the_solved_3d_squat_matches_ours(solved_squat_
     sk = source.skeleton
     table = read_csv(out / "phases" / "squat" / "trajectory.csv")
     samples = range(0, len(table["time"]), 5)
-    states = []
-    for k in samples:
-        q, qd, qdd = (np.array([table[f"{kind}.{d}"][k] for d in sk.dof_names]) for kind in ("q", "qd", "qdd"))
-        states.append({"time": float(table["time"][k]), "values": _values(source, q, qd, qdd)})
-    answer = opensim("inverse_dynamics", tmp_path, model=str(files["osim"]), states=states,
+    answer = opensim("inverse_dynamics", tmp_path, model=str(files["osim"]), states=_table_states(source, table, samples),
                      external={"sto": str(files["sto"]), "bodies": FEET_3D})
     assert set(answer["coordinates"]) == set(sk.dof_names)
-    worst, peak = {}, {}
-    for k, theirs in zip(samples, answer["tau"]):
-        for c in opensim_coordinates(sk):
-            if c.dof.startswith("mtp"):
-                continue
-            ours = c.sign * table[f"tau.{c.dof}"][k]
-            worst[c.dof] = max(worst.get(c.dof, 0.0), abs(theirs[c.model_name] - ours))
-            peak[c.dof] = max(peak.get(c.dof, 0.0), abs(ours))
+    worst, peak = _worst_and_peak(sk, table, samples, answer["tau"])
     assert peak["knee_flexion_r"] > 20 and peak["hip_flexion_l"] > 5  # a real squat
     assert max(worst[d] for d in sk.floating_dofs) < 1e-3  # no residual on the base
     assert max(worst.values()) < 1e-3, {d: f"{v:.2e}" for d, v in worst.items() if v >= 1e-3}

@@ -234,15 +234,10 @@ def _mocap_positions(skeleton: Skeleton, carried, q: np.ndarray) -> np.ndarray |
     """(N, n_mocap, 3) grip midpoints of the loads held between two hands (the mocap bodies' frames)."""
     if not carried:
         return None
-    from motionspec.skeleton.poses import body_poses
+    from motionspec.skeleton.poses import body_poses, grip_midpoints
 
     poses = body_poses(skeleton, q)
-    out = []
-    for load in carried:
-        grips = [poses[b][1] + np.einsum("nij,j->ni", poses[b][0], np.asarray(g, dtype=float))
-                 for b, g in zip(load.bodies, load.grips)]
-        out.append(0.5 * (grips[0] + grips[1]))
-    return np.stack(out, axis=1)
+    return np.stack([grip_midpoints(poses, load) for load in carried], axis=1)
 
 
 def _add_visuals(skeleton: Skeleton, elements: dict[str, ET.Element]) -> None:

@@ -83,3 +83,11 @@ def level_hinge(skeleton: Skeleton, body: str) -> LevelHinge:
         raise SkeletonError(f"the joints between the world and {body!r} do not all turn about one axis; a level-held "
                             "load can be exported only for a planar arm")
     return LevelHinge(body, u)
+
+
+def grip_midpoints(poses: dict, load) -> np.ndarray:
+    """(N, 3) world positions midway between the two grips of a load held between two hands
+    (``TwoHandLoad``), from ``body_poses``: the load frame's origin (its centre minus ``offset``)."""
+    grips = [poses[body][1] + np.einsum("nij,j->ni", poses[body][0], np.asarray(grip, dtype=float))
+             for body, grip in zip(load.bodies, load.grips)]
+    return 0.5 * (grips[0] + grips[1])

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pydantic import Field, model_validator
 
-from motionspec.plugin import ConstraintTerm, Issue, PhaseInfo, PhaseTime, PluginParams, Row, Skeleton, fraction
+from motionspec.plugin import (ConstraintTerm, Issue, PhaseInfo, PhaseTime, PluginParams, Row, Skeleton,
+                              check_node_time, fraction, node_at)
 from motionspec.units import Force
 
 
@@ -44,18 +45,13 @@ class GrfWindow(ConstraintTerm):
                 issues.append(Issue(("bodies", i), f"{body!r} is not in the phase's ground_contact "
                                     f"({', '.join(phase.contact)})", "name a contact body of this phase"))
         for i, target in enumerate(self.params.targets):
-            s = fraction(target.at)
-            if phase.s and min(abs(node - s) for node in phase.s) > 1e-9:
-                near = min(phase.s, key=lambda node: abs(node - s))
-                issues.append(Issue(("targets", i, "at"), f"at = {s:g} is not a node time of phase {phase.name!r}",
-                                    f"use a node time such as {near:.6g}, or change the phase's 'nodes'"))
+            issues += check_node_time(target.at, phase, ("targets", i, "at"))
         return issues
 
     def rows(self, ctx):
         tol = self.params.tolerance
         for target in self.params.targets:
-            s = fraction(target.at)
-            k = min(range(ctx.n_nodes), key=lambda i: abs(float(ctx.s[i]) - s))
+            s, k = fraction(target.at), node_at(ctx, target.at)
             fz = sum(ctx.contact_wrench(k, body)[0][2] for body in self.params.bodies)
             if target.share is not None:
                 goal = target.share * ctx.ground_wrench(k)[0][2]

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from motionspec.plugin import ConstraintTerm, Issue, PhaseInfo, PhaseTime, PluginParams, Row, Skeleton, fraction
+from motionspec.plugin import (ConstraintTerm, Issue, PhaseInfo, PhaseTime, PluginParams, Row, Skeleton,
+                              check_node_time, fraction, node_at)
 from motionspec.units import Length
 
 
@@ -28,18 +29,11 @@ class LoadPosition(ConstraintTerm):
 
     def check(self, skeleton: Skeleton, phase: PhaseInfo) -> list[Issue]:  # noqa: ARG002
         """The load kinematics are evaluated at nodes, so ``at`` must be one of the phase's node times."""
-        s = fraction(self.params.at)
-        if not phase.s or min(abs(node - s) for node in phase.s) <= 1e-9:
-            return []
-        below = max(node for node in phase.s if node < s)
-        above = min(node for node in phase.s if node > s)
-        return [Issue(("at",), f"at = {s:g} is not a node time of phase {phase.name!r} ({phase.n_nodes} nodes)",
-                      f"use 'start', 'end' or a node time such as {below:.6g} or {above:.6g}, "
-                      "or change the phase's 'nodes'")]
+        return check_node_time(self.params.at, phase)
 
     def rows(self, ctx):
         s = fraction(self.params.at)
-        k = _node_at(ctx, s)
+        k = node_at(ctx, self.params.at)
         p = ctx.load_state(k).p
         tol = self.params.tolerance
         yield Row(f"x@{self.params.at}", p[0], self.params.x - tol, self.params.x + tol, s=s)
@@ -47,12 +41,3 @@ class LoadPosition(ConstraintTerm):
         if self.params.y is not None:
             yield Row(f"y@{self.params.at}", p[1], self.params.y - tol, self.params.y + tol, s=s)
 
-
-def _node_at(ctx, s: float) -> int:
-    """The node at normalized time s (load kinematics are evaluated at nodes)."""
-    import numpy as np
-
-    k = int(np.argmin(np.abs(ctx.s - s)))
-    if abs(ctx.s[k] - s) > 1e-9:
-        raise ValueError(f"load_position at s = {s} needs a node there; use 'start', 'end' or a node time")
-    return k

@@ -115,7 +115,7 @@ def moving_nodes(source: ExportSource) -> dict[str, tuple]:
     """node name -> (mesh in its own frame (motionspec axes), R (N, 3, 3), p (N, 3)): bodies with mass (a
     spread sagittal model's lumped arm twice), the head, the load."""
     from motionspec.dynamics.loads import LevelLoad, TwoHandLoad
-    from motionspec.skeleton.poses import body_poses
+    from motionspec.skeleton.poses import body_poses, grip_midpoints
 
     skeleton = source.skeleton
     poses = body_poses(skeleton, source.q())
@@ -134,9 +134,7 @@ def moving_nodes(source: ExportSource) -> dict[str, tuple]:
     if load is not None and load.size is not None:
         R_WB, p_WB = poses[load.body]
         if isinstance(load, TwoHandLoad):  # level, midway between the two grips
-            grips = [poses[b][1] + np.einsum("nij,j->ni", poses[b][0], np.asarray(g, dtype=float))
-                     for b, g in zip(load.bodies, load.grips)]
-            R, p = np.broadcast_to(np.eye(3), R_WB.shape).copy(), 0.5 * (grips[0] + grips[1])
+            R, p = np.broadcast_to(np.eye(3), R_WB.shape).copy(), grip_midpoints(poses, load)
             mesh = _box(load.size, load.offset)
         elif isinstance(load, LevelLoad):
             grip = p_WB + np.einsum("nij,j->ni", R_WB, np.asarray(load.grip, dtype=float))

@@ -75,14 +75,21 @@ def _small_multiples(motion):
             if r == 0:
                 ax.set_title(f"t = {t:.2f} s", fontsize=8)
             _frame(ax, (h0, h1), (z0, z1), _label(shown, view, f"t={t:.3f}"))
-            if len(shown) > 1:
-                ax.set_xlabel(VIEWS[view][2], fontsize=7, labelpad=1)
-        axes[r, 0].set_ylabel(VIEWS[view][3] if len(shown) == 1 else f"{view}\n{VIEWS[view][3]}",
-                              fontsize=8 if len(shown) > 1 else None)
+        _label_row(axes[r], view, shown)
     fig.supxlabel(_caption(shown, "every panel at its true position"), fontsize=9)
     _colour_bar(fig, axes.ravel(), cmap, norm)
     title(fig, f"snapshots of {motion.phase_order[0]}", motion)
     return fig
+
+
+def _label_row(row, view: str, shown) -> None:
+    """The axis labels of one view's row of panels: each panel's horizontal axis when several views are
+    stacked (the sagittal caption below the figure says it for one), the vertical axis on the first panel."""
+    if len(shown) > 1:
+        for ax in row:
+            ax.set_xlabel(VIEWS[view][2], fontsize=7, labelpad=1)
+    row[0].set_ylabel(VIEWS[view][3] if len(shown) == 1 else f"{view}\n{VIEWS[view][3]}",
+                      fontsize=8 if len(shown) > 1 else None)
 
 
 def _per_phase(motion):
@@ -120,10 +127,7 @@ def _per_phase(motion):
             if r == 0:
                 ax.set_title(phase + (f" ({repeats} steps)" if repeats > 1 else ""), fontsize=8)
             _frame(ax, limits[view][0], vertical[view], _label(shown, view, phase))
-            if len(shown) > 1:
-                ax.set_xlabel(VIEWS[view][2], fontsize=7, labelpad=1)
-        axes[r, 0].set_ylabel(VIEWS[view][3] if len(shown) == 1 else f"{view}\n{VIEWS[view][3]}",
-                              fontsize=8 if len(shown) > 1 else None)
+        _label_row(axes[r], view, shown)
     fig.supxlabel(_caption(shown, "every phase at its true position"), fontsize=9)
     _colour_bar(fig, axes.ravel(), cmap, norm)
     title(fig, "snapshots, one panel per phase", motion)
