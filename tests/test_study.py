@@ -270,6 +270,36 @@ def test_dask_executor_runs_real_cases_through_the_api(tmp_path, cluster):
     assert summary["status"] == "optimal" and rows[0]["objective"] == pytest.approx(summary["phases"][0]["objective"])
 
 
+def _page_faults_of_fresh_arrays(n: int = 100) -> int:
+    """Minor page faults while allocating, touching and freeing ``n`` arrays of 4 MiB (runs on a worker)."""
+    import resource
+
+    import numpy as np
+
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    for _ in range(n):
+        np.ones(1 << 19).sum()
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
+def test_dask_tasks_take_large_arrays_from_the_heap_despite_the_nannys_malloc_setting(cluster):
+    """Dask's nanny sets MALLOC_TRIM_THRESHOLD_, which sends every large array to a fresh mmap (a page fault per
+    4 KiB page); a motionspec task raises the mmap threshold first (``on_worker``), as a solve's arrays need."""
+    from distributed import Client
+
+    from motionspec.study.dask_executor import on_worker
+
+    with Client(cluster.scheduler_address) as client:
+        worker = next(iter(client.nthreads()))
+        plain = client.submit(_page_faults_of_fresh_arrays, pure=False, workers=[worker]).result()
+        if client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"), workers=[worker])[worker] is None:
+            pytest.skip("this Dask's nanny leaves glibc's malloc settings alone")
+        tuned = client.submit(on_worker, _page_faults_of_fresh_arrays, 100, pure=False, workers=[worker]).result()
+    assert plain > 100 * 256  # each array faults in again (1024 pages of 4 KiB; the kernel maps some together)
+    assert tuned < plain / 20, (plain, tuned)
+
+
 def test_an_unknown_executor_or_a_missing_scheduler_is_a_clear_error(run_cli, tmp_path):
     from motionspec.errors import MotionspecError, PluginError
     from motionspec.sweep import make_executor

@@ -8,11 +8,21 @@ once and keep their oracles between cases, like the ``local`` executor's.  Every
 case folder itself: on a cluster the study's output directory must be on a filesystem all workers
 and the client share (docs/studies.md).  Ctrl-C or SIGTERM cancels the unfinished tasks.
 
+Dask's nanny starts every worker with ``MALLOC_TRIM_THRESHOLD_=65536``: glibc then gives freed memory
+back to the system as soon as 64 KiB lie free at the heap's top, and the variable turns off malloc's
+dynamic mmap threshold, so every array over 128 KiB is a fresh ``mmap``.  Either way the pages fault in
+again on the next touch: ~178 000 page faults and 0.6 s of system time per solve of the MOO lift
+(3.3 s of CPU in a plain process, 4.2 s in a Dask worker; measured).  Each task therefore first sets
+the two thresholds in its worker to where glibc's own dynamic rule takes them for 32 MiB arrays
+(``_heap_for_arrays``): 3.1–3.5 s, as in a plain process.
+
 Needs the optional extra ``dask`` (``pip install motionspec[dask]``).
 """
 
 from __future__ import annotations
 
+import ctypes
+import sys
 import uuid
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -60,7 +70,7 @@ class DaskExecutor(ExecutorPlugin):
                     if job is None:
                         exhausted = True
                         return
-                    future = client.submit(fn, job, pure=False, key=f"motionspec-{job.label}-{uuid.uuid4().hex[:8]}")
+                    future = client.submit(on_worker, fn, job, pure=False, key=f"motionspec-{job.label}-{uuid.uuid4().hex[:8]}")
                     futures[future] = job
                     if pending is not None:
                         pending.add(future)
@@ -94,6 +104,33 @@ class DaskExecutor(ExecutorPlugin):
         labels = {future.key: job.label for future, job in list((self._futures or {}).items())}
         return [WorkerStatus(address.rsplit("//", 1)[-1], next((labels[k] for k in keys if k in labels), None))
                 for address, keys in sorted(processing.items())]
+
+
+MMAP_THRESHOLD_BYTES = 32 * 1024 * 1024  # glibc's largest dynamic mmap threshold on 64-bit systems
+TRIM_THRESHOLD_BYTES = 2 * MMAP_THRESHOLD_BYTES  # what glibc's dynamic rule pairs with it
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # mallopt parameter numbers, <malloc.h>
+_heap_tuned = False
+
+
+def on_worker(fn: Callable[[Any], Any], job: Any) -> Any:
+    """Run ``fn(job)`` in a Dask worker, with the worker's heap set up for the solver's arrays first."""
+    _heap_for_arrays()
+    return fn(job)
+
+
+def _heap_for_arrays() -> None:
+    """Once per process on glibc: serve allocations up to 32 MiB from the heap and keep up to 64 MiB of
+    free heap instead of faulting pages in again (the module docstring says why); elsewhere nothing."""
+    global _heap_tuned
+    if _heap_tuned or not sys.platform.startswith("linux"):
+        return
+    _heap_tuned = True
+    try:
+        libc = ctypes.CDLL(None)
+        libc.mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES)
+        libc.mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES)
+    except (OSError, AttributeError):  # not glibc
+        return
 
 
 def _value(future) -> Any:
