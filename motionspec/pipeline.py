@@ -17,6 +17,7 @@ from motionspec.compile.rows import RowTable, evaluate_costs, evaluate_rows
 from motionspec.errors import InternalError, Interrupted
 from motionspec.nlp.solvers import NLP, SOLVERS, solver_capabilities
 from motionspec.nlp.cache import oracle_key
+from motionspec.nlp.subject import check_reused, structure_key, subject_parametric, subject_values
 from motionspec.nlp.oracle import single_threaded_blas
 from motionspec.nlp.outcome import PhaseOutcome
 from motionspec.nlp.status import Status
@@ -49,24 +50,33 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
                                     extra_constraints=extra_constraints)
         scales = anchors.scales()
     derivatives = solver_capabilities(solver).derivatives  # generated derivatives are what the cache stores
-    structure = (oracle_key(task, phase_name, extra_constraints), derivatives)
+    # The guess key hashes the whole spec; a subject-parametric phase's oracle is keyed without the subject
+    # (nlp.subject), so another subject reuses it with its own parameters and its own initial guess.
+    guess_key = oracle_key(task, phase_name, extra_constraints)
+    parametric = subject_parametric(task, phase_name, extra_constraints)
+    structure = (structure_key(task, phase_name, extra_constraints) if parametric else guess_key, derivatives)
     reused = _reusable_oracle(structure, cache)
+    own_guess = reused is not None and (reused[2] or structure[0]) == guess_key
     t = time.perf_counter()
-    problem = build_problem(task, phase_name, initial_guess=reused[1] if reused is not None else None,
-                            scales=scales, extra_constraints=list(extra_constraints))
+    problem = build_problem(task, phase_name, initial_guess=reused[1] if own_guess else None,
+                            scales=scales, extra_constraints=list(extra_constraints), subject_parameters=parametric)
     guess_s = time.perf_counter() - t
-    bounds = _rows_at_guess(structure, problem)
+    bounds = _rows_at_guess(structure, guess_key, problem)
+    if reused is not None and not own_guess:
+        reused = _checked_for_subject(reused, problem, bounds, guess_key, phase_name, say)
+    elif reused is not None and parametric:
+        reused[0].set_parameters(subject_values(problem))  # the same spec's subject: the check at the guess stays
     if reused is not None:
-        oracle, _, cache_state, load_s = reused
+        oracle, _, _, cache_state, load_s = reused
         say(phase_name, "cache", {"hit": True, "source": cache_state})
         timings = {"build_s": 0.0, "derivative_setup_s": load_s}
     else:
         oracle, timings = _oracle(problem, bounds, solver, say)
         cache_state = "off"
         if cache is not None and derivatives:
-            cache.store(structure[0], oracle, problem.x0, {t.key: t.scale for t in problem.costs})
+            cache.store(structure[0], oracle, problem.x0, {t.key: t.scale for t in problem.costs}, guess_key)
             cache_state = "miss"
-    _remember(structure, oracle, problem.x0, bounds)
+    _remember(structure, oracle, problem.x0, guess_key, bounds)
     if _warm_start(problem, (initial_guesses or {}).get(phase_name)):
         bounds = evaluate_rows(problem, problem.x0)
         say(phase_name, "warm_start", {})
@@ -145,23 +155,44 @@ RECENT_ORACLES = 2
 
 
 def _reusable_oracle(structure: tuple[str, bool], cache) -> tuple | None:
-    """(oracle, initial guess, cache state, load seconds) of an oracle of the same structure, if one exists:
-    built earlier in this process ("memory"), else from the disk cache ("hit", derivative routes only)."""
+    """(oracle, initial guess, its guess key, cache state, load seconds) of an oracle of the same structure, if
+    one exists: built earlier in this process ("memory"), else from the disk cache ("hit", derivative routes
+    only).  The guess key (None in an entry keyed by the whole spec) says which spec the guess belongs to."""
     if structure in _RECENT:
-        oracle, x0, _ = _RECENT[structure]
-        return oracle, x0, "memory", 0.0
+        oracle, x0, guess_key, _ = _RECENT[structure]
+        return oracle, x0, guess_key, "memory", 0.0
     key, derivatives = structure
     entry = cache.load(key) if cache is not None and derivatives else None
-    return (entry.oracle, entry.x0, "hit", entry.load_s) if entry is not None else None
+    return (entry.oracle, entry.x0, entry.guess_key, "hit", entry.load_s) if entry is not None else None
 
 
-def _rows_at_guess(structure: tuple[str, bool], problem: PhaseProblem) -> RowTable:
-    """The numeric rows at the phase's initial guess: those of the last solve of the same structure when its
-    guess is this one (labels, bounds and values are functions of what the structure key hashes and of the
+def _checked_for_subject(reused: tuple, problem: PhaseProblem, bounds: RowTable, guess_key: str, phase: str, say
+                         ) -> tuple | None:
+    """``reused`` (an oracle built for another subject) with this subject's parameters, if it computes this
+    subject's rows and costs at the guess and at a random point near it (``nlp.subject.check_reused``);
+    None (build anew) if not."""
+    oracle = reused[0]
+    values = subject_values(problem)
+    if len(values) != len(oracle.parameter_names):
+        say(phase, "cache", {"hit": False, "rejected": "another subject-parameter layout"})
+        return None
+    oracle.set_parameters(values)
+    oracle.set_weights({t.key: t.factor for t in problem.costs})
+    problem_found = check_reused(oracle, problem, bounds, evaluate_costs(problem, problem.x0), int(guess_key[:8], 16))
+    if problem_found is not None:
+        say(phase, "cache", {"hit": False, "rejected": problem_found})
+        return None
+    return reused
+
+
+def _rows_at_guess(structure: tuple[str, bool], guess_key: str, problem: PhaseProblem) -> RowTable:
+    """The numeric rows at the phase's initial guess: those of the last solve of the same spec (guess key)
+    when its guess is this one (labels, bounds and values are functions of what the key hashes and of the
     guess, like the oracle itself; a sweep worker's weight cases skip one evaluation), else evaluated."""
     recent = _RECENT.get(structure)
-    if recent is not None and recent[2] is not None and np.array_equal(recent[1], problem.x0):
-        return _copy_rows(recent[2])
+    if (recent is not None and recent[3] is not None and recent[2] == guess_key
+            and np.array_equal(recent[1], problem.x0)):
+        return _copy_rows(recent[3])
     return evaluate_rows(problem, problem.x0)
 
 
@@ -169,8 +200,9 @@ def _copy_rows(rows: RowTable) -> RowTable:
     return RowTable(list(rows.terms), list(rows.labels), rows.lower.copy(), rows.upper.copy(), rows.values.copy())
 
 
-def _remember(structure: tuple[str, bool], oracle, x0: np.ndarray, rows: RowTable | None = None) -> None:
-    _RECENT[structure] = (oracle, np.array(x0, dtype=float), None if rows is None else _copy_rows(rows))
+def _remember(structure: tuple[str, bool], oracle, x0: np.ndarray, guess_key: str | None,
+              rows: RowTable | None = None) -> None:
+    _RECENT[structure] = (oracle, np.array(x0, dtype=float), guess_key, None if rows is None else _copy_rows(rows))
     _RECENT.move_to_end(structure)
     while len(_RECENT) > RECENT_ORACLES:
         _RECENT.popitem(last=False)

@@ -510,6 +510,8 @@ class GroundContact(ConstraintTerm):
     construction of the wrenches (bounds on the force variables).
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     def rows(self, ctx):
         model = ctx.contact
         if model is None:

@@ -40,11 +40,15 @@ class PhaseContext(ABC):
 
     def __init__(self, skeleton: Skeleton, load: HeldLoad | None, s_nodes: np.ndarray, transcription,
                  duration: Scalar, ops: Ops, contact: ContactModel | None = None):
-        self.skeleton = skeleton
+        self.skeleton = skeleton  # numbers: what plugins compute bounds and checks with
+        # what the dynamics and points are built from: the skeleton itself, or (``PyomoPhaseContext`` with
+        # subject parameters) the same skeleton with the subject's numbers as parameters
+        self.model_skeleton = skeleton
         self.contact = contact  # the phase's ground contact (bodies, windows, friction), or None
         self._wrenches: dict = {}  # node key -> {body: ContactWrench}
         self._at_dynamics: dict = {}  # normalized time (not a node) -> dynamics; ('loaded', s) -> with contact
-        self.load = load
+        self.load = load  # numbers (its size, mass, grip) for plugins
+        self.model_load = load  # what the dynamics are built with (the grip on ``model_skeleton``)
         self.s = np.asarray(s_nodes, dtype=float)
         self.transcription = transcription
         self.duration = duration
@@ -59,12 +63,19 @@ class PhaseContext(ABC):
 
     @property
     def loads(self) -> list:
-        return [self.load] if self.load is not None else []
+        return [self.model_load] if self.model_load is not None else []
 
     @cached_property
-    def total_weight(self) -> float:
-        """(body + load) weight in N: a constant for making constraints dimensionless."""
+    def total_weight(self) -> Scalar:
+        """(body + load) weight in N: a constant of the phase for making constraints dimensionless (an
+        expression of the subject parameters in a Pyomo context that has them)."""
         return (self.skeleton.total_mass + reference_load_mass(self.load)) * self.skeleton.gravity
+
+    def effort_limits(self, dof: str) -> tuple[Scalar, Scalar] | None:
+        """The (lower, upper) effort limits of ``dof`` (N m or N) as the model holds them: numbers, or the
+        subject parameters in a Pyomo context that has them.  For expressions; bounds read
+        ``ctx.skeleton.joint(dof).effort_limits`` (numbers)."""
+        return self.model_skeleton.joint(dof).effort_limits
 
     def time(self, k: int) -> Scalar:
         """Time of node k from the phase start (s)."""
@@ -115,7 +126,7 @@ class PhaseContext(ABC):
         """World position, velocity and acceleration of a named skeleton point."""
         key = (self._node_key(k), name)
         if key not in self._points:
-            point = self.skeleton.points[name]
+            point = self.model_skeleton.points[name]
             self._points[key] = point_kinematics(self._dynamics(k).kinematics, point.body, point.position)
         state = self._points[key]
         return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
@@ -144,13 +155,13 @@ class PhaseContext(ABC):
         """World position of a point fixed in the load frame (e.g. a box corner (d/2, 0, -h/2))."""
         if self.load is None:
             raise ValueError("this phase has no load (add a 'load:' section to the spec)")
-        return self._pick_vec(self.load.point(self._dynamics(k).kinematics, local), k)
+        return self._pick_vec(self.model_load.point(self._dynamics(k).kinematics, local), k)
 
     def load_state(self, k: int) -> PointState:
         """Kinematics of the load's centre of mass."""
         if self.load is None:
             raise ValueError("this phase has no load (add a 'load:' section to the spec)")
-        state = self.load.state(self._dynamics(k).kinematics)
+        state = self.model_load.state(self._dynamics(k).kinematics)
         return PointState(self._pick_vec(state.p, k), self._pick_vec(state.v, k), self._pick_vec(state.a, k))
 
     def contact_bodies(self, k: int) -> tuple[str, ...]:
@@ -174,7 +185,7 @@ class PhaseContext(ABC):
 
     def point_at(self, s: float, name: str) -> Vec3:
         """World position of a named skeleton point at normalized time s (need not be a node)."""
-        point = self.skeleton.points[name]
+        point = self.model_skeleton.points[name]
         return point_kinematics(self._dynamics_at(s).kinematics, point.body, point.position).p
 
     def between_times(self, k: int) -> list[tuple[str, float]]:
@@ -212,7 +223,7 @@ class PhaseContext(ABC):
         if key not in self._at_dynamics:
             names = self.skeleton.dof_names
             q, qd, qdd = ([read(key, d) for d in names] for read in (self.q_at, self.qd_at, self.qdd_at))
-            self._at_dynamics[key] = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, self._ops_at(key))
+            self._at_dynamics[key] = inverse_dynamics(self.model_skeleton, q, qd, qdd, self.loads, self._ops_at(key))
         return self._at_dynamics[key]
 
     def _ops_at(self, s: float) -> Ops:

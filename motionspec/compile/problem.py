@@ -86,6 +86,8 @@ class PhaseProblem:
     x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x_lower: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x_upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    # compile the subject's numbers as parameters of the NLP (``skeleton.parameters``), not as constants
+    subject_parameters: bool = False
 
     # ----------------------------------------------------------- layout
     @property
@@ -188,12 +190,14 @@ class PhaseProblem:
 
 
 def build_problem(task, phase_name: str, initial_guess: np.ndarray | Callable[[int], np.ndarray] | None = None,
-                  scales: dict[str, float] | None = None, extra_constraints: list[Term] = ()) -> PhaseProblem:
+                  scales: dict[str, float] | None = None, extra_constraints: list[Term] = (),
+                  subject_parameters: bool = False) -> PhaseProblem:
     """Resolve one phase of a validated ``TaskSpec``; compute its initial guess and cost scales unless given.
 
     ``initial_guess`` is a design vector, or a function of the phase's number of design variables that
     returns one (the phases of one cached NLP take consecutive parts of its vector).
     ``extra_constraints`` are framework-made terms (boundary conditions from graph edges).
+    ``subject_parameters``: compile the subject's numbers as NLP parameters (``nlp.subject``).
     """
     from motionspec.compile.contact import GroundContact, contact_model
     from motionspec.skeleton.build import build_load, build_skeleton
@@ -214,7 +218,7 @@ def build_problem(task, phase_name: str, initial_guess: np.ndarray | Callable[[i
         phase_name, skeleton, load, transcription, node_grid(phase.nodes), trapezoid_weights(phase.nodes),
         duration, bounds, _terms(phase.costs, "cost", phase_name),
         _terms(phase.constraints, "constraint", phase_name) + contact_terms + list(extra_constraints), contact,
-        task.load.mass_bounds if task.load is not None else None,
+        task.load.mass_bounds if task.load is not None else None, subject_parameters=subject_parameters,
     )
     _set_variables(problem, initial_guess)
     objective = task.objective_of(phase_name)

@@ -3,6 +3,9 @@
 Components (inspect with ``motionspec compile SPEC --phase NAME --pprint``):
 
 * ``P[dof, j]`` — control points (design variables); ``T`` — duration if free;
+* ``subject[i]`` — with ``problem.subject_parameters``, the subject's numbers (``skeleton.parameters``
+  layout) as *fixed* variables: the dynamics, points, contact scale and load grip are built from them,
+  so the oracle takes them as inputs (``nlp.build``) and one oracle serves every subject;
 * ``q[k, dof]``, ``qs[k, dof]``, ``qss[k, dof]`` — q and its first and second
   s-derivatives at node k: *linear* named Expressions of P (the oracle's leaves);
 * ``qd[k, dof] = qs / T``, ``qdd[k, dof] = qss / T^2``;
@@ -47,6 +50,8 @@ class CompiledPhase:
     cost_terms: list[tuple[str, float, Any]]  # (key, weight, cost Expression)
     leaves: list = field(default_factory=list)  # linear leaf ExpressionData: q, qs, qss at nodes and samples
     context: Any = None  # the PyomoPhaseContext the terms were built with (edge rows read it too)
+    parameters: list = field(default_factory=list)  # fixed VarData of the subject, in layout order
+    parameter_names: list = field(default_factory=list)  # their names (``skeleton.parameters``)
 
     @property
     def objective_expr(self):
@@ -84,14 +89,44 @@ class PyomoOps(Ops):
 class PyomoPhaseContext(PhaseContext):
     """Plugins' view of the Pyomo model: expressions at the nodes (see ``PhaseContext``)."""
 
-    def __init__(self, problem: PhaseProblem, model: pyo.ConcreteModel, leaves: list):
+    def __init__(self, problem: PhaseProblem, model: pyo.ConcreteModel, leaves: list, subject: dict | None = None):
         load = problem.load_with(model.load_mass) if problem.free_load_mass else problem.load
         super().__init__(problem.skeleton, load, problem.s_nodes, problem.transcription, model.T_expr,
                          Ops(pyo.sin, pyo.cos, pyo.sqrt, name="pyomo", exp=pyo.exp, log=pyo.log), problem.contact)
+        if subject:
+            self._use_subject_parameters(subject)
         self.model = model
         self._leaves = leaves
         self._dyn: dict[int, DynamicsResult] = {}
         self._node_of_s = {float(s): k for k, s in enumerate(problem.s_nodes)}
+
+    def _use_subject_parameters(self, subject: dict) -> None:
+        """Build from the subject parameters ``subject`` (name -> fixed VarData): the dynamics and points
+        (``model_skeleton``), the held load's grip, the weight the contact forces and ``total_weight`` scale by."""
+        from dataclasses import replace
+
+        from motionspec.dynamics.loads import LevelLoad, TwoHandLoad, reference_load_mass
+        from motionspec.skeleton.parameters import parametric_skeleton
+
+        numeric = self.skeleton
+        self.model_skeleton = parametric_skeleton(numeric, subject)
+        body_mass = sum(b.mass for b in self.model_skeleton.bodies.values() if not is_number(b.mass))
+        weight = (body_mass + reference_load_mass(self.load)) * numeric.gravity
+        self.__dict__["total_weight"] = weight  # the cached property, as an expression
+        if self.contact is not None:
+            self.contact = replace(self.contact, weight=weight)
+        load = self.load
+        if isinstance(load, LevelLoad):
+            self.model_load = replace(load, grip=self._grip(load.body, load.grip))
+        elif isinstance(load, TwoHandLoad):
+            self.model_load = replace(load, grips=tuple(self._grip(b, g) for b, g in zip(load.bodies, load.grips)))
+
+    def _grip(self, body: str, position) -> tuple:
+        """The parametric position of the skeleton point on ``body`` at ``position`` (the load's grip point)."""
+        for name, point in self.skeleton.points.items():
+            if point.body == body and tuple(map(float, point.position)) == tuple(map(float, position)):
+                return self.model_skeleton.points[name].position
+        raise ValueError(f"the load's grip {tuple(position)} on {body!r} is not a point of the skeleton")
 
     def _coordinate(self, order, k, i):
         m = self.model
@@ -120,7 +155,7 @@ class PyomoPhaseContext(PhaseContext):
             qd = [m.qd[k, i] for i in range(n)]
             qdd = [m.qdd[k, i] for i in range(n)]
             ops = PyomoOps(m, k)
-            result = inverse_dynamics(self.skeleton, q, qd, qdd, self.loads, ops)
+            result = inverse_dynamics(self.model_skeleton, q, qd, qdd, self.loads, ops)
             result = self._apply(result, k, self._node_wrenches(result, k, ops))
             for i, tau in enumerate(result.tau):
                 m.tau[k, i] = tau
@@ -143,8 +178,9 @@ class PyomoPhaseContext(PhaseContext):
             return []
         active = model.active(float(self.s[k]))
         lambdas = [[self.model.w[k, b, j] for j in range(model.n_forces(b))] for b in active]
-        corners = [[point_kinematics(result.kinematics, self.skeleton.points[name].body,
-                                     self.skeleton.points[name].position).p for name in model.supports[b]]
+        points = self.model_skeleton.points
+        corners = [[point_kinematics(result.kinematics, points[name].body, points[name].position).p
+                    for name in model.supports[b]]
                    for b in active]
         wrenches = node_wrenches(model, active, lambdas, corners)
         return [ContactWrench(w.body, ops.keep_vec(f"{w.body}.grf", w.force), ops.keep_vec(f"{w.body}.grm", w.moment))
@@ -159,14 +195,27 @@ def compile_phase(problem: PhaseProblem, block=None) -> CompiledPhase:
     m.kin = pyo.Expression(pyo.Any)
     m.tau = pyo.Expression(pyo.Any)
     m.sample = pyo.Expression(pyo.Any)
-    ctx = PyomoPhaseContext(problem, m, leaves)
+    names, subject = _subject_parameters(m, problem)
+    ctx = PyomoPhaseContext(problem, m, leaves, dict(zip(names, subject)))
     cost_terms = _costs(m, problem, ctx)
     rows, constraints = _constraints(m, problem, ctx)
     active = [(w, c) for _, w, c in cost_terms if w != 0.0]
     m.objective_expr = pyo.Expression(expr=sum(w * c for w, c in active) if active else 0.0)
     if block is None:
         m.objective = pyo.Objective(expr=m.objective_expr, sense=pyo.minimize)
-    return CompiledPhase(problem, m, variables, rows, constraints, cost_terms, leaves, ctx)
+    return CompiledPhase(problem, m, variables, rows, constraints, cost_terms, leaves, ctx, subject, names)
+
+
+def _subject_parameters(m: pyo.ConcreteModel, problem: PhaseProblem) -> tuple[list[str], list]:
+    """(names, fixed VarData) of the subject's numbers when the problem asks for them, else ([], [])."""
+    if not problem.subject_parameters:
+        return [], []
+    from motionspec.skeleton.parameters import parameter_layout
+
+    layout = parameter_layout(problem.skeleton)
+    m.subject = pyo.Var(range(len(layout)), initialize=lambda _m, i: layout[i][1])
+    m.subject.fix()
+    return [name for name, _ in layout], [m.subject[i] for i in range(len(layout))]
 
 
 def _design_variables(m: pyo.ConcreteModel, problem: PhaseProblem) -> list:

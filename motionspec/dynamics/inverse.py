@@ -113,7 +113,7 @@ def inverse_dynamics(
 
 def _body_wrench(kin: KinematicState, name: str, body, gravity: float) -> tuple[Vec3, Vec3]:
     """Net force m (a_c - g) and moment about the body origin needed to move one body."""
-    if body.mass == 0:
+    if is_zero(body.mass):  # a structural zero (masses may be subject parameters)
         return ZERO3, ZERO3
     s = kin.bodies[name]
     r_c = matvec(s.R, body.com)
@@ -145,7 +145,7 @@ def center_of_mass(kin: KinematicState, loads: Sequence["Load"] = ()) -> tuple[V
     weighted: Vec3 = ZERO3
     total_mass: Scalar = 0.0
     for name, body in kin.skeleton.bodies.items():
-        if body.mass == 0:
+        if is_zero(body.mass):  # a structural zero (masses may be subject parameters)
             continue
         s = kin.bodies[name]
         c = vadd(s.p, matvec(s.R, body.com))

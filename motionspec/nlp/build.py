@@ -7,6 +7,10 @@
 3. One representative group per structure class is translated to CasADi
    (memoized, nodes kept alive); its value, gradient/Jacobian and Hessian
    functions are generated once and mapped over all members.
+
+The functions take the cost weights ``w`` and the subject parameters ``p``
+(``CompiledPhase.parameters``, empty unless the phase is compiled with them)
+as inputs besides the local inputs ``z``; derivatives are with respect to z.
 """
 
 from __future__ import annotations
@@ -46,7 +50,8 @@ def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
     n_x = len(variables)
     var_index = {id(v): i for i, v in enumerate(variables)}
     sites, leaf_pos, leaf_maps = _leaves(compiled, var_index)
-    fingerprint = Fingerprinter(leaf_pos, var_index, _site_order)
+    param_index = {id(v): i for i, v in enumerate(compiled.parameters)}
+    fingerprint = Fingerprinter(leaf_pos, var_index, _site_order, param_index)
     groups: dict[tuple, _Group] = {}
 
     def group_of(expr):
@@ -70,9 +75,13 @@ def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
     for group in groups.values():
         classes[group.signature()].append(group)
     n_terms = len(term_keys)
-    built = [_make_class(members, sites, leaf_maps, variables, derivatives, n_terms) for members in classes.values()]
-    oracle = Oracle(n_x, len(compiled.constraints), built, term_keys)
+    params = list(compiled.parameters)
+    built = [_make_class(members, sites, leaf_maps, variables, derivatives, n_terms, params)
+             for members in classes.values()]
+    oracle = Oracle(n_x, len(compiled.constraints), built, term_keys, compiled.parameter_names)
     oracle.set_weights({key: factor for key, factor, _ in compiled.cost_terms})
+    if params:
+        oracle.set_parameters(np.array([float(v.value) for v in params]))
     return oracle
 
 
@@ -121,32 +130,38 @@ def _objective_pieces(expr, coefficient: float = 1.0):
     yield coefficient, expr
 
 
-def _representative_function(group: _Group, sites: dict, variables: list, n_terms: int) -> tuple[ca.Function, int]:
-    """Translate one group into F(z) -> (f, g) with positional input symbols; f has one entry per cost term."""
+def _representative_function(group: _Group, sites: dict, variables: list, n_terms: int, params: list
+                             ) -> tuple[ca.Function, int]:
+    """Translate one group into F(z, p) -> (f, g) with positional input symbols; f has one entry per cost term."""
     leaf_data = [d for site in group.sites for d in sites[site]]
     var_ids = sorted(group.var_ids)
     z = ca.SX.sym("z", len(leaf_data) + len(var_ids))
+    p = ca.SX.sym("p", len(params))
     symbols = {id(d): z[i] for i, d in enumerate(leaf_data)}
     symbols.update({id(variables[v]): z[len(leaf_data) + j] for j, v in enumerate(var_ids)})
+    symbols.update({id(v): p[i] for i, v in enumerate(params)})
     translate = PyomoToCasadi(symbols)
     per_term = [ca.SX(0.0) for _ in range(n_terms)]
     for term, c, e, _ in group.pieces:
         per_term[term] = per_term[term] + c * translate(e)
     f = ca.vertcat(*per_term) if n_terms else ca.SX(0, 1)
     g = ca.vertcat(*[translate(e) for _, e, _ in group.rows]) if group.rows else ca.SX(0, 1)
-    return ca.Function("F", [z], [f, g]), z.shape[0]
+    return ca.Function("F", [z, p], [f, g]), z.shape[0]
 
 
-def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives: bool, n_terms: int) -> GroupClass:
-    """One class's functions of (z, w): the cost terms' weights w are inputs, not constants (see Oracle)."""
-    fn, n_z = _representative_function(members[0], sites, variables, n_terms)
+def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives: bool, n_terms: int,
+                params: list = ()) -> GroupClass:
+    """One class's functions of (z, w, p): the cost terms' weights w and the subject parameters p are inputs,
+    not constants (see Oracle)."""
+    fn, n_z = _representative_function(members[0], sites, variables, n_terms, list(params))
     z = ca.SX.sym("z", n_z)
     w = ca.SX.sym("w", n_terms)
-    f_terms, g = fn(z)
+    p = ca.SX.sym("p", len(params))
+    f_terms, g = fn(z, p)
     f = ca.dot(w, f_terms) if n_terms else ca.SX(0.0)
     n_rows = g.shape[0]
     n = len(members)
-    value = ca.Function("value", [z, w], [ca.densify(f), ca.densify(g)])
+    value = ca.Function("value", [z, w, p], [ca.densify(f), ca.densify(g)])
     first = second = None
     jac = ca.SX(ca.jacobian_sparsity(g, z)) if n_rows else ca.SX(0, n_z)  # structure, for any route
     hess = ca.SX(n_z, n_z)
@@ -156,8 +171,8 @@ def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives:
         jac = ca.jacobian(g, z)
         # IPOPT's sigma folds into the weights: sigma * w . f is w' . f with w' = sigma * w.
         hess, _ = ca.hessian(f + (ca.dot(lam, g) if n_rows else 0), z)
-        first = ca.Function("first", [z, w], [ca.densify(grad), jac])
-        second = ca.Function("second", [z, w, lam], [hess])
+        first = ca.Function("first", [z, w, p], [ca.densify(grad), jac])
+        second = ca.Function("second", [z, w, lam, p], [hess])
     maps = [_linear_map(grp, leaf_maps) for grp in members]
     n_cols = max(1, max(len(cols) for cols, _, _ in maps))
     A = np.zeros((n, n_z, n_cols))

@@ -54,7 +54,7 @@ import numpy as np
 
 from motionspec.nlp.oracle import GroupClass, Oracle
 
-FORMAT = 3  # 3: cost-term weights are function inputs (the "terms" list)
+FORMAT = 4  # 3: cost-term weights are function inputs (the "terms" list); 4: subject parameters too
 MAGIC = b"motionspec-cache 2\n"
 TAG_LENGTH = 64  # hex digits of an HMAC-SHA256
 SUFFIX = ".msc"
@@ -128,9 +128,10 @@ def _versions() -> dict[str, str]:
 @dataclass
 class CacheEntry:
     oracle: Oracle
-    x0: np.ndarray  # the initial guess computed for the same spec
+    x0: np.ndarray  # the initial guess computed for the spec of ``guess_key``
     scales: dict[str, float]  # cost normalization computed at that guess
     load_s: float
+    guess_key: str | None = None  # the full key (``oracle_key``) of the spec the guess was computed for
 
 
 @dataclass
@@ -185,7 +186,8 @@ def _unpack_function(encoding: str, blob: np.ndarray) -> ca.Function:
     return ca.Function.deserialize(text)
 
 
-def encode_entry(key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, float]) -> bytes:
+def encode_entry(key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, float],
+                 guess_key: str | None = None) -> bytes:
     """The payload of an entry: a zlib-compressed ``.npz`` of a JSON header, the functions and the arrays."""
     arrays: dict[str, np.ndarray] = {"x0": np.asarray(x0, dtype=float)}
     classes = []
@@ -202,14 +204,15 @@ def encode_entry(key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, flo
         classes.append({"n_z": int(c.n_z), "n_rows": int(c.n_rows), "functions": encodings})
     header = {"format": FORMAT, "key": key, "n_x": int(oracle.n_x), "n_g": int(oracle.n_g),
               "terms": list(oracle.term_keys), "scales": {k: float(v) for k, v in scales.items()},
-              "classes": classes}
+              "parameters": list(oracle.parameter_names), "guess_key": guess_key, "classes": classes}
+    arrays["parameters"] = np.asarray(oracle.parameters, dtype=float)
     arrays["header"] = np.frombuffer(json.dumps(header, allow_nan=False).encode(), dtype=np.uint8)
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
     return zlib.compress(buffer.getvalue(), ZLIB_LEVEL)
 
 
-def decode_entry(key: str, payload: bytes) -> tuple[Oracle, np.ndarray, dict[str, float]]:
+def decode_entry(key: str, payload: bytes) -> tuple[Oracle, np.ndarray, dict[str, float], str | None]:
     """Inverse of :func:`encode_entry` (only ever called on a verified payload); raises on anything unexpected."""
     with np.load(io.BytesIO(zlib.decompress(payload)), allow_pickle=False) as npz:
         header = json.loads(npz["header"].tobytes().decode())
@@ -223,8 +226,13 @@ def decode_entry(key: str, payload: bytes) -> tuple[Oracle, np.ndarray, dict[str
                                       (npz[f"c{i}.jac_rows"], npz[f"c{i}.jac_cols"]),
                                       (npz[f"c{i}.hess_rows"], npz[f"c{i}.hess_cols"]),
                                       npz[f"c{i}.A"], npz[f"c{i}.C"], npz[f"c{i}.cols"], npz[f"c{i}.rows"]))
-        oracle = Oracle(int(header["n_x"]), int(header["n_g"]), classes, [str(t) for t in header["terms"]])
-        return oracle, np.array(npz["x0"], dtype=float), {k: float(v) for k, v in header["scales"].items()}
+        oracle = Oracle(int(header["n_x"]), int(header["n_g"]), classes, [str(t) for t in header["terms"]],
+                        [str(p) for p in header["parameters"]])
+        if oracle.parameter_names:
+            oracle.set_parameters(np.array(npz["parameters"], dtype=float))
+        guess_key = header.get("guess_key")
+        return (oracle, np.array(npz["x0"], dtype=float), {k: float(v) for k, v in header["scales"].items()},
+                str(guess_key) if guess_key is not None else None)
 
 
 def _tag(secret: bytes, key: str, payload: bytes) -> bytes:
@@ -438,7 +446,7 @@ class OracleCache:
                   "truncated, moved or not written by motionspec); rebuilding")
             return None
         try:
-            oracle, x0, scales = decode_entry(key, payload)
+            oracle, x0, scales, guess_key = decode_entry(key, payload)
         except Exception as exc:  # noqa: BLE001 - a verified but unreadable entry is still only a miss
             _warn(f"cannot decode {path.name} ({type(exc).__name__}: {exc}); rebuilding")
             return None
@@ -446,16 +454,18 @@ class OracleCache:
             os.utime(path)  # the modification time orders eviction: least recently used first
         except OSError:
             pass
-        return CacheEntry(oracle, x0, scales, time.perf_counter() - start)
+        return CacheEntry(oracle, x0, scales, time.perf_counter() - start, guess_key)
 
     # ------------------------------------------------------------ store
-    def store(self, key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, float]) -> bool:
+    def store(self, key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, float],
+              guess_key: str | None = None) -> bool:
         """Write the entry of ``key``; False (with a warning) when it could not be stored, False without one
-        for a ``read_only`` cache."""
+        for a ``read_only`` cache.  ``guess_key``: the full key of the spec ``x0`` and ``scales`` belong to,
+        when ``key`` is a structure key shared by other subjects (``subject_structure_key``)."""
         path = self._path(key)
         if self.read_only or not self._usable(create=True):
             return False
-        payload = encode_entry(key, oracle, x0, scales)
+        payload = encode_entry(key, oracle, x0, scales, guess_key)
         size = len(MAGIC) + TAG_LENGTH + 1 + len(payload)
         if size > self.max_bytes:
             _warn(f"an entry of {size / 1e6:.1f} MB exceeds the bound of {self.max_bytes / 1e6:.1f} MB "

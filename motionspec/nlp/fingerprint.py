@@ -4,7 +4,9 @@ A fingerprint hashes node types, constants, function names and leaves,
 bottom-up and memoized per object, so that the rows of every interior node
 of a phase hash alike and only one of them needs translating.  It also
 records which leaf sites (nodes) and which design variables an expression
-touches, for grouping.  Walking Pyomo in Python costs a microsecond or two
+touches, for grouping.  A subject parameter (a fixed variable of
+``CompiledPhase.parameters``) hashes as its index, not its value, so the
+fingerprints of every subject are the same.  Walking Pyomo in Python costs a microsecond or two
 per node, an order of magnitude less than building CasADi SX nodes from Python.
 
 Orientation.  The oracle feeds a group's local inputs in the order of its
@@ -38,9 +40,11 @@ Fingerprint = tuple[int, frozenset, frozenset]  # (hash, sites touched, design-v
 
 
 class Fingerprinter:
-    def __init__(self, leaves: dict[int, tuple[Any, int]], variables: dict[int, int], site_order=None):
+    def __init__(self, leaves: dict[int, tuple[Any, int]], variables: dict[int, int], site_order=None,
+                 parameters: dict[int, int] | None = None):
         self._leaves = leaves  # id(leaf Expression) -> (site, position)
         self._vars = variables  # id(VarData) -> design-vector index
+        self._params = parameters or {}  # id(fixed VarData) -> subject-parameter index: hashed by index, not value
         self._site_order = site_order or (lambda site: site)  # the sort key groups use for their sites
         self._memo: dict[int, Fingerprint] = {}
         self._alive: list[Any] = []  # keep visited nodes alive: the memo is keyed by id()
@@ -73,6 +77,9 @@ class Fingerprinter:
     def _compose(self, node: Any) -> Fingerprint:
         kind = _KINDS.get(type(node)) or _classify(node)
         if kind is _VARIABLE:
+            param = self._params.get(id(node))
+            if param is not None:  # every subject hashes alike: the value is an input of the oracle
+                return (hash(("P", param)), _EMPTY, _EMPTY)
             if node.fixed:
                 return (hash(("c", float(node.value))), _EMPTY, _EMPTY)
             index = self._vars[id(node)]

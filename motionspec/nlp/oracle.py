@@ -68,9 +68,9 @@ class GroupClass:
 
     n_z: int
     n_rows: int
-    value: ca.Function  # one member: (z, w) -> (f = w . f_terms, g), dense outputs
-    first: ca.Function | None  # one member: (z, w) -> (grad f dense, J sparse); None for a value-only oracle
-    second: ca.Function | None  # one member: (z, sigma w, lam) -> H sparse
+    value: ca.Function  # one member: (z, w, p) -> (f = w . f_terms, g), dense outputs
+    first: ca.Function | None  # one member: (z, w, p) -> (grad f dense, J sparse); None for a value-only oracle
+    second: ca.Function | None  # one member: (z, sigma w, lam, p) -> H sparse
     jac_nz: tuple[np.ndarray, np.ndarray]  # (rows, z-columns) of J's nonzeros in one member
     hess_nz: tuple[np.ndarray, np.ndarray]  # (rows, columns) of H's nonzeros in one member
     A: np.ndarray  # (members, n_z, n_cols)
@@ -84,6 +84,7 @@ class GroupClass:
         self._first = Buffered(self.first.map(n)) if self.first is not None else None
         self._second = Buffered(self.second.map(n)) if self.second is not None else None
         self._first_at: tuple[bytes, tuple] | None = None
+        self._p = np.zeros((self.n_parameters, n))
         self.set_weights(np.ones(self.n_terms))
 
     @property
@@ -94,6 +95,16 @@ class GroupClass:
     def n_terms(self) -> int:
         """Cost terms of the phase (every class sees all of them; most contribute zero pieces)."""
         return int(self.value.size1_in(1))
+
+    @property
+    def n_parameters(self) -> int:
+        """Subject parameters of the phase (0 when it was compiled with the subject as constants)."""
+        return int(self.value.size1_in(2))
+
+    def set_parameters(self, values: np.ndarray) -> None:
+        """The subject parameters' values, the same for every member (tiled like the weights)."""
+        self._p = np.tile(np.asarray(values, dtype=float)[:, None], (1, self.n_members))
+        self._first_at = None
 
     def set_weights(self, weights: np.ndarray) -> None:
         """The cost terms' factors (weight / scale), the same for every member."""
@@ -106,7 +117,7 @@ class GroupClass:
         return (np.einsum("mzc,mc->mz", self.A, x[self.cols]) + self.C).T
 
     def eval_value(self, z):
-        f, g = self._value(z, self._w)
+        f, g = self._value(z, self._w, self._p)
         return f, g.reshape(self.n_members, self.n_rows)
 
     def eval_first(self, z):
@@ -115,14 +126,14 @@ class GroupClass:
         key = z.tobytes()
         if self._first_at is not None and self._first_at[0] == key:
             return self._first_at[1]
-        grad, jnz = self._first(z, self._w)
+        grad, jnz = self._first(z, self._w, self._p)
         result = (grad.reshape(self.n_members, self.n_z).copy(), jnz.reshape(self.n_members, -1).copy())
         self._first_at = (key, result)
         return result
 
     def eval_second(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
         """Local Hessian nonzeros (members, len(hess_nz[0])) of sigma * w . f + lam . g."""
-        (hnz,) = self._second(z, sigma * self._w, lam)
+        (hnz,) = self._second(z, sigma * self._w, lam, self._p)
         return hnz.reshape(self.n_members, -1)
 
 
@@ -165,15 +176,30 @@ class Oracle:
     weights w (weight / scale of each term) are inputs of the generated
     functions, not constants in them, so anchors, weighted solves and weight
     sweeps of one phase share one oracle (``set_weights`` between solves).
+    So are the subject parameters p (``parameter_names``, the layout of
+    ``skeleton.parameters``; none for a phase compiled with the subject as
+    constants): the subjects of a sweep share one oracle (``set_parameters``).
     """
 
-    def __init__(self, n_x: int, n_g: int, classes: list[GroupClass], term_keys: list[str] = ()):
+    def __init__(self, n_x: int, n_g: int, classes: list[GroupClass], term_keys: list[str] = (),
+                 parameter_names: list[str] = ()):
         self.n_x, self.n_g = n_x, n_g
         self.classes = classes
         self.term_keys = list(term_keys)
+        self.parameter_names = list(parameter_names)
+        self.parameters = np.zeros(len(self.parameter_names))  # the values in force
         self.factors = {k: 1.0 for k in self.term_keys}  # the weights in force (every class starts at 1)
         self._jac_pattern()
         self._hess_pattern()
+
+    def set_parameters(self, values: np.ndarray) -> None:
+        """Set the subject parameters (``parameter_names`` order); a vector of another length is an error."""
+        values = np.asarray(values, dtype=float)
+        if values.shape != (len(self.parameter_names),):
+            raise ValueError(f"{values.shape} subject parameters given, the oracle has {len(self.parameter_names)}")
+        for cls in self.classes:
+            cls.set_parameters(values)
+        self.parameters = values.copy()
 
     def set_weights(self, factors: dict[str, float]) -> None:
         """Set every cost term's factor; a term missing from ``factors`` (or an unknown one) is an error."""

@@ -50,6 +50,16 @@ class Plugin:
     kind: ClassVar[str] = "plugin"
     Params: ClassVar[type[PluginParams]] = PluginParams
     needs_load: ClassVar[bool] = False  # True: reads the held load; 'motionspec check' reports a spec without 'load:'
+    # A cost or constraint term that reads the subject (its lengths, masses, inertias, effort limits, weight)
+    # only through the context's expressions (``ctx.tau``, ``ctx.point``, ``ctx.total_weight``,
+    # ``ctx.effort_limits`` ...) or in row bounds, never as a number in an expression, may declare
+    # ``subject_parametric = True``: a phase whose terms all do is compiled with the subject as NLP
+    # parameters and shares one derivative-cache entry with every other subject (docs/performance.md,
+    # "Subject parameters").  ``bound_params`` names the parameters whose numbers enter row bounds only
+    # (targets the spec may write as '0.54 stature'): they are left out of that entry's key too.  A wrong
+    # declaration is caught by the check of the oracle at a random point (the phase is then built anew).
+    subject_parametric: ClassVar[bool] = False
+    bound_params: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, params: PluginParams | None = None):
         self.params = params if params is not None else self.Params()

@@ -154,8 +154,15 @@ class Context(Protocol):
         """sin, cos, sqrt, exp, log of the backend."""
 
     @property
-    def total_weight(self) -> float:
-        """(body + load mass) x g (N): a constant for making constraints dimensionless."""
+    def total_weight(self) -> Scalar:
+        """(body + load mass) x g (N): a constant of the phase for making constraints dimensionless; in the
+        NLP of a subject-parametric phase an expression of the subject's parameters (use it in expressions,
+        not in bounds)."""
+
+    def effort_limits(self, dof: str) -> tuple[Scalar, Scalar] | None:
+        """The (lower, upper) effort limits of ``dof`` (N m or N) for use in expressions: numbers, or in the
+        NLP of a subject-parametric phase the subject's parameters.  Bounds read the numbers of
+        ``ctx.skeleton.joint(dof).effort_limits``."""
 
     def time(self, k: int) -> Scalar:
         """Time of node k from the phase start (s)."""

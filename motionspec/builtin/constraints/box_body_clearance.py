@@ -18,6 +18,7 @@ class BoxBodyClearance(ConstraintTerm):
     smooth everywhere.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
     needs_load = True
 
     class Params(PluginParams):

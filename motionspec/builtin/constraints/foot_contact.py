@@ -26,6 +26,9 @@ class FootContact(ConstraintTerm):
     band keeps the NLP regular and the feet measurably still.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+    bound_params = ('targets',)  # their numbers (subject-scaled targets) enter row bounds only
+
     class Params(PluginParams):
         targets: list[Target] = Field(min_length=1)
         tolerance: Length = Field(0.002, gt=0, description="Half-width of the allowed band (m).")

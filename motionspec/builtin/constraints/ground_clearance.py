@@ -15,6 +15,8 @@ class GroundClearance(ConstraintTerm):
     foot point from penetrating the ground (y_j >= 0 in the paper).
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         points: list[str] | None = Field(None, description="Points to keep above the floor; default: all contact points.")
         min_height: Length = Field(0.0, description="Required height above z = 0 (m).")

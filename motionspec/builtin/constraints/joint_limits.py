@@ -22,6 +22,8 @@ class JointLimits(ConstraintTerm):
     ``grid_points`` uniform times plus the nodes; ``nodes`` is the paper's form.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         joints: list[str] | None = Field(None, description="DOFs to limit; default: every DOF that has limits.")
         override: dict[str, tuple[str | float, str | float]] = Field(

@@ -17,6 +17,8 @@ class LoadPosition(ConstraintTerm):
     their tolerance, which would lift the box off the floor before the lift.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+    bound_params = ('x', 'y', 'z')  # their numbers (subject-scaled targets) enter row bounds only
     needs_load = True
 
     class Params(PluginParams):

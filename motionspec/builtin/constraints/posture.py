@@ -39,6 +39,9 @@ class Posture(ConstraintTerm):
     so one spec serves every stature.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+    bound_params = ('ik', 'values')  # their numbers (subject-scaled targets) enter row bounds only
+
     class Params(PluginParams):
         at: PhaseTime = Field(description="'start', 'end', or a fraction of the phase duration.")
         values: dict[str, DofValue] | None = Field(None, min_length=1,

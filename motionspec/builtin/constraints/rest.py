@@ -19,6 +19,8 @@ class Rest(ConstraintTerm):
     control points per DOF on both conditions at an end: give it enough.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         at: list[PhaseTime] = Field(default_factory=lambda: ["start", "end"], min_length=1)
         joints: list[str] | None = Field(None, description="DOFs at rest; default: all.")

@@ -27,6 +27,8 @@ class TorqueLimits(ConstraintTerm):
     definition while no contact condition binds (``contact.between_wrenches``).
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         joints: list[str] | None = Field(None, description="DOFs to limit; default: every actuated DOF with limits.")
         fraction: float = Field(1.0, gt=0, le=10, description="Multiplies the effort limits (1 = full strength).")

@@ -23,6 +23,8 @@ class ZmpInSupport(ConstraintTerm):
     and the floor must push: F_z / (m g) >= ``min_normal_force`` (no flight, and the ZMP exists).
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         rear: str = Field(description="Contact point bounding the support region from behind (e.g. heel_r).")
         front: str = Field(description="Contact point bounding it in front (e.g. toe_r).")

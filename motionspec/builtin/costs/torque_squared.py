@@ -16,6 +16,8 @@ class TorqueSquared(CostTerm):
     torques for the presets).  Units of the integrand: 1; of the cost: s.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         joints: list[str] | None = Field(None, description="DOFs to include; default: every actuated DOF.")
         normalize: bool = Field(True, description="Divide each torque by its range tau^U - tau^L.")
@@ -38,7 +40,7 @@ class TorqueSquared(CostTerm):
         for name in self.dofs(ctx.skeleton):
             tau = ctx.tau(k, name)
             if self.params.normalize:
-                lo, hi = ctx.skeleton.joint(name).effort_limits
+                lo, hi = ctx.effort_limits(name)  # the subject's parameters in the NLP
                 tau = tau / (hi - lo)
             total = total + tau * tau
         return total
