@@ -11,22 +11,35 @@ import scipy.sparse as sp
 from conftest import SPECS
 
 
-def _compiled(overrides=(), nodes=7, spec="lift_2d.yaml"):
+def _compiled(overrides=(), nodes=7, spec="lift_2d.yaml", subject_parameters=False):
     from motionspec.compile.problem import build_problem
     from motionspec.compile.pyomo_model import compile_phase
     from motionspec.spec.loader import load_spec
 
     task = load_spec(SPECS / spec, [f"phases.lift.nodes={nodes}", *overrides])
-    problem = build_problem(task, "lift")
+    problem = build_problem(task, "lift", subject_parameters=subject_parameters)
     return problem, compile_phase(problem)
 
 
-@pytest.fixture(scope="module", params=["fixed", "free", "free-mass"])
+OTHER_SUBJECT = ["skeleton.subject.stature=1.58 m", "skeleton.subject.mass=52 kg", "skeleton.subject.sex=female"]
+
+
+@pytest.fixture(scope="module", params=["fixed", "free", "free-mass", "other-subject"])
 def lift(request):
     """The lift with a fixed duration, a free one, and the maximum-weight lift (free duration and box mass,
-    the effort and log-weight costs): the derivatives through T and the mass are exact too."""
+    the effort and log-weight costs): the derivatives through T and the mass are exact too.  And the oracle
+    built with the subject as parameters for the spec's subject, given another subject's parameters
+    (``Oracle.set_parameters``), against that subject's own model: one oracle serves every subject."""
     from motionspec.nlp.build import build_oracle
+    from motionspec.nlp.subject import subject_values
 
+    if request.param == "other-subject":
+        _, built_for = _compiled(subject_parameters=True)
+        oracle = build_oracle(built_for)
+        problem, compiled = _compiled(OTHER_SUBJECT, subject_parameters=True)
+        assert oracle.parameter_names == compiled.parameter_names and len(oracle.parameter_names) > 100
+        oracle.set_parameters(subject_values(problem))
+        return problem, compiled, oracle
     overrides = [] if request.param == "fixed" else ["phases.lift.duration={free: {lower: 0.8, upper: 2.0}}"]
     spec = "max_lift_2d.yaml" if request.param == "free-mass" else "lift_2d.yaml"
     problem, compiled = _compiled(overrides, spec=spec)

@@ -43,6 +43,16 @@ class CompiledTask:
         return self.model.objective_expr
 
     @property
+    def parameters(self) -> list:
+        """Subject parameters of the one NLP: every phase's (none: the phases are compiled with the subject as
+        constants; the one NLP's cache key holds the whole spec, ``task_key``)."""
+        return [v for c in self.phases for v in c.parameters]
+
+    @property
+    def parameter_names(self) -> list:
+        return [f"{c.problem.name}.{name}" for c in self.phases for name in c.parameter_names]
+
+    @property
     def cost_terms(self) -> list:
         """Every phase's cost terms, keyed ``phase.term`` (the oracle's weight inputs)."""
         return [(f"{c.problem.name}.{key}", factor, expr) for c in self.phases for key, factor, expr in c.cost_terms]
