@@ -97,12 +97,16 @@ def _told(job):
 def test_a_case_stores_derivatives_only_when_another_case_shares_its_structure(tmp_path):
     from motionspec.sweep import Case, run_sweep
 
+    # the subjects of the 2D lift share one structure (its subject is NLP parameters: nlp.subject); so do
+    # the solver options (no part of the NLP); a node count of its own shares nothing
     cases = [Case("tall", {"skeleton.subject.stature": 1.8}, ["skeleton.subject.stature=1.8 m"]),
              Case("short", {"skeleton.subject.stature": 1.6}, ["skeleton.subject.stature=1.6 m"]),
-             Case("tol6", {"solver.options.tol": 1e-6}, ["solver.options.tol=1e-6"]),  # the solver is no part
-             Case("tol7", {"solver.options.tol": 1e-7}, ["solver.options.tol=1e-7"])]  # of the NLP's structure
+             Case("tol6", {"solver.options.tol": 1e-6}, ["solver.options.tol=1e-6"]),
+             Case("tol7", {"solver.options.tol": 1e-7}, ["solver.options.tol=1e-7"]),
+             Case("nodes", {"phases.lift.nodes": 15}, ["phases.lift.nodes=15"])]
     rows = run_sweep(str(LIFT), cases, tmp_path / "s", workers=1, fn=_told, front=False)
-    assert {r["case"]: r["store"] for r in rows} == {"tall": False, "short": False, "tol6": True, "tol7": True}
+    assert {r["case"]: r["store"] for r in rows} == {"tall": True, "short": True, "tol6": True, "tol7": True,
+                                                     "nodes": False}
 
 
 def test_a_case_is_named_by_its_resolved_spec():

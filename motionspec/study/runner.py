@@ -314,14 +314,15 @@ class Study:
 
 
 def structure_of(task) -> tuple[str, ...]:
-    """The derivative-cache keys of a task's phases (``nlp.cache.oracle_key``, without the phase graph's
+    """The derivative-cache keys of a task's phases (``nlp.subject.structure_key``, without the phase graph's
     conditions): cases with equal ones share their oracles, so a case whose structure no other case of the
-    study has (a subject sweep: the subject's lengths and masses are constants of the NLP) reads the cache
-    but stores nothing: its entry would serve no other case and push the user's entries out of the bounded
-    cache (0.2 s per case for the 2D lift, measured; docs/performance.md, "Sweeps")."""
-    from motionspec.nlp.cache import oracle_key
+    study has (a subject sweep of a phase with a term that is not subject-parametric: the subject's lengths
+    and masses are then constants of the NLP) reads the cache but stores nothing: its entry would serve no
+    other case and push the user's entries out of the bounded cache (0.2 s per case for the 2D lift,
+    measured; docs/performance.md, "Sweeps").  The subjects of a subject-parametric phase share one key."""
+    from motionspec.nlp.subject import structure_key
 
-    return tuple(oracle_key(task, name) for name in task.phases)
+    return tuple(structure_key(task, name) for name in task.phases)
 
 
 def _replaced(overrides: list[str]) -> list[str]:
