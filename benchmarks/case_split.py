@@ -26,6 +26,8 @@ TARGETS = [
     ("motionspec.spec.checks", "semantic_diagnostics", "spec: semantic checks"),
     ("motionspec.builtin.constraints.posture", "solve_posture", "IK postures"),
     ("motionspec.pipeline", "oracle_key", "structure key (spec hash)"),
+    ("motionspec.pipeline", "structure_key", "structure key (spec hash)"),
+    ("motionspec.pipeline", "check_reused", "oracle check for another subject (guess, random point)"),
     ("motionspec.pipeline", "build_problem", "problem, initial guess"),
     ("motionspec.pipeline", "evaluate_rows", "numeric rows and costs"),
     ("motionspec.pipeline", "evaluate_costs", "numeric rows and costs"),

@@ -84,7 +84,7 @@ class GroupClass:
         self._first = Buffered(self.first.map(n)) if self.first is not None else None
         self._second = Buffered(self.second.map(n)) if self.second is not None else None
         self._first_at: tuple[bytes, tuple] | None = None
-        self._p = np.zeros((self.n_parameters, n))
+        self._p = np.zeros(self.n_parameters * n)
         self.set_weights(np.ones(self.n_terms))
 
     @property
@@ -103,7 +103,8 @@ class GroupClass:
 
     def set_parameters(self, values: np.ndarray) -> None:
         """The subject parameters' values, the same for every member (tiled like the weights)."""
-        self._p = np.tile(np.asarray(values, dtype=float)[:, None], (1, self.n_members))
+        # stored flat in the mapped function's (column-major) order: passed without a copy per evaluation
+        self._p = np.tile(np.asarray(values, dtype=float)[:, None], (1, self.n_members)).ravel(order="F")
         self._first_at = None
 
     def set_weights(self, weights: np.ndarray) -> None:
