@@ -72,9 +72,12 @@ def structure_key(task, phase_name: str, extra_constraints=()) -> str:
 
 
 def _masked(value):
-    """``value`` with every number replaced by ``BOUND`` (names, flags and None kept: they shape the rows)."""
-    if isinstance(value, bool) or value is None or isinstance(value, str):
+    """``value`` with every number and quantity (``"0.93 meter"``, ``"-5 deg"``) replaced by ``BOUND``; names
+    (point, DOF and posture names start with a letter), flags and None are kept: they shape the rows."""
+    if isinstance(value, bool) or value is None:
         return value
+    if isinstance(value, str):
+        return BOUND if value[:1].isdigit() or value[:1] in "+-." else value
     if isinstance(value, (int, float)):
         return BOUND
     if isinstance(value, list):
