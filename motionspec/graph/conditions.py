@@ -84,6 +84,8 @@ class PhaseLink(ConstraintTerm):
     (q, q-dot, q-ddot of each DOF in turn).
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         edge: str = Field(description="The edge this comes from (for reports), e.g. 'carry.end -> carry.start'.")
         at: End = Field(description="The end the condition is imposed on.")
@@ -113,6 +115,9 @@ class PhaseLink(ConstraintTerm):
 
 class BoundaryValues(ConstraintTerm):
     """A phase end equal to numbers: another phase's solved boundary state through an edge (eq. 23)."""
+
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+    bound_params = ('values',)  # their numbers enter row bounds only
 
     class Params(PluginParams):
         at: End = Field(description="Which end of this phase.")

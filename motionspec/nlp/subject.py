@@ -52,9 +52,7 @@ def structure_key(task, phase_name: str, extra_constraints=()) -> str:
     entries = [e for e in (*phase.costs, *phase.constraints)]
     for entry, data in zip(entries, [*dumped.get("costs", []), *dumped.get("constraints", [])]):
         data.pop("weight", None)
-        for name in getattr(entry.plugin_class, "bound_params", ()):
-            if name in data.get("params", {}):
-                data["params"][name] = _masked(data["params"][name])
+        data["params"] = _masked_params(data.get("params", {}), entry.plugin_class)
     skeleton = task.skeleton.model_dump(mode="json")
     skeleton.pop("subject", None)
     sections = {
@@ -62,13 +60,20 @@ def structure_key(task, phase_name: str, extra_constraints=()) -> str:
         "layout": _layout_names(json.dumps(task.skeleton.model_dump(mode="json"), sort_keys=True)),
         "load": task.load.model_dump(mode="json") if task.load else None,
         "phase": dumped,
-        "extra": [(t.key, t.name, t.plugin.params.model_dump(mode="json")) for t in extra_constraints],
+        "extra": [(t.key, t.name, _masked_params(t.plugin.params.model_dump(mode="json"), type(t.plugin)))
+                  for t in extra_constraints],
     }
     classes = [e.plugin_class for e in entries if e.enabled] + [type(t.plugin) for t in extra_constraints]
     plugins = sorted({_plugin_source_hash(c) for c in classes if c is not None})
     material = json.dumps([FORMAT, "subject-parametric", sections, plugins, _motionspec_source_hash(), _versions()],
                           sort_keys=True)
     return hashlib.sha256(material.encode()).hexdigest()
+
+
+def _masked_params(params: dict, plugin_class) -> dict:
+    """A term's dumped parameters with those it declares ``bound_params`` masked (``_masked``)."""
+    bound = getattr(plugin_class, "bound_params", ())
+    return {name: _masked(value) if name in bound else value for name, value in (params or {}).items()}
 
 
 def _masked(value):

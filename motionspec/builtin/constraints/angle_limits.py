@@ -22,6 +22,8 @@ class AngleLimits(ConstraintTerm):
     times plus the nodes.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         limits: dict[str, tuple[str | float, str | float]] = Field(
             min_length=1, description="Derived angle -> [lower, upper] ('38 deg' or rad).")

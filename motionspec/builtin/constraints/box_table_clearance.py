@@ -18,6 +18,8 @@ class BoxTableClearance(ConstraintTerm):
     from above or from the near side.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     needs_load = True
 
     class Params(PluginParams):

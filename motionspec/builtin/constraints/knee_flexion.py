@@ -17,6 +17,8 @@ class KneeFlexion(ConstraintTerm):
     of a single step from one heel strike to the next (``at: 0.5``).
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         joint: str = Field(description="The swing leg's knee DOF (e.g. knee_l).")
         at: PhaseTime = Field(0.5, description="Mid-swing as a fraction of the phase.")

@@ -22,6 +22,9 @@ class Tracking(ConstraintTerm):
     the forward translation).
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+    bound_params = ('values', 'tolerance')  # their numbers enter row bounds only
+
     class Params(PluginParams):
         values: dict[str, DofValue] = Field(min_length=1, description="DOF -> value to stay near (SI or units).")
         tolerance: DofValue = Field(0.17453292519943295, description="epsilon (default 10 deg); units allowed.")

@@ -16,6 +16,8 @@ class Discomfort(CostTerm):
     it blends.  Normalized by each joint's range of motion.
     """
 
+    subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
+
     class Params(PluginParams):
         joints: list[str] | None = Field(None, description="DOFs to include; default: every actuated DOF.")
 
