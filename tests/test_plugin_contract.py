@@ -98,7 +98,7 @@ def test_every_context_implements_the_protocol():
     members = [n for n in dir(api.Context) if not n.startswith("_")]
     assert {"q", "tau", "point", "body_point", "ground_wrench", "zmp", "com", "load_state", "s"} <= set(members)
     methods = [n for n in members if inspect.isfunction(getattr(api.Context, n))]
-    assert len(methods) == 21  # with tau_at and between_times (torques between the nodes); the attributes (skeleton, s, load, ...) are checked on an instance below
+    assert len(methods) == 22  # with tau_at and between_times (torques between the nodes), effort_limits; the attributes (skeleton, s, load, ...) are checked on an instance below
     for cls in (NumericPhaseContext, PyomoPhaseContext):
         for name in methods:
             ours, theirs = getattr(api.Context, name), getattr(cls, name, None)
