@@ -57,7 +57,7 @@ def structure_key(task, phase_name: str, extra_constraints=()) -> str:
     skeleton.pop("subject", None)
     sections = {
         "skeleton": skeleton,
-        "layout": _layout_names(json.dumps(task.skeleton.model_dump(mode="json"), sort_keys=True)),
+        "layout": _skeleton_structure(json.dumps(task.skeleton.model_dump(mode="json"), sort_keys=True)),
         "load": task.load.model_dump(mode="json") if task.load else None,
         "phase": dumped,
         "extra": [(t.key, t.name, _masked_params(t.plugin.params.model_dump(mode="json"), type(t.plugin)))
@@ -93,13 +93,19 @@ def _masked(value):
 
 
 @lru_cache(maxsize=64)
-def _layout_names(skeleton_json: str) -> tuple[str, ...]:
-    """The parameter layout's names of a skeleton section (the subject's zero pattern), memoized."""
+def _skeleton_structure(skeleton_json: str) -> list:
+    """What the structure key keeps of a skeleton section's subject, memoized: the parameter layout's names
+    (the zero pattern) and the numbers that stay constants of the functions — each joint's placement
+    rotation, axis and offset, and gravity — so two subjects differing in those never share an entry
+    (the check at a random point would catch it too; this does not depend on it)."""
     from motionspec.skeleton.build import build_skeleton
     from motionspec.skeleton.parameters import layout_names
     from motionspec.spec.models import SkeletonSpec
 
-    return tuple(layout_names(build_skeleton(SkeletonSpec.model_validate(json.loads(skeleton_json)))))
+    skeleton = build_skeleton(SkeletonSpec.model_validate(json.loads(skeleton_json)))
+    constants = [[j.name, [list(map(float, row)) for row in j.placement.rotation], list(map(float, j.axis)),
+                  float(j.offset)] for j in skeleton.joints]
+    return [layout_names(skeleton), constants, float(skeleton.gravity)]
 
 
 def subject_values(problem) -> np.ndarray:
