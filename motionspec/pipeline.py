@@ -180,6 +180,13 @@ def _checked_for_subject(reused: tuple, problem: PhaseProblem, bounds: RowTable,
     oracle.set_weights({t.key: t.factor for t in problem.costs})
     problem_found = check_reused(oracle, problem, bounds, evaluate_costs(problem, problem.x0), int(guess_key[:8], 16))
     if problem_found is not None:
+        import warnings
+
+        from motionspec.nlp.cache import CacheWarning
+
+        warnings.warn(f"derivative cache: the oracle of phase {phase!r} built for another subject does not compute "
+                      f"this subject's problem, so it is built anew; a term declaring subject_parametric reads the "
+                      f"subject as a number ({problem_found})", CacheWarning, stacklevel=2)
         say(phase, "cache", {"hit": False, "rejected": problem_found})
         return None
     return reused

@@ -137,7 +137,10 @@ def test_a_baked_subject_number_is_caught_at_the_random_point(fresh, baked):
     assert problem_found is not None and "random point" in problem_found and BAKED_TERM in problem_found
 
     _RECENT.clear()
-    second = _solve(spec, SECOND, fresh / "two")
+    from motionspec.nlp.cache import CacheWarning
+
+    with pytest.warns(CacheWarning, match=BAKED_TERM):
+        second = _solve(spec, SECOND, fresh / "two")
     assert second["derivative_cache"] == "miss"  # rejected, built anew for this subject (and stored)
     alone = _solve(spec, SECOND, fresh / "alone", cache=False)
     _same_solution(fresh / "two", fresh / "alone", second, alone)
