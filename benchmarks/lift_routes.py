@@ -78,8 +78,9 @@ def run_route(route: str, nodes: int, cache_dir: str, spec: str = str(SPEC)) -> 
     }
 
 
-def run_nlpsol(task) -> dict:
-    """The lift as one CasADi graph solved by ``casadi.nlpsol('ipopt')`` (the baseline route, see the docstring)."""
+def run_nlpsol(task, phase: str = "lift") -> dict:
+    """The phase as one CasADi graph solved by ``casadi.nlpsol('ipopt')`` (the baseline route, see the docstring;
+    ``benchmarks/spatial40.py`` runs it on the 40-DOF probe)."""
     import time
 
     import casadi as ca
@@ -92,7 +93,7 @@ def run_nlpsol(task) -> dict:
     from motionspec.nlp.translate import PyomoToCasadi
 
     t = time.perf_counter()
-    problem = build_problem(task, "lift")
+    problem = build_problem(task, phase)
     bounds = evaluate_rows(problem, problem.x0)
     guess_s = time.perf_counter() - t
     t = time.perf_counter()
@@ -105,7 +106,7 @@ def run_nlpsol(task) -> dict:
     g = ca.vertcat(*[translate(c.body) for c in compiled.constraints])
     graph_s = time.perf_counter() - t
     t = time.perf_counter()
-    solver = ca.nlpsol("lift", "ipopt", {"x": x, "f": f, "g": g}, {"ipopt": dict(IPOPT_DEFAULTS), "print_time": False})
+    solver = ca.nlpsol(phase, "ipopt", {"x": x, "f": f, "g": g}, {"ipopt": dict(IPOPT_DEFAULTS), "print_time": False})
     setup_s = time.perf_counter() - t
     t = time.perf_counter()
     solution = solver(x0=problem.x0, lbx=problem.x_lower, ubx=problem.x_upper, lbg=bounds.lower, ubg=bounds.upper)

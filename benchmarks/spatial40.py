@@ -1,0 +1,254 @@
+"""Benchmark: the 40-DOF spatial-tree probe of issue 11 -- 40 nodes, 8 B-spline control points per DOF.
+
+The probe is a bundled 3D task on the preset ``spatial-40dof`` made bigger through the public spec API
+(``load_spec`` with ``--set``-style overrides, as ``motionspec solve --set`` takes them):
+
+* default ``specs/squat_3d.yaml``: a 1 s squat, normalized joint torque squared, joint ranges, torque limits,
+  both feet flat where they stand, the start posture and the end knee angle, rest at both ends
+  (``phases.squat.nodes=40``, ``phases.squat.transcription.bspline.control_points=8``);
+* ``--spec specs/max_lift_3d.yaml``: the maximum-weight lift (box mass and duration free, dynamic strength,
+  box clearance, grasp, ...) with the same node and control-point counts.
+
+Each run is a fresh process (cold: no derivative cache), solved by ``motionspec.pipeline.solve_phase``, and
+reports:
+
+* the cold setup split (exclusive timers around the pipeline's steps, ``benchmarks/case_split.Timers``):
+  initial guess, Pyomo build, fingerprint walk and grouping, CasADi translation of the representatives,
+  CasADi derivatives, sparsity maps, the rows and the oracle check -- and the seconds from ``solve_phase``'s
+  start to IPOPT's first iteration;
+* IPOPT's ``print_timing_statistics`` (written to a file through ``output_file``): the function, gradient,
+  Jacobian and Hessian callbacks against the linear solver and the rest of IPOPT, per iteration;
+* iterations, status, objective, peak RSS.
+
+The baseline runs in the same benchmark: every ``--checkout DIR`` (another motionspec tree, e.g. the lead's
+main) runs the same probe with ``PYTHONPATH=DIR``, alternating with this tree, ``--repeat`` times; the table
+gives medians.  ``--nlpsol`` adds the same NLP as one CasADi SX graph solved by CasADi's own
+``nlpsol('ipopt')`` (``benchmarks/lift_routes.run_nlpsol``; slow to set up at this size).
+Run:  python benchmarks/spatial40.py [--checkout /work/main] [--repeat 3] [--spec specs/max_lift_3d.yaml]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "specs" / "squat_3d.yaml"
+NODES = 40
+CONTROL_POINTS = 8
+
+# (module, attribute, part) as in benchmarks/case_split.TARGETS; attributes missing in a checkout are skipped.
+TARGETS = [
+    ("motionspec.pipeline", "build_problem", "initial guess"),
+    ("motionspec.pipeline", "evaluate_rows", "numeric rows and costs"),
+    ("motionspec.pipeline", "evaluate_costs", "numeric rows and costs"),
+    ("motionspec.pipeline", "verify_phase", "oracle check"),
+    ("motionspec.compile.pyomo_model", "compile_phase", "Pyomo build"),
+    ("motionspec.nlp.build", "build_oracle", "fingerprint, grouping"),
+    ("motionspec.nlp.build", "_representative_function", "CasADi translation"),
+    ("motionspec.nlp.build", "_make_class", "CasADi derivatives"),
+    ("motionspec.nlp.oracle", "Oracle._jac_pattern", "sparsity maps"),
+    ("motionspec.nlp.oracle", "Oracle._hess_pattern", "sparsity maps"),
+]
+SETUP_PARTS = ["initial guess", "Pyomo build", "fingerprint, grouping", "CasADi translation", "CasADi derivatives",
+               "sparsity maps", "numeric rows and costs", "oracle check"]
+
+# IPOPT's print_timing_statistics lines: "name....: cpu (sys: s wall: w)".
+TIMING_LINES = {
+    "objective_eval": "Objective function", "objective_grad": "Objective function gradient",
+    "constraints": "Equality constraints", "inequalities": "Inequality constraints",
+    "eq_jacobian": "Equality constraint Jacobian", "ineq_jacobian": "Inequality constraint Jacobian",
+    "hessian": "Lagrangian Hessian", "linear_solver": "LinearSystemFactorization",
+    "back_solve": "LinearSystemBackSolve", "symbolic": "LinearSystemSymbolicFactorization",
+    "structure": "LinearSystemStructureConverter", "scaling": "LinearSystemScaling", "total": "OverallAlgorithm",
+}
+
+
+def parse_timing(text: str) -> dict[str, dict[str, float]]:
+    """IPOPT's timing statistics: {"cpu": {key: s}, "wall": {key: s}} by the keys of ``TIMING_LINES``."""
+    out = {"cpu": {}, "wall": {}}
+    for key, label in TIMING_LINES.items():
+        match = re.search(rf"^\s*{re.escape(label)}\.+:\s*([\d.]+)\s*\(sys:\s*([\d.]+)\s*wall:\s*([\d.]+)\)",
+                          text, re.MULTILINE)
+        if match:
+            out["cpu"][key], out["wall"][key] = float(match.group(1)), float(match.group(3))
+    return out
+
+
+def probe_task(spec: str):
+    """The probe's task: ``spec`` with 40 nodes and 8 control points in its (single) phase."""
+    from motionspec.spec.loader import load_spec
+
+    task = load_spec(Path(spec))
+    (phase,) = task.phases
+    overrides = [f"phases.{phase}.nodes={NODES}", f"phases.{phase}.transcription.bspline.control_points={CONTROL_POINTS}"]
+    return load_spec(Path(spec), overrides), phase
+
+
+def _install_timers():
+    """Exclusive timers (``case_split.Timers``) around the TARGETS that exist in this checkout."""
+    import importlib
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from case_split import Timers
+
+    timers = Timers()
+    for module_name, attribute, part in TARGETS:
+        owner = importlib.import_module(module_name)
+        name = attribute
+        if "." in attribute:
+            cls_name, name = attribute.split(".")
+            owner = getattr(owner, cls_name, None)
+        if owner is not None and hasattr(owner, name):
+            setattr(owner, name, timers.wrap(getattr(owner, name), part))
+    return timers
+
+
+def run_probe(spec: str, max_iter: int | None) -> dict:
+    """Executed in a child process: one cold solve of the probe; returns its measurements."""
+    import resource
+    import time
+
+    t = time.perf_counter()
+    import casadi  # noqa: F401  heavy imports timed apart
+    import cyipopt  # noqa: F401
+
+    import motionspec.compile  # noqa: F401  (pyomo_setup before scipy, as the CLI does)
+    from motionspec.pipeline import solve_phase
+
+    task, phase = probe_task(spec)
+    imports_s = time.perf_counter() - t
+    timers = _install_timers()
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "ipopt.out"
+        options = task.solver.options
+        options.update({"print_timing_statistics": "yes", "output_file": str(log), "file_print_level": 3})
+        if max_iter is not None:
+            options["max_iter"] = max_iter
+        first = []
+        start = time.perf_counter()
+
+        def progress(_phase, event, data):
+            if event == "iteration" and not first:
+                first.append(time.perf_counter() - start)
+
+        outcome = solve_phase(task, phase, progress=progress, cache=None)
+        total = time.perf_counter() - start
+        timing = parse_timing(log.read_text(encoding="utf-8", errors="replace"))
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    parts = timers.take()
+    iterations = outcome.result.iterations
+    return {"status": outcome.status.value, "iterations": iterations, "objective": outcome.result.objective,
+            "n_x": outcome.problem.n_x, "n_g": len(outcome.rows.labels), "classes": outcome.n_classes,
+            "imports_s": imports_s, "total_s": total, "to_first_iteration_s": first[0] if first else float("nan"),
+            "solve_s": outcome.result.solve_time_s, "parts": parts, "ipopt": timing,
+            "peak_rss_mb": usage.ru_maxrss / 1024.0, "cpu_s": usage.ru_utime + usage.ru_stime}
+
+
+def run_casadi(spec: str) -> dict:
+    """Executed in a child process: the probe as one SX graph through ``nlpsol('ipopt')`` (lift_routes' code)."""
+    import resource
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import lift_routes
+
+    task, phase = probe_task(spec)
+    r = lift_routes.run_nlpsol(task, phase)
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return {**r, "peak_rss_mb": usage.ru_maxrss / 1024.0, "cpu_s": usage.ru_utime + usage.ru_stime}
+
+
+def _child(function: str, tree: Path, *args) -> dict:
+    code = (f"import json, sys; sys.path.insert(0, {str(ROOT / 'benchmarks')!r}); import spatial40 as b; "
+            f"print(json.dumps(b.{function}(*{args!r})))")
+    env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPATH": str(tree)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    if out.returncode != 0:
+        raise RuntimeError(f"{function} in {tree} failed:\n{out.stderr[-3000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def per_iteration(r: dict, clock: str = "cpu") -> dict[str, float]:
+    """Milliseconds per iteration (IPOPT's CPU or wall clock): callbacks (function, gradient, Jacobian, Hessian), linear solver, the rest."""
+    t, n = r["ipopt"][clock], max(1, r["iterations"])
+    calls = {"f+g values": t.get("objective_eval", 0) + t.get("constraints", 0) + t.get("inequalities", 0),
+             "gradient": t.get("objective_grad", 0),
+             "Jacobian": t.get("eq_jacobian", 0) + t.get("ineq_jacobian", 0), "Hessian": t.get("hessian", 0)}
+    linear = sum(t.get(k, 0) for k in ("linear_solver", "back_solve", "symbolic", "structure", "scaling"))
+    total = t.get("total", r["solve_s"])
+    out = {k: 1e3 * v / n for k, v in calls.items()}
+    out["linear solver"] = 1e3 * linear / n
+    out["rest of IPOPT"] = 1e3 * (total - sum(calls.values()) - linear) / n
+    out["total"] = 1e3 * total / n
+    return out
+
+
+def _median(runs: list[dict], get) -> float:
+    return statistics.median(get(r) for r in runs)
+
+
+def report(name: str, runs: list[dict]) -> list[str]:
+    setup = {p: _median(runs, lambda r, p=p: r["parts"].get(p, 0.0)) for p in SETUP_PARTS}
+    it = {k: _median(runs, lambda r, k=k: per_iteration(r)[k]) for k in per_iteration(runs[0])}
+    r0 = runs[0]
+    lines = [f"## {name}: {len(runs)} run(s), {r0['n_x']} variables, {r0['n_g']} rows; statuses "
+             f"{sorted({r['status'] for r in runs})}, iterations {[r['iterations'] for r in runs]}, objectives "
+             f"{sorted({round(r['objective'], 8) for r in runs})}"]
+    lines.append("| to first iteration s | " + " | ".join(f"{p} s" for p in SETUP_PARTS) + " | solve s | total s "
+                 "| iterations | ms / iteration | peak RSS MB | process CPU s |")
+    lines.append("| " + " | ".join(["---"] * (len(SETUP_PARTS) + 7)) + " |")
+    lines.append(f"| {_median(runs, lambda r: r['to_first_iteration_s']):.2f} | "
+                 + " | ".join(f"{setup[p]:.2f}" for p in SETUP_PARTS)
+                 + f" | {_median(runs, lambda r: r['solve_s']):.1f} | {_median(runs, lambda r: r['total_s']):.1f} "
+                 f"| {_median(runs, lambda r: r['iterations']):.0f} | {it['total']:.0f} "
+                 f"| {_median(runs, lambda r: r['peak_rss_mb']):.0f} | {_median(runs, lambda r: r['cpu_s']):.1f} |")
+    lines.append("per iteration (ms of CPU, IPOPT's timing statistics): "
+                 + ", ".join(f"{k} {v:.1f}" for k, v in it.items()))
+    wall = {k: _median(runs, lambda r, k=k: per_iteration(r, "wall")[k]) for k in it}
+    lines.append("per iteration (ms of wall time): " + ", ".join(f"{k} {v:.1f}" for k, v in wall.items()))
+    return lines
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--spec", default=str(SPEC), help="a single-phase spec on spatial-40dof (default squat_3d)")
+    parser.add_argument("--checkout", action="append", default=[], help="another motionspec tree as baseline")
+    parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument("--max-iter", type=int, default=None, help="cap IPOPT's iterations (per-iteration cost only)")
+    parser.add_argument("--nlpsol", action="store_true", help="also CasADi's nlpsol('ipopt') on one SX graph")
+    args = parser.parse_args(argv)
+    spec = str(Path(args.spec).resolve())
+    trees = [ROOT] + [Path(c).resolve() for c in args.checkout]
+    runs: dict[str, list[dict]] = {str(t): [] for t in trees}
+    load = [os.getloadavg()[0]]
+    for round_ in range(args.repeat):
+        for tree in trees if round_ % 2 == 0 else trees[::-1]:
+            r = _child("run_probe", tree, spec, args.max_iter)
+            runs[str(tree)].append(r)
+            print(f"round {round_ + 1} {tree}: {r['status']} {r['iterations']} its, total {r['total_s']:.1f} s, "
+                  f"first iteration at {r['to_first_iteration_s']:.1f} s, "
+                  f"{per_iteration(r)['total']:.0f} ms/it (Hessian {per_iteration(r)['Hessian']:.0f})", flush=True)
+            load.append(os.getloadavg()[0])
+    casadi = _child("run_casadi", ROOT, spec) if args.nlpsol else None
+    print(f"\nspec {spec}, {NODES} nodes, {CONTROL_POINTS} control points; 1-minute load average "
+          f"{min(load):.1f}-{max(load):.1f}")
+    for tree in trees:
+        print("\n".join(report(tree, runs[str(tree)])))
+    if casadi is not None:
+        print(f"## CasADi nlpsol('ipopt'), one SX graph: {casadi['status']}, {casadi['iterations']} its, guess+graph "
+              f"{casadi['end_to_end_s'] - casadi['derivative_setup_s'] - casadi['solve_s']:.1f} s, nlpsol setup "
+              f"{casadi['derivative_setup_s']:.1f} s, solve {casadi['solve_s']:.1f} s "
+              f"({1e3 * casadi['solve_s'] / max(1, casadi['iterations']):.0f} ms/it), RSS {casadi['peak_rss_mb']:.0f} MB")
+    print(json.dumps({"runs": runs, "casadi": casadi, "load": load}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
