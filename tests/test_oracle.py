@@ -162,3 +162,27 @@ def test_translation_keeps_visited_nodes_alive():
     f = ca.Function("f", sx, results)
     values = np.array(f(2.0, 3.0)).ravel() if len(results) == 1 else np.array([float(v) for v in f(2.0, 3.0)])
     np.testing.assert_allclose(values, [(2.0 + k) * 3.0 for k in range(200)])
+
+
+def test_lifted_squares_give_the_hessian_of_the_whole_objective(lift, monkeypatch):
+    """The squares of the costs (torque squared, effort: a prefactor with T in it when the duration is free) are
+    differentiated by the lifted chain rule; the Hessian equals CasADi's Hessian of the whole objective, and
+    the lifted classes are the ones with cost pieces."""
+    from motionspec.nlp import build
+
+    problem, compiled, oracle = lift
+    assert any(c.lifted is not None for c in oracle.classes)
+    assert all(c.second is None for c in oracle.classes if c.lifted is not None)
+    monkeypatch.setattr(build, "LIFT_SQUARES", False)
+    plain = build.build_oracle(compiled)
+    assert all(c.lifted is None for c in plain.classes)
+    rng = np.random.default_rng(3)
+    lam = rng.normal(size=oracle.n_g)
+    for x in _points(problem, 2):
+        for sigma in (0.7, 0.0):
+            def dense(o):
+                r, c = o.hessian_structure()
+                return sp.coo_matrix((o.hessian(x, lam, sigma), (r, c)), shape=(o.n_x,) * 2).toarray()
+
+            expected = dense(plain)
+            np.testing.assert_allclose(dense(oracle), expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())

@@ -20,8 +20,11 @@ from pyomo.repn import generate_standard_repn
 
 from motionspec.compile.pyomo_model import CompiledPhase
 from motionspec.nlp.fingerprint import Fingerprinter
-from motionspec.nlp.oracle import GroupClass, Oracle
-from motionspec.nlp.translate import PyomoToCasadi
+from motionspec.nlp.oracle import GroupClass, Oracle, lifted_pattern
+from motionspec.nlp.translate import PyomoToCasadi, SquareLifting
+
+# The objective's squares by the lifted chain rule (see _make_class); False: CasADi's Hessian of the whole objective.
+LIFT_SQUARES = True
 
 
 @dataclass
@@ -121,43 +124,71 @@ def _objective_pieces(expr, coefficient: float = 1.0):
     yield coefficient, expr
 
 
-def _representative_function(group: _Group, sites: dict, variables: list, n_terms: int) -> tuple[ca.Function, int]:
-    """Translate one group into F(z) -> (f, g) with positional input symbols; f has one entry per cost term."""
+def _representative_function(group: _Group, sites: dict, variables: list, n_terms: int,
+                             lift: bool = False) -> tuple[ca.Function, int]:
+    """Translate one group into F(z, u) -> (f, g, r) with positional input symbols; f has one entry per cost
+    term.  With ``lift`` the objective's squares are lifted (``translate.SquareLifting``): f is a function of z
+    and of symbols u standing for the squares' bases r(z), and f(z) = F(z, r(z)); else u and r are empty."""
     leaf_data = [d for site in group.sites for d in sites[site]]
     var_ids = sorted(group.var_ids)
     z = ca.SX.sym("z", len(leaf_data) + len(var_ids))
     symbols = {id(d): z[i] for i, d in enumerate(leaf_data)}
     symbols.update({id(variables[v]): z[len(leaf_data) + j] for j, v in enumerate(var_ids)})
     translate = PyomoToCasadi(symbols)
+    objective = SquareLifting(translate) if lift else translate
     per_term = [ca.SX(0.0) for _ in range(n_terms)]
     for term, c, e, _ in group.pieces:
-        per_term[term] = per_term[term] + c * translate(e)
+        per_term[term] = per_term[term] + c * objective(e)
     f = ca.vertcat(*per_term) if n_terms else ca.SX(0, 1)
     g = ca.vertcat(*[translate(e) for _, e, _ in group.rows]) if group.rows else ca.SX(0, 1)
-    return ca.Function("F", [z], [f, g]), z.shape[0]
+    u = ca.vertcat(*objective.lifted) if lift and objective.lifted else ca.SX(0, 1)
+    r = ca.vertcat(*objective.residuals) if lift and objective.residuals else ca.SX(0, 1)
+    return ca.Function("F", [z, u], [f, g, r]), z.shape[0]
 
 
 def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives: bool, n_terms: int) -> GroupClass:
-    """One class's functions of (z, w): the cost terms' weights w are inputs, not constants (see Oracle)."""
-    fn, n_z = _representative_function(members[0], sites, variables, n_terms)
+    """One class's functions of (z, w): the cost terms' weights w are inputs, not constants (see Oracle).
+
+    With derivatives, a class whose objective has squares gets its Hessian by the lifted chain rule
+    (``GroupClass``, "lifted squares") instead of CasADi's Hessian of the whole objective: the probe's
+    torque-squared cost had 967 000 SX instructions in its Hessian alone (issue 11).
+    """
+    fn, n_z = _representative_function(members[0], sites, variables, n_terms, lift=derivatives and LIFT_SQUARES)
     z = ca.SX.sym("z", n_z)
     w = ca.SX.sym("w", n_terms)
-    f_terms, g = fn(z)
+    u = ca.SX.sym("u", fn.size1_in(1))
+    f_lifted, g, r = fn(z, u)  # one call: r shares its nodes with g (a torque in the cost and in the rows)
+    n_r = r.shape[0]
+    f_terms = ca.substitute(f_lifted, u, r) if n_r else f_lifted
     f = ca.dot(w, f_terms) if n_terms else ca.SX(0.0)
     n_rows = g.shape[0]
     n = len(members)
     value = ca.Function("value", [z, w], [ca.densify(f), ca.densify(g)])
-    first = second = None
+    first = second = residuals = lifted = None
+    res_nz = lifted_nz = None
     jac = ca.SX(ca.jacobian_sparsity(g, z)) if n_rows else ca.SX(0, n_z)  # structure, for any route
-    hess = ca.SX(n_z, n_z)
+    hess_nz = _nonzeros(ca.SX(n_z, n_z))
     if derivatives:
         lam = ca.SX.sym("lam", n_rows)
         grad = ca.gradient(f, z)
         jac = ca.jacobian(g, z)
-        # IPOPT's sigma folds into the weights: sigma * w . f is w' . f with w' = sigma * w.
-        hess, _ = ca.hessian(f + (ca.dot(lam, g) if n_rows else 0), z)
         first = ca.Function("first", [z, w], [ca.densify(grad), jac])
-        second = ca.Function("second", [z, w, lam], [hess])
+        constraint_part = ca.dot(lam, g) if n_rows else 0
+        # IPOPT's sigma folds into the weights: sigma * w . f is w' . f with w' = sigma * w.
+        if n_r:
+            mu = ca.SX.sym("mu", n_r)
+            f_w = ca.dot(w, f_lifted)
+            jac_r = ca.jacobian(r, z)
+            residuals = ca.Function("residuals", [z, w], [ca.densify(r), jac_r,
+                                                          ca.densify(ca.substitute(ca.gradient(f_w, u), u, r))])
+            hess, _ = ca.hessian(f_w + constraint_part + ca.dot(mu, r), ca.vertcat(z, u))
+            lifted = ca.Function("lifted", [z, u, w, lam, mu], [hess])
+            res_nz, lifted_nz = _nonzeros(jac_r), _nonzeros(hess)
+            hess_nz = lifted_pattern(n_z, n_r, res_nz, lifted_nz)
+        else:
+            hess, _ = ca.hessian(f + constraint_part, z)
+            second = ca.Function("second", [z, w, lam], [hess])
+            hess_nz = _nonzeros(hess)
     maps = [_linear_map(grp, leaf_maps) for grp in members]
     n_cols = max(1, max(len(cols) for cols, _, _ in maps))
     A = np.zeros((n, n_z, n_cols))
@@ -170,7 +201,8 @@ def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives:
         A[i, :, :width] = block
         C[i] = const
     rows = np.array([[r for r, _, _ in grp.rows] for grp in members], dtype=int).reshape(n, n_rows)
-    return GroupClass(n_z, n_rows, value, first, second, _nonzeros(jac), _nonzeros(hess), A, C, cols, rows)
+    return GroupClass(n_z, n_rows, value, first, second, _nonzeros(jac), hess_nz, A, C, cols, rows,
+                      residuals, lifted, res_nz, lifted_nz)
 
 
 def _nonzeros(expr) -> tuple[np.ndarray, np.ndarray]:

@@ -54,7 +54,7 @@ import numpy as np
 
 from motionspec.nlp.oracle import GroupClass, Oracle
 
-FORMAT = 3  # 3: cost-term weights are function inputs (the "terms" list)
+FORMAT = 4  # 3: cost-term weights are function inputs (the "terms" list); 4: lifted squares
 MAGIC = b"motionspec-cache 2\n"
 TAG_LENGTH = 64  # hex digits of an HMAC-SHA256
 SUFFIX = ".msc"
@@ -65,7 +65,8 @@ ENV_MAX_MB = "MOTIONSPEC_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 500.0
 STALE_TEMP_S = 3600.0  # temporary files of a crashed writer older than this are removed
 ZLIB_LEVEL = 1  # entries compress ~3x; level 1 keeps store and load fast
-FUNCTIONS = ("value", "first", "second")
+FUNCTIONS = ("value", "first", "second", "residuals", "lifted")
+PATTERNS = ("res_nz", "lifted_nz")  # optional (rows, columns) pairs of a class (the lifted squares')
 
 
 class CacheWarning(UserWarning):
@@ -199,6 +200,10 @@ def encode_entry(key: str, oracle: Oracle, x0: np.ndarray, scales: dict[str, flo
                        f"c{i}.hess_rows": np.asarray(c.hess_nz[0]), f"c{i}.hess_cols": np.asarray(c.hess_nz[1]),
                        f"c{i}.A": np.asarray(c.A), f"c{i}.C": np.asarray(c.C),
                        f"c{i}.cols": np.asarray(c.cols), f"c{i}.rows": np.asarray(c.rows)})
+        for name in PATTERNS:
+            pattern = getattr(c, name)
+            if pattern is not None:
+                arrays[f"c{i}.{name}.rows"], arrays[f"c{i}.{name}.cols"] = (np.asarray(a) for a in pattern)
         classes.append({"n_z": int(c.n_z), "n_rows": int(c.n_rows), "functions": encodings})
     header = {"format": FORMAT, "key": key, "n_x": int(oracle.n_x), "n_g": int(oracle.n_g),
               "terms": list(oracle.term_keys), "scales": {k: float(v) for k, v in scales.items()},
@@ -219,10 +224,13 @@ def decode_entry(key: str, payload: bytes) -> tuple[Oracle, np.ndarray, dict[str
         for i, c in enumerate(header["classes"]):
             fns = {name: _unpack_function(c["functions"][name], npz[f"c{i}.{name}"]) if name in c["functions"]
                    else None for name in FUNCTIONS}
+            patterns = {name: (npz[f"c{i}.{name}.rows"], npz[f"c{i}.{name}.cols"]) if f"c{i}.{name}.rows" in npz
+                        else None for name in PATTERNS}
             classes.append(GroupClass(int(c["n_z"]), int(c["n_rows"]), fns["value"], fns["first"], fns["second"],
                                       (npz[f"c{i}.jac_rows"], npz[f"c{i}.jac_cols"]),
                                       (npz[f"c{i}.hess_rows"], npz[f"c{i}.hess_cols"]),
-                                      npz[f"c{i}.A"], npz[f"c{i}.C"], npz[f"c{i}.cols"], npz[f"c{i}.rows"]))
+                                      npz[f"c{i}.A"], npz[f"c{i}.C"], npz[f"c{i}.cols"], npz[f"c{i}.rows"],
+                                      fns["residuals"], fns["lifted"], patterns["res_nz"], patterns["lifted_nz"]))
         oracle = Oracle(int(header["n_x"]), int(header["n_g"]), classes, [str(t) for t in header["terms"]])
         return oracle, np.array(npz["x0"], dtype=float), {k: float(v) for k, v in header["scales"].items()}
 

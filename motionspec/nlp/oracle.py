@@ -77,12 +77,19 @@ class GroupClass:
     C: np.ndarray  # (members, n_z)
     cols: np.ndarray  # (members, n_cols) design-vector columns of each member
     rows: np.ndarray  # (members, n_rows) global constraint rows of each member
+    # Lifted squares (instead of ``second``): f(z) = F(z, r(z)), see ``eval_second``.
+    residuals: ca.Function | None = None  # one member: (z, w) -> (r dense, J_r sparse, mu = dF/du at u = r)
+    lifted: ca.Function | None = None  # one member: (z, u, w, lam, mu) -> K, Hessian in (z, u) of w.F + lam.g + mu.r
+    res_nz: tuple[np.ndarray, np.ndarray] | None = None  # (rows, z-columns) of J_r's nonzeros
+    lifted_nz: tuple[np.ndarray, np.ndarray] | None = None  # (rows, columns) of K's nonzeros, indices in (z, u)
 
     def __post_init__(self):
         n = self.n_members
         self._value = Buffered(self.value.map(n))
         self._first = Buffered(self.first.map(n)) if self.first is not None else None
         self._second = Buffered(self.second.map(n)) if self.second is not None else None
+        if self.lifted is not None:
+            self._lifted_maps()
         self._first_at: tuple[bytes, tuple] | None = None
         self.set_weights(np.ones(self.n_terms))
 
@@ -122,8 +129,78 @@ class GroupClass:
 
     def eval_second(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
         """Local Hessian nonzeros (members, len(hess_nz[0])) of sigma * w . f + lam . g."""
+        if self.lifted is not None:
+            return self._eval_lifted(z, sigma, lam)
         (hnz,) = self._second(z, sigma * self._w, lam)
         return hnz.reshape(self.n_members, -1)
+
+    # ------------------------------------------------------------ lifted squares
+    def _lifted_maps(self) -> None:
+        """Where K's nonzeros go: its (z, z) block straight into the Hessian's nonzeros, its (u, u) and (u, z)
+        blocks into dense per-member arrays for the products with J_r."""
+        n, n_z = self.n_members, self.n_z
+        self.n_r = int(self.residuals.size1_out(0))
+        self._residuals = Buffered(self.residuals.map(n))
+        self._lifted = Buffered(self.lifted.map(n))
+        hi, hj = (np.asarray(a, dtype=np.int64) for a in self.hess_nz)
+        keys = hj * n_z + hi
+        order = np.argsort(keys)
+        kr, kc = (np.asarray(a, dtype=np.int64) for a in self.lifted_nz)
+        zz = (kr < n_z) & (kc < n_z)
+        found = order[np.searchsorted(keys, kc[zz] * n_z + kr[zz], sorter=order)]
+        if not np.array_equal(keys[found], kc[zz] * n_z + kr[zz]):
+            raise ValueError("the lifted Hessian's (z, z) block is not inside the class's Hessian pattern")
+        self._k_zz, self._h_zz = np.nonzero(zz)[0], found
+        uu = (kr >= n_z) & (kc >= n_z)
+        uz = (kr >= n_z) & (kc < n_z)
+        self._k_uu, self._uu = np.nonzero(uu)[0], (kr[uu] - n_z, kc[uu] - n_z)
+        self._k_uz, self._uz = np.nonzero(uz)[0], (kr[uz] - n_z, kc[uz])
+        self._hi, self._hj = hi, hj
+
+    def _eval_lifted(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
+        """The Hessian of L(z) = G(z, r(z)), G = sigma w . F(z, u) + lam . g(z), by the chain rule:
+
+            H = K_zz + K_zu J + J^T K_uz + J^T K_uu J,   J = dr/dz,
+
+        with K the Hessian in (z, u) of G + mu . r(z) at u = r(z), mu = dG/du there (mu . r carries the
+        second derivatives of the bases).  Exact.  CasADi's Hessian of the whole objective forms the products
+        J^T K_uu J as scalar instructions (the outer products of 34 torque gradients per node); here they are
+        one batched matrix product per class.
+        """
+        m, n_z, n_r = self.n_members, self.n_z, self.n_r
+        sw = sigma * self._w
+        r, jnz, mu = self._residuals(z, sw)
+        r, mu = r.copy(), mu.copy()
+        (knz,) = self._lifted(z, r, sw, lam, mu)
+        knz = knz.reshape(m, -1)
+        out = np.zeros((m, len(self._hi)))
+        out[:, self._h_zz] = knz[:, self._k_zz]
+        J = np.zeros((m, n_r, n_z))
+        J[:, self.res_nz[0], self.res_nz[1]] = jnz.reshape(m, -1)
+        Q = np.zeros((m, n_r, n_z))
+        if len(self._k_uu):
+            K_uu = np.zeros((m, n_r, n_r))
+            K_uu[:, self._uu[0], self._uu[1]] = knz[:, self._k_uu]
+            Q += 0.5 * np.matmul(K_uu, J)
+        if len(self._k_uz):
+            Q[:, self._uz[0], self._uz[1]] += knz[:, self._k_uz]
+        P = np.matmul(J.transpose(0, 2, 1), Q)  # J^T (K_uu J / 2 + K_uz); H - K_zz = P + P^T
+        out += P[:, self._hi, self._hj] + P[:, self._hj, self._hi]
+        return out
+
+
+def lifted_pattern(n_z: int, n_r: int, res_nz: tuple, lifted_nz: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) of the structural nonzeros of K_zz + K_zu J + J^T K_uz + J^T K_uu J (see
+    ``GroupClass._eval_lifted``), both triangles, in column-major order, from the patterns of J = dr/dz and of K."""
+    J = np.zeros((n_r, n_z), dtype=np.int64)
+    J[res_nz[0], res_nz[1]] = 1
+    K = np.zeros((n_z + n_r, n_z + n_r), dtype=np.int64)
+    K[lifted_nz[0], lifted_nz[1]] = 1
+    Q = K[n_z:, n_z:] @ J + K[n_z:, :n_z]
+    P = J.T @ (Q > 0)
+    pattern = (K[:n_z, :n_z] > 0) | (P > 0) | (P.T > 0)
+    cols, rows = np.nonzero(pattern.T)
+    return rows, cols
 
 
 @dataclass

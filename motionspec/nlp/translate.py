@@ -88,3 +88,43 @@ class PyomoToCasadi:
         if name in ("AbsExpression", "NPV_AbsExpression"):
             return ca.fabs(args[0])
         raise TranslationError(f"cannot translate Pyomo node {name}")
+
+
+class SquareLifting(PyomoToCasadi):
+    """Translate objective pieces with every square lifted out: ``x * x`` (one Pyomo node twice) or ``x ** 2``
+    becomes ``u_k * u_k`` with a fresh symbol ``u_k``, and the base ``r_k = x`` is translated apart by ``plain``.
+
+    The objective is then f(z) = F(z, r(z)) with F cheap in u: ``nlp.build`` differentiates F and r apart and
+    joins them by the chain rule (``nlp.oracle.GroupClass``, "lifted squares").  The translation of a square's
+    base goes through ``plain`` so that it shares its nodes with the rows (a torque in both the cost and the
+    torque limits is one SX graph).  Nodes outside any square are translated here.
+    """
+
+    def __init__(self, plain: PyomoToCasadi):
+        super().__init__(plain._symbols)
+        self._plain = plain
+        self.residuals: list[Any] = []  # SX r_k(z), one per distinct square
+        self.lifted: list[Any] = []  # SX symbols u_k
+
+    def _translate(self, node: Any):
+        base = _square_base(node)
+        if base is None:
+            return super()._translate(node)
+        u = ca.SX.sym(f"u_{len(self.lifted)}")
+        self.residuals.append(self._plain(base))
+        self.lifted.append(u)
+        return u * u
+
+
+def _square_base(node: Any):
+    """``x`` if the Pyomo node is ``x * x`` (the same node twice) or ``x ** 2`` and depends on variables, else None."""
+    if type(node) in native_numeric_types or not node.is_expression_type() or node.is_named_expression_type():
+        return None
+    if not node.is_potentially_variable():
+        return None
+    name = type(node).__name__
+    if name == "ProductExpression" and node.args[0] is node.args[1]:
+        return node.args[0]
+    if name == "PowExpression" and type(node.args[1]) in native_numeric_types and node.args[1] == 2:
+        return node.args[0]
+    return None
