@@ -5,7 +5,8 @@ The probe is a bundled 3D task on the preset ``spatial-40dof`` made bigger throu
 
 * default ``specs/squat_3d.yaml``: a 1 s squat, normalized joint torque squared, joint ranges, torque limits,
   both feet flat where they stand, the start posture and the end knee angle, rest at both ends
-  (``phases.squat.nodes=40``, ``phases.squat.transcription.bspline.control_points=8``);
+  (``phases.squat.nodes=40``, ``phases.squat.transcription.bspline.control_points=8``,
+  ``solver.options.max_iter=1000``);
 * ``--spec specs/max_lift_3d.yaml``: the maximum-weight lift (box mass and duration free, dynamic strength,
   box clearance, grasp, ...) with the same node and control-point counts.
 
@@ -43,6 +44,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "specs" / "squat_3d.yaml"
 NODES = 40
 CONTROL_POINTS = 8
+MAX_ITER = 1000  # IPOPT's limit for the probe (squat_3d's own 300 would stop it early)
 
 # (module, attribute, part) as in benchmarks/case_split.TARGETS; attributes missing in a checkout are skipped.
 TARGETS = [
@@ -88,7 +90,8 @@ def probe_task(spec: str):
 
     task = load_spec(Path(spec))
     (phase,) = task.phases
-    overrides = [f"phases.{phase}.nodes={NODES}", f"phases.{phase}.transcription.bspline.control_points={CONTROL_POINTS}"]
+    overrides = [f"phases.{phase}.nodes={NODES}", f"phases.{phase}.transcription.bspline.control_points={CONTROL_POINTS}",
+                 f"solver.options.max_iter={MAX_ITER}"]
     return load_spec(Path(spec), overrides), phase
 
 
@@ -144,9 +147,13 @@ def run_probe(spec: str, max_iter: int | None) -> dict:
         timing = parse_timing(log.read_text(encoding="utf-8", errors="replace"))
     usage = resource.getrusage(resource.RUSAGE_SELF)
     parts = timers.take()
+    from motionspec import pipeline
+
+    oracle = next(reversed(pipeline._RECENT.values()))[0]  # the oracle just solved with
+    lifted = sum(getattr(c, "lifted", None) is not None for c in oracle.classes)
     iterations = outcome.result.iterations
     return {"status": outcome.status.value, "iterations": iterations, "objective": outcome.result.objective,
-            "n_x": outcome.problem.n_x, "n_g": len(outcome.rows.labels), "classes": outcome.n_classes,
+            "n_x": outcome.problem.n_x, "n_g": len(outcome.rows.labels), "classes": outcome.n_classes, "lifted_classes": lifted,
             "imports_s": imports_s, "total_s": total, "to_first_iteration_s": first[0] if first else float("nan"),
             "solve_s": outcome.result.solve_time_s, "parts": parts, "ipopt": timing,
             "peak_rss_mb": usage.ru_maxrss / 1024.0, "cpu_s": usage.ru_utime + usage.ru_stime}

@@ -220,19 +220,40 @@ class _Scatter:
         return np.bincount(self.dest, weights=self.coef * values[self.src], minlength=self.size)
 
 
-def _pairs(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For boolean (k, a) and (k, b) masks: every (k, a, b) with left[k, a] and right[k, b] (a k-wise product)."""
-    kl, al = np.nonzero(left)
-    kr, br = np.nonzero(right)
-    nl = np.bincount(kl, minlength=left.shape[0])
-    nr = np.bincount(kr, minlength=right.shape[0])
-    start_l = np.concatenate([[0], np.cumsum(nl)[:-1]])
-    start_r = np.concatenate([[0], np.cumsum(nr)[:-1]])
-    counts = nl * nr
-    k = np.repeat(np.arange(left.shape[0]), counts)
-    p = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    width = nr[k]
-    return k, al[start_l[k] + p // np.maximum(width, 1)], br[start_r[k] + p % np.maximum(width, 1)]
+def _rows_csr(used: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(nonzero count, start, columns) of every (member, row) of a class's pattern ``used`` (members, n_z, n_cols),
+    rows numbered member * n_z + row."""
+    counts = used.sum(axis=2).ravel()
+    return counts, np.cumsum(counts) - counts, np.nonzero(used)[2]  # row-major: grouped by (member, row)
+
+
+def _row_columns(used: np.ndarray, members: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every (e, c) with used[members[e], a[e], c], in the order of e, then c (see ``_row_pairs``)."""
+    counts, starts, columns = _rows_csr(used)
+    rows = members * used.shape[1] + a
+    n = counts[rows]
+    e = np.repeat(np.arange(len(rows)), n)
+    p = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+    return e, columns[starts[rows][e] + p]
+
+
+def _row_pairs(used: np.ndarray, members: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """For entries e (member ``members[e]``, local rows ``a[e]`` and ``b[e]``) of a class with the pattern ``used``
+    (members, n_z, n_cols) of its maps A: every (e, c, d) with used[m, a, c] and used[m, b, d], in the order of e,
+    then c, then d -- the pairs of columns through which a local entry (a, b) reaches the design vector.
+
+    From the rows' nonzero columns (CSR), not from (entries, n_cols) masks: on the 40-DOF probe the masks were
+    two arrays of 548 000 x 224 booleans scanned for their nonzeros.
+    """
+    n_z = used.shape[1]
+    counts, starts, columns = _rows_csr(used)
+    left, right = members * n_z + a, members * n_z + b
+    nl, nr = counts[left], counts[right]
+    total = nl * nr
+    e = np.repeat(np.arange(len(left)), total)
+    p = np.arange(int(total.sum())) - np.repeat(np.cumsum(total) - total, total)
+    width = nr[e]
+    return e, columns[starts[left][e] + p // width], columns[starts[right][e] + p % width]
 
 
 class Oracle:
@@ -281,7 +302,7 @@ class Oracle:
             k_count = len(rho)
             members = np.repeat(np.arange(cls.n_members), k_count)
             k_all = np.tile(np.arange(k_count), cls.n_members)
-            e, c = np.nonzero(used[members, i_nz[k_all]])
+            e, c = _row_columns(used, members, i_nz[k_all])
             entry_m, entry_k = members[e], k_all[e]
             keys = (entry_m * cls.n_rows + rho[entry_k]) * cls.A.shape[2] + c
             unique, dest = np.unique(keys, return_inverse=True)
@@ -335,7 +356,7 @@ class Oracle:
             k_count = len(hi)
             members = np.repeat(np.arange(cls.n_members), k_count)
             k_all = np.tile(np.arange(k_count), cls.n_members)
-            pair, r, c = _pairs(used[members, hi[k_all]], used[members, hj[k_all]])
+            pair, r, c = _row_pairs(used, members, hi[k_all], hj[k_all])
             m, k = members[pair], k_all[pair]
             gr, gc = cls.cols[m, r], cls.cols[m, c]
             keep = gr >= gc
