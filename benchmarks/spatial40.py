@@ -152,7 +152,9 @@ def run_probe(spec: str, max_iter: int | None) -> dict:
     oracle = next(reversed(pipeline._RECENT.values()))[0]  # the oracle just solved with
     lifted = sum(getattr(c, "lifted", None) is not None for c in oracle.classes)
     iterations = outcome.result.iterations
-    return {"status": outcome.status.value, "iterations": iterations, "objective": outcome.result.objective,
+    import motionspec
+
+    return {"motionspec": motionspec.__file__, "status": outcome.status.value, "iterations": iterations, "objective": outcome.result.objective,
             "n_x": outcome.problem.n_x, "n_g": len(outcome.rows.labels), "classes": outcome.n_classes, "lifted_classes": lifted,
             "imports_s": imports_s, "total_s": total, "to_first_iteration_s": first[0] if first else float("nan"),
             "solve_s": outcome.result.solve_time_s, "parts": parts, "ipopt": timing,
@@ -169,17 +171,23 @@ def run_casadi(spec: str) -> dict:
     task, phase = probe_task(spec)
     r = lift_routes.run_nlpsol(task, phase)
     usage = resource.getrusage(resource.RUSAGE_SELF)
-    return {**r, "peak_rss_mb": usage.ru_maxrss / 1024.0, "cpu_s": usage.ru_utime + usage.ru_stime}
+    import motionspec
+
+    return {**r, "motionspec": motionspec.__file__, "peak_rss_mb": usage.ru_maxrss / 1024.0, "cpu_s": usage.ru_utime + usage.ru_stime}
 
 
 def _child(function: str, tree: Path, *args) -> dict:
     code = (f"import json, sys; sys.path.insert(0, {str(ROOT / 'benchmarks')!r}); import spatial40 as b; "
             f"print(json.dumps(b.{function}(*{args!r})))")
     env = {**os.environ, "PYTHONWARNINGS": "ignore", "PYTHONPATH": str(tree)}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    # cwd = the tree: ``python -c`` puts the working directory first on sys.path, before PYTHONPATH
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tree)
     if out.returncode != 0:
         raise RuntimeError(f"{function} in {tree} failed:\n{out.stderr[-3000:]}")
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    if Path(result["motionspec"]).resolve().parents[1] != tree.resolve():
+        raise RuntimeError(f"the child imported {result['motionspec']}, not the tree {tree}")
+    return result
 
 
 def per_iteration(r: dict, clock: str = "cpu") -> dict[str, float]:
