@@ -70,6 +70,7 @@ TIMING_LINES = {
     "hessian": "Lagrangian Hessian", "linear_solver": "LinearSystemFactorization",
     "back_solve": "LinearSystemBackSolve", "symbolic": "LinearSystemSymbolicFactorization",
     "structure": "LinearSystemStructureConverter", "scaling": "LinearSystemScaling", "total": "OverallAlgorithm",
+    "evaluations": "Function Evaluations", "pd_system": "PDSystemSolverTotal",
 }
 
 
@@ -191,16 +192,23 @@ def _child(function: str, tree: Path, *args) -> dict:
 
 
 def per_iteration(r: dict, clock: str = "cpu") -> dict[str, float]:
-    """Milliseconds per iteration (IPOPT's CPU or wall clock): callbacks (function, gradient, Jacobian, Hessian), linear solver, the rest."""
+    """Milliseconds per iteration (IPOPT's CPU or wall clock): the callbacks (function, gradient, Jacobian,
+    Hessian), the linear solver (IPOPT's primal-dual system solves: MUMPS' factorizations and back-solves, which
+    IPOPT does not time as "LinearSystemFactorization" for MUMPS) and the rest of IPOPT.  IPOPT evaluates
+    lazily, so its algorithm phases (e.g. CheckConvergence) contain callbacks: the rest is the overall time
+    minus all callbacks minus the linear solver."""
     t, n = r["ipopt"][clock], max(1, r["iterations"])
     calls = {"f+g values": t.get("objective_eval", 0) + t.get("constraints", 0) + t.get("inequalities", 0),
              "gradient": t.get("objective_grad", 0),
              "Jacobian": t.get("eq_jacobian", 0) + t.get("ineq_jacobian", 0), "Hessian": t.get("hessian", 0)}
-    linear = sum(t.get(k, 0) for k in ("linear_solver", "back_solve", "symbolic", "structure", "scaling"))
     total = t.get("total", r["solve_s"])
+    evaluations = t.get("evaluations", sum(calls.values()))
     out = {k: 1e3 * v / n for k, v in calls.items()}
-    out["linear solver"] = 1e3 * linear / n
-    out["rest of IPOPT"] = 1e3 * (total - sum(calls.values()) - linear) / n
+    if "pd_system" in t:
+        out["linear solver"] = 1e3 * t["pd_system"] / n
+        out["rest of IPOPT"] = 1e3 * (total - evaluations - t["pd_system"]) / n
+    else:  # an older run's JSON: IPOPT and MUMPS together
+        out["IPOPT and linear solver"] = 1e3 * (total - evaluations) / n
     out["total"] = 1e3 * total / n
     return out
 
