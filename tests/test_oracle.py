@@ -186,3 +186,29 @@ def test_lifted_squares_give_the_hessian_of_the_whole_objective(lift, monkeypatc
 
             expected = dense(plain)
             np.testing.assert_allclose(dense(oracle), expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
+
+
+def test_square_lifting_lifts_squares_only():
+    """``x * x`` (one node twice) and ``x ** 2`` of variable bases are lifted, each base once however many
+    squares it has; ``(2 a) * a``, a product of two different nodes and a constant square are not; F(z, r(z)) is
+    the plain translation."""
+    import casadi as ca
+    import pyomo.environ as pyo
+
+    from motionspec.nlp.translate import PyomoToCasadi, SquareLifting
+
+    m = pyo.ConcreteModel()
+    m.x = pyo.Var(range(2))
+    m.p = pyo.Param(initialize=3.0)
+    z = ca.SX.sym("z", 2)
+    symbols = {id(m.x[i]): z[i] for i in range(2)}
+    a = pyo.sin(m.x[0]) * m.x[1]
+    expr = a * a + (m.x[0] + 1) ** 2 + a * a + m.x[0] * m.x[1] + m.p * m.p + 2 * a * a
+    lifting = SquareLifting(PyomoToCasadi(symbols))
+    lifted = lifting(expr)
+    assert len(lifting.lifted) == 2  # a (in two squares) and x0 + 1
+    u, r = ca.vertcat(*lifting.lifted), ca.vertcat(*lifting.residuals)
+    composed = ca.Function("f", [z], [ca.substitute(lifted, u, r)])
+    plain = ca.Function("f", [z], [PyomoToCasadi(symbols)(expr)])
+    for point in ([0.3, -1.2], [1.1, 0.4]):
+        assert float(composed(point)) == pytest.approx(float(plain(point)), rel=1e-14)

@@ -103,16 +103,19 @@ class SquareLifting(PyomoToCasadi):
     def __init__(self, plain: PyomoToCasadi):
         super().__init__(plain._symbols)
         self._plain = plain
-        self.residuals: list[Any] = []  # SX r_k(z), one per distinct square
+        self.residuals: list[Any] = []  # SX r_k(z), one per distinct base
         self.lifted: list[Any] = []  # SX symbols u_k
+        self._by_base: dict[int, Any] = {}  # id(base) -> u_k (``plain`` keeps the bases alive)
 
     def _translate(self, node: Any):
         base = _square_base(node)
         if base is None:
             return super()._translate(node)
-        u = ca.SX.sym(f"u_{len(self.lifted)}")
-        self.residuals.append(self._plain(base))
-        self.lifted.append(u)
+        u = self._by_base.get(id(base))
+        if u is None:
+            u = self._by_base[id(base)] = ca.SX.sym(f"u_{len(self.lifted)}")
+            self.residuals.append(self._plain(base))
+            self.lifted.append(u)
         return u * u
 
 
