@@ -56,6 +56,8 @@ def test_round_trip_gives_identical_values_and_derivatives(oracle, tmp_path):
     entry = _no_warning_load(_cache(tmp_path / "cache"), KEY_A)  # a fresh object: nothing kept in memory
     assert entry is not None and entry.scales == {"effort": 2.5}
     np.testing.assert_array_equal(entry.x0, x0)
+    lifted = [c.lifted is not None for c in o.classes]
+    assert any(lifted) and [c.lifted is not None for c in entry.oracle.classes] == lifted  # the squares' functions
     rng = np.random.default_rng(1)
     for _ in range(3):
         x = x0 + 0.01 * rng.standard_normal(o.n_x)
