@@ -77,12 +77,19 @@ class GroupClass:
     C: np.ndarray  # (members, n_z)
     cols: np.ndarray  # (members, n_cols) design-vector columns of each member
     rows: np.ndarray  # (members, n_rows) global constraint rows of each member
+    # Lifted squares (instead of ``second``): f(z) = F(z, r(z)), see ``eval_second``.
+    residuals: ca.Function | None = None  # one member: (z, w, p) -> (r dense, J_r sparse, mu = dF/du at u = r)
+    lifted: ca.Function | None = None  # one member: (z, u, w, lam, mu, p) -> K, Hessian in (z, u) of w.F + lam.g + mu.r
+    res_nz: tuple[np.ndarray, np.ndarray] | None = None  # (rows, z-columns) of J_r's nonzeros
+    lifted_nz: tuple[np.ndarray, np.ndarray] | None = None  # (rows, columns) of K's nonzeros, indices in (z, u)
 
     def __post_init__(self):
         n = self.n_members
         self._value = Buffered(self.value.map(n))
         self._first = Buffered(self.first.map(n)) if self.first is not None else None
         self._second = Buffered(self.second.map(n)) if self.second is not None else None
+        if self.lifted is not None:
+            self._lifted_maps()
         self._first_at: tuple[bytes, tuple] | None = None
         self._p = np.zeros(self.n_parameters * n)
         self.set_weights(np.ones(self.n_terms))
@@ -134,8 +141,78 @@ class GroupClass:
 
     def eval_second(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
         """Local Hessian nonzeros (members, len(hess_nz[0])) of sigma * w . f + lam . g."""
+        if self.lifted is not None:
+            return self._eval_lifted(z, sigma, lam)
         (hnz,) = self._second(z, sigma * self._w, lam, self._p)
         return hnz.reshape(self.n_members, -1)
+
+    # ------------------------------------------------------------ lifted squares
+    def _lifted_maps(self) -> None:
+        """Where K's nonzeros go: its (z, z) block straight into the Hessian's nonzeros, its (u, u) and (u, z)
+        blocks into dense per-member arrays for the products with J_r."""
+        n, n_z = self.n_members, self.n_z
+        self.n_r = int(self.residuals.size1_out(0))
+        self._residuals = Buffered(self.residuals.map(n))
+        self._lifted = Buffered(self.lifted.map(n))
+        hi, hj = (np.asarray(a, dtype=np.int64) for a in self.hess_nz)
+        keys = hj * n_z + hi
+        order = np.argsort(keys)
+        kr, kc = (np.asarray(a, dtype=np.int64) for a in self.lifted_nz)
+        zz = (kr < n_z) & (kc < n_z)
+        found = order[np.searchsorted(keys, kc[zz] * n_z + kr[zz], sorter=order)]
+        if not np.array_equal(keys[found], kc[zz] * n_z + kr[zz]):
+            raise ValueError("the lifted Hessian's (z, z) block is not inside the class's Hessian pattern")
+        self._k_zz, self._h_zz = np.nonzero(zz)[0], found
+        uu = (kr >= n_z) & (kc >= n_z)
+        uz = (kr >= n_z) & (kc < n_z)
+        self._k_uu, self._uu = np.nonzero(uu)[0], (kr[uu] - n_z, kc[uu] - n_z)
+        self._k_uz, self._uz = np.nonzero(uz)[0], (kr[uz] - n_z, kc[uz])
+        self._hi, self._hj = hi, hj
+
+    def _eval_lifted(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
+        """The Hessian of L(z) = G(z, r(z)), G = sigma w . F(z, u) + lam . g(z), by the chain rule:
+
+            H = K_zz + K_zu J + J^T K_uz + J^T K_uu J,   J = dr/dz,
+
+        with K the Hessian in (z, u) of G + mu . r(z) at u = r(z), mu = dG/du there (mu . r carries the
+        second derivatives of the bases).  Exact.  CasADi's Hessian of the whole objective forms the products
+        J^T K_uu J as scalar instructions (the outer products of 34 torque gradients per node); here they are
+        one batched matrix product per class.
+        """
+        m, n_z, n_r = self.n_members, self.n_z, self.n_r
+        sw = sigma * self._w
+        r, jnz, mu = self._residuals(z, sw, self._p)
+        r, mu = r.copy(), mu.copy()
+        (knz,) = self._lifted(z, r, sw, lam, mu, self._p)
+        knz = knz.reshape(m, -1)
+        out = np.zeros((m, len(self._hi)))
+        out[:, self._h_zz] = knz[:, self._k_zz]
+        J = np.zeros((m, n_r, n_z))
+        J[:, self.res_nz[0], self.res_nz[1]] = jnz.reshape(m, -1)
+        Q = np.zeros((m, n_r, n_z))
+        if len(self._k_uu):
+            K_uu = np.zeros((m, n_r, n_r))
+            K_uu[:, self._uu[0], self._uu[1]] = knz[:, self._k_uu]
+            Q += 0.5 * np.matmul(K_uu, J)
+        if len(self._k_uz):
+            Q[:, self._uz[0], self._uz[1]] += knz[:, self._k_uz]
+        P = np.matmul(J.transpose(0, 2, 1), Q)  # J^T (K_uu J / 2 + K_uz); H - K_zz = P + P^T
+        out += P[:, self._hi, self._hj] + P[:, self._hj, self._hi]
+        return out
+
+
+def lifted_pattern(n_z: int, n_r: int, res_nz: tuple, lifted_nz: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) of the structural nonzeros of K_zz + K_zu J + J^T K_uz + J^T K_uu J (see
+    ``GroupClass._eval_lifted``), both triangles, in column-major order, from the patterns of J = dr/dz and of K."""
+    J = np.zeros((n_r, n_z), dtype=np.int64)
+    J[res_nz[0], res_nz[1]] = 1
+    K = np.zeros((n_z + n_r, n_z + n_r), dtype=np.int64)
+    K[lifted_nz[0], lifted_nz[1]] = 1
+    Q = K[n_z:, n_z:] @ J + K[n_z:, :n_z]
+    P = J.T @ (Q > 0)
+    pattern = (K[:n_z, :n_z] > 0) | (P > 0) | (P.T > 0)
+    cols, rows = np.nonzero(pattern.T)
+    return rows, cols
 
 
 @dataclass
@@ -155,19 +232,40 @@ class _Scatter:
         return np.bincount(self.dest, weights=self.coef * values[self.src], minlength=self.size)
 
 
-def _pairs(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For boolean (k, a) and (k, b) masks: every (k, a, b) with left[k, a] and right[k, b] (a k-wise product)."""
-    kl, al = np.nonzero(left)
-    kr, br = np.nonzero(right)
-    nl = np.bincount(kl, minlength=left.shape[0])
-    nr = np.bincount(kr, minlength=right.shape[0])
-    start_l = np.concatenate([[0], np.cumsum(nl)[:-1]])
-    start_r = np.concatenate([[0], np.cumsum(nr)[:-1]])
-    counts = nl * nr
-    k = np.repeat(np.arange(left.shape[0]), counts)
-    p = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    width = nr[k]
-    return k, al[start_l[k] + p // np.maximum(width, 1)], br[start_r[k] + p % np.maximum(width, 1)]
+def _rows_csr(used: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(nonzero count, start, columns) of every (member, row) of a class's pattern ``used`` (members, n_z, n_cols),
+    rows numbered member * n_z + row."""
+    counts = used.sum(axis=2).ravel()
+    return counts, np.cumsum(counts) - counts, np.nonzero(used)[2]  # row-major: grouped by (member, row)
+
+
+def _row_columns(used: np.ndarray, members: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every (e, c) with used[members[e], a[e], c], in the order of e, then c (see ``_row_pairs``)."""
+    counts, starts, columns = _rows_csr(used)
+    rows = members * used.shape[1] + a
+    n = counts[rows]
+    e = np.repeat(np.arange(len(rows)), n)
+    p = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+    return e, columns[starts[rows][e] + p]
+
+
+def _row_pairs(used: np.ndarray, members: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """For entries e (member ``members[e]``, local rows ``a[e]`` and ``b[e]``) of a class with the pattern ``used``
+    (members, n_z, n_cols) of its maps A: every (e, c, d) with used[m, a, c] and used[m, b, d], in the order of e,
+    then c, then d -- the pairs of columns through which a local entry (a, b) reaches the design vector.
+
+    From the rows' nonzero columns (CSR), not from (entries, n_cols) masks: on the 40-DOF probe the masks were
+    two arrays of 548 000 x 224 booleans scanned for their nonzeros.
+    """
+    n_z = used.shape[1]
+    counts, starts, columns = _rows_csr(used)
+    left, right = members * n_z + a, members * n_z + b
+    nl, nr = counts[left], counts[right]
+    total = nl * nr
+    e = np.repeat(np.arange(len(left)), total)
+    p = np.arange(int(total.sum())) - np.repeat(np.cumsum(total) - total, total)
+    width = nr[e]
+    return e, columns[starts[left][e] + p // width], columns[starts[right][e] + p % width]
 
 
 class Oracle:
@@ -231,7 +329,7 @@ class Oracle:
             k_count = len(rho)
             members = np.repeat(np.arange(cls.n_members), k_count)
             k_all = np.tile(np.arange(k_count), cls.n_members)
-            e, c = np.nonzero(used[members, i_nz[k_all]])
+            e, c = _row_columns(used, members, i_nz[k_all])
             entry_m, entry_k = members[e], k_all[e]
             keys = (entry_m * cls.n_rows + rho[entry_k]) * cls.A.shape[2] + c
             unique, dest = np.unique(keys, return_inverse=True)
@@ -285,7 +383,7 @@ class Oracle:
             k_count = len(hi)
             members = np.repeat(np.arange(cls.n_members), k_count)
             k_all = np.tile(np.arange(k_count), cls.n_members)
-            pair, r, c = _pairs(used[members, hi[k_all]], used[members, hj[k_all]])
+            pair, r, c = _row_pairs(used, members, hi[k_all], hj[k_all])
             m, k = members[pair], k_all[pair]
             gr, gc = cls.cols[m, r], cls.cols[m, c]
             keep = gr >= gc
