@@ -498,6 +498,30 @@ def wrench_seam_rows(target, k_target: int, source, k_source: int, rename, mirro
     return rows
 
 
+def at_rest_rows(ctx, k: int) -> list[tuple[str, object]]:
+    """(label, value) rows, each = 0: the bodies in contact at node ``k`` do not slide (planar models).
+
+    Each rigid contact body's motion (v_x, v_z, pitch rate) is fixed once: v_z of every support point (two
+    points a foot length apart: no pitch rate) and v_x of one point per group of bodies sharing a point (a
+    hindfoot and a forefoot share the ball), so no row is implied by the others.  Empty for a 3D model.
+    """
+    model = ctx.contact
+    if model is None or not model.planar:
+        return []
+    rows, seen = [], set()
+    for body in ctx.contact_bodies(k):
+        support = model.supports[model.bodies.index(body)]
+        joined = any(name in seen for name in support)
+        for i, name in enumerate(support):
+            v = ctx.point(k, name).v
+            if i == 0 and not joined:
+                rows.append((f"{body}.{name}.vx@{k}", v[0]))
+            if name not in seen:
+                rows.append((f"{body}.{name}.vz@{k}", v[2]))
+            seen.add(name)
+    return rows
+
+
 # ------------------------------------------------------------------ the constraint term
 class GroundContact(ConstraintTerm):
     """Contact physics of the phase's ``ground_contact`` bodies (framework-made; see the module docstring).

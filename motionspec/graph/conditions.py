@@ -129,6 +129,48 @@ class BoundaryValues(ConstraintTerm):
             yield Row(f"{kind}.{dof}", getattr(ctx, f"{kind}_at")(s, dof), lower, upper, s=s)
 
 
+class ContactAtRest(ConstraintTerm):
+    """At a phase end another phase continues from, the bodies in contact with the floor do not slide.
+
+    Inside a phase the support points of a body in contact stay within the contact's tolerance of the
+    floor at every node, which bounds how fast they can move there; at the phase's ends nothing does.
+    Solved alone, the delivery's lift ended with both feet flat on the floor sliding at 6 cm/s and the
+    carry began with its just-landed foot sliding at 15 cm/s; a transition joined to those ends inherits
+    q and q-dot (the sequential strategy: exactly) and so started with its stance foot sliding, which it
+    could not stop within its first node interval: both transitions were locally infeasible
+    (docs/delivery.md, "Sequential against simultaneous").  The sequential strategy adds this term at
+    the *source* end of every edge (once per phase end; for a phase joined to itself only at its own
+    edge's source end, since the periodicity carries it to the other: rows at both would be redundant
+    and IPOPT then stopped at its iteration limit on the carry), so the target, which takes that end's
+    q and q-dot, gets no second copy.  Planar models (``compile.contact.at_rest_rows``).
+    """
+
+    class Params(PluginParams):
+        at: End = Field(description="The phase end whose contact bodies are at rest.")
+        edges: list[str] = Field(description="The edges continuing from that end (for reports).")
+
+    def rows(self, ctx):
+        from motionspec.compile.contact import at_rest_rows
+
+        k = 0 if self.params.at == "start" else ctx.n_nodes - 1
+        for label, value in at_rest_rows(ctx, k):
+            yield Row(label, value, 0.0, 0.0, s=_at(self.params.at))
+
+
+def at_rest_terms(phase: str, edges, own=None) -> list:
+    """The ``ContactAtRest`` terms of ``phase``: one per end that an edge (``edges``, between phases) leaves."""
+    from motionspec.compile.problem import Term
+
+    ends: dict[str, list[str]] = {}
+    for edge in edges:
+        if edge.source == phase:
+            ends.setdefault(edge.source_end, []).append(edge.label)
+    if own is not None and ends:  # the periodicity joins the two ends: one of them carries the rows
+        ends = {own.source_end: sorted(label for labels in ends.values() for label in labels)}
+    return [Term(f"at_rest_{end}", "graph.contact_at_rest", "constraint", ContactAtRest(ContactAtRest.Params(
+        at=end, edges=labels))) for end, labels in sorted(ends.items())]
+
+
 def link_term(edge, skeleton):
     """The framework term of a phase's own edge (its periodicity)."""
     from motionspec.compile.problem import Term

@@ -35,11 +35,23 @@ def solve_sequential(task, graph: PhaseGraph, solve_phase, **kwargs) -> dict:
     skeleton = build_skeleton(task.skeleton)
 
     def solve_one(name: str, solved: dict):
-        extra = graph.conditions(name, skeleton)
+        extra = handover_conditions(graph, name, skeleton)
         extra += [boundary_term(e, solved[e.source], skeleton) for e in graph.edges_into(name)]
         return solve_phase(task, name, extra_constraints=extra, **kwargs)
 
     return solve_in_order(graph.order, solve_one)
+
+
+def handover_conditions(graph: PhaseGraph, name: str, skeleton) -> list:
+    """The graph's terms inside phase ``name`` when solved on its own before the phases that continue from it:
+    its periodicity, and its feet in contact at rest at the ends an edge hands over (``ContactAtRest``).
+
+    The simultaneous strategy joins q, q-dot and q-ddot of both sides of a seam instead and does not add
+    the rest rows (measured on the delivery: with them its one NLP needed more than 800 iterations, not 474).
+    """
+    from motionspec.graph.conditions import at_rest_terms
+
+    return graph.conditions(name, skeleton) + at_rest_terms(name, graph.edges, graph.own.get(name))
 
 
 def solve_in_order(names, solve_one) -> dict:
