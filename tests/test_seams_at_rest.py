@@ -1,9 +1,11 @@
-"""Phase ends another phase continues from have the feet in contact at rest (``graph.conditions.ContactAtRest``).
+"""The sequential strategy's hand-overs: the feet in contact at rest at every end an edge hands over
+(``graph.conditions.ContactAtRest``), and both transitions reaching the states handed to them.
 
 The delivery's lift and carry, solved alone, handed over states whose feet, flat on the floor, were
 sliding (6 and 15 cm/s): the contact rows bound a foot's height at the nodes, not its velocity at a
-phase's end.  A transition inheriting such a state exactly (the sequential strategy) had to stop the
-foot within its first node interval and ended locally infeasible (docs/delivery.md).
+phase's end.  With that, with the lift's and the unload's free end velocities, and with the carry's
+start out of reach of 12 control points, both transitions ended locally infeasible (docs/delivery.md);
+``SEQUENTIAL`` are the spec overrides with which every phase of the sequential route is optimal.
 """
 
 from __future__ import annotations
@@ -14,6 +16,14 @@ import pytest
 from conftest import SPECS
 
 SPEC = SPECS / "box_delivery_2d.yaml"
+# What the sequential strategy needs besides the rest rows (docs/delivery.md, "Sequential against
+# simultaneous"): the lift and the unload standing still where a transition continues (rest at both ends,
+# so 5 control points: with 4 none would be free), 16 control points for transition_1.
+SEQUENTIAL = ["solve.strategy=sequential",
+              "phases.lift.transcription.bspline.control_points=5", "phases.lift.constraints[10].params.at=[start, end]",
+              "phases.unload.transcription.bspline.control_points=5",
+              "phases.unload.constraints[11].params.at=[start, end]",
+              "phases.transition_1.transcription.bspline.control_points=16"]
 
 
 @pytest.fixture(scope="module")
@@ -52,19 +62,63 @@ def test_rows_only_at_the_ends_other_phases_continue_from(task):
     assert at == {"lift": ["end"], "carry": ["end"], "transition_1": [], "unload": ["start"], "transition_2": []}
 
 
-@pytest.mark.parametrize("phase, nodes", [("lift", [-1]), ("carry", [0, -1])])
-def test_a_phase_hands_over_its_feet_at_rest(task, phase, nodes):
-    """Solved as the sequential strategy solves it, before the phases continuing from it, a phase hands over
-    its feet on the floor still; the carry at both ends (its periodicity carries the rows at its end to its
-    start).  Before these rows: 0.06 m/s at the lift's end, 0.15 m/s at the carry's start."""
+def _sources(task):
+    """The phases the transitions continue from, each solved as the sequential strategy solves it."""
     from motionspec.graph.sequential import handover_conditions
-    from motionspec.nlp.status import Status
     from motionspec.pipeline import solve_phase
 
     skeleton, graph = _graph(task)
-    outcome = solve_phase(task, phase, extra_constraints=handover_conditions(graph, phase, skeleton))
+    return {name: solve_phase(task, name, extra_constraints=handover_conditions(graph, name, skeleton))
+            for name in ("lift", "carry", "unload")}
+
+
+@pytest.fixture(scope="module")
+def sources(task):
+    return _sources(task)
+
+
+@pytest.fixture(scope="module")
+def sequential_task():
+    from motionspec.spec.loader import load_spec
+
+    return load_spec(SPEC, SEQUENTIAL)
+
+
+@pytest.fixture(scope="module")
+def sequential_sources(sequential_task):
+    return _sources(sequential_task)
+
+
+@pytest.mark.parametrize("phase, nodes", [("lift", [-1]), ("carry", [0, -1]), ("unload", [0])])
+def test_a_phase_hands_over_its_feet_at_rest(sources, phase, nodes):
+    """Solved as the sequential strategy solves it, before the phases continuing from it, a phase hands over
+    its feet on the floor still; the carry at both ends (its periodicity carries the rows at its end to its
+    start).  Before these rows: 0.06 m/s at the lift's end, 0.15 m/s at the carry's start."""
+    from motionspec.nlp.status import Status
+
+    outcome = sources[phase]
     assert outcome.status is Status.OPTIMAL
     n = len(outcome.problem.s_nodes)
     for k in nodes:
         speeds = _support_speeds(outcome, k % n)
         assert speeds and max(speeds.values()) < 1e-5, (phase, k, speeds)
+
+
+@pytest.mark.parametrize("phase", ["transition_1", "transition_2"])
+def test_the_transitions_reach_the_states_their_neighbours_hand_over(sequential_task, sequential_sources, phase):
+    """With ``SEQUENTIAL``, each transition, both ends fixed at the states the lift, the carry and the unload
+    solved alone hand over (the sequential strategy, eq. 23), is optimal.  With the bundled spec both end
+    locally infeasible, or transition_2 at its iteration limit (docs/delivery.md, "Sequential against
+    simultaneous"); these overrides are what the sequential route needs, the rest rows alone are not."""
+    from motionspec.graph.sequential import boundary_term, handover_conditions
+    from motionspec.nlp.status import Status
+    from motionspec.pipeline import solve_phase
+
+    task, sources = sequential_task, sequential_sources
+    skeleton, graph = _graph(task)
+    extra = handover_conditions(graph, phase, skeleton)
+    extra += [boundary_term(edge, sources[edge.source], skeleton) for edge in graph.edges_into(phase)]
+    outcome = solve_phase(task, phase, extra_constraints=extra)
+    assert outcome.status is Status.OPTIMAL, outcome.result.message
+    assert max(float(np.max(outcome.rows.values - outcome.rows.upper)),
+               float(np.max(outcome.rows.lower - outcome.rows.values))) < 1e-6
