@@ -131,3 +131,30 @@ def test_simultaneous_oracle_is_exact():
     rng = np.random.default_rng(7)
     x0 = np.concatenate([problems[n].x0 for n in graph.order])
     check_derivatives(oracle, x0 + rng.normal(scale=0.02, size=x0.size), rng, directions=2)
+
+
+@pytest.mark.parametrize("phase", ["lift", "carry"])
+def test_contact_at_rest_oracle_is_exact(phase):
+    """The sequential strategy's ``ContactAtRest`` rows (feet still at a handed-over end): the oracle's values
+    equal the numeric rows and its derivatives finite differences."""
+    from motionspec.compile.problem import build_problem
+    from motionspec.compile.pyomo_model import compile_phase
+    from motionspec.compile.rows import evaluate_rows
+    from motionspec.graph.model import PhaseGraph
+    from motionspec.graph.sequential import handover_conditions
+    from motionspec.nlp.build import build_oracle
+    from motionspec.skeleton.build import build_skeleton
+
+    task = _task("box_delivery_2d.yaml", phase)
+    skeleton = build_skeleton(task.skeleton)
+    terms = [t for t in handover_conditions(PhaseGraph.from_task(task, skeleton), phase, skeleton)
+             if t.name == "graph.contact_at_rest"]
+    problem = build_problem(task, phase, scales={}, extra_constraints=terms)
+    problem.costs, problem.constraints = [], [t for t in problem.constraints if t.name == "graph.contact_at_rest"]
+    oracle = build_oracle(compile_phase(problem))
+    rng = np.random.default_rng(11)
+    x = problem.x0 + rng.normal(scale=0.02, size=problem.n_x)
+    rows = evaluate_rows(problem, x)
+    assert len(rows.values) >= 7 and np.max(np.abs(rows.values)) > 1e-4  # the check would prove nothing at 0
+    np.testing.assert_allclose(oracle.constraints(x), rows.values, rtol=1e-9, atol=1e-9)
+    check_derivatives(oracle, x, rng)

@@ -47,7 +47,8 @@ def handover_conditions(graph: PhaseGraph, name: str, skeleton) -> list:
     its periodicity, and its feet in contact at rest at the ends an edge hands over (``ContactAtRest``).
 
     The simultaneous strategy joins q, q-dot and q-ddot of both sides of a seam instead and does not add
-    the rest rows (measured on the delivery: with them its one NLP needed more than 800 iterations, not 474).
+    the rest rows (measured on the delivery: with them its one NLP stopped at its iteration limit, 1000,
+    where it is optimal after 474 without).
     """
     from motionspec.graph.conditions import at_rest_terms
 
