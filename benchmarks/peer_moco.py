@@ -62,7 +62,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 SOURCE_SPEC = ROOT / "specs" / "lift_2d_moo.yaml"
 DEG = math.pi / 180.0
-MOCO_TOLERANCE = 1e-6  # IPOPT's tol for Moco: motionspec's default (Moco's default is IPOPT's, 1e-8)
+FINE_POINTS = 1201  # the grid on which the motions' effort between Moco's grid points is evaluated
+MOCO_TOLERANCE = 1e-4  # Moco's convergence and constraint tolerances, as in Moco's examples (see the docstring)
 
 
 # ----------------------------------------------------------------------------------------------- the problem
@@ -176,19 +177,28 @@ def moco_worker(request_path: str, answer_path: str) -> None:
     solver = study.initCasADiSolver()
     solver.set_num_mesh_intervals(request["mesh_intervals"])
     solver.set_transcription_scheme("hermite-simpson")
-    solver.set_optim_convergence_tolerance(request["tolerance"])  # IPOPT's tol, as motionspec's default
+    solver.set_optim_convergence_tolerance(request["tolerance"])
+    solver.set_optim_constraint_tolerance(request["tolerance"])
+    if request.get("max_iterations"):
+        solver.set_optim_max_iterations(request["max_iterations"])
     solver.set_verbosity(int(os.environ.get("PEER_MOCO_VERBOSITY", "0")))
     solution = study.solve()
+    if not solution.success():
+        solution.unseal()  # reported as not converged (the benchmark fails), still readable
     out = {"success": bool(solution.success()), "status": solution.getStatus(),
            "iterations": int(solution.getNumIterations()), "objective": float(solution.getObjective()),
-           "time": solution.getTimeMat().to_numpy().tolist()}
+           "time": _column(solution.getTimeMat())}
     for j in request["joints"]:
         path = f"/jointset/{j['joint']}/{j['coordinate']}"
-        out[f"q.{j['dof']}"] = solution.getStateMat(f"{path}/value").to_numpy().tolist()
-        out[f"u.{j['dof']}"] = solution.getStateMat(f"{path}/speed").to_numpy().tolist()
-        out[f"c.{j['dof']}"] = solution.getControlMat(f"/forceset/tau_{j['dof']}").to_numpy().tolist()
+        out[f"q.{j['dof']}"] = _column(solution.getStateMat(f"{path}/value"))
+        out[f"u.{j['dof']}"] = _column(solution.getStateMat(f"{path}/speed"))
+        out[f"c.{j['dof']}"] = _column(solution.getControlMat(f"/forceset/tau_{j['dof']}"))
     out.update(_accelerations(osim, model, request, out))
     Path(answer_path).write_text(json.dumps(out))
+
+
+def _column(values) -> list[float]:
+    return np.asarray(values, dtype=float).ravel().tolist()
 
 
 def _accelerations(osim, model, request, out) -> dict:
@@ -235,25 +245,44 @@ def effort_rates(skeleton, load, joints, q, qd, qdd) -> tuple[np.ndarray, np.nda
     return np.sum((tau[order] / strengths) ** 2, axis=0), tau[order] * np.array([j["sign"] for j in joints])[:, None]
 
 
-def compare(data: dict, ours_dir: Path, moco: dict) -> dict:
+def bspline_motion(ours_dir: Path, names: list[str], times: np.ndarray, T: float) -> list[np.ndarray]:
+    """q, qd, qdd of our solution (its B-spline control points, ``solution.json``) at ``times``, each
+    (n_dof, samples) in ``names`` order."""
+    from motionspec.transcription.bspline import ClampedBSpline
+
+    solution = json.loads((ours_dir / "phases" / "lift" / "solution.json").read_text())
+    values = dict(zip(solution["names"], solution["x"]))
+    n = solution["control_points_per_dof"]
+    P = np.array([[values[f"P[{d},{j}]"] for j in range(n)] for d in names])  # (n_dof, control points)
+    spline, s = ClampedBSpline(n), np.asarray(times) / T
+    return [(spline.basis(s, k) @ P.T).T / T**k for k in range(3)]
+
+
+def hermite_motion(times: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, fine: np.ndarray):
+    """q, qd, qdd at ``fine`` of the piecewise quintic through q, qd, qdd at ``times`` (each (n_dof, samples)):
+    the smoothest motion Moco's grid values define (its states, and its accelerations from the dynamics)."""
+    from scipy.interpolate import BPoly
+
+    out = [np.empty((len(q), len(fine))) for _ in range(3)]
+    for i in range(len(q)):
+        poly = BPoly.from_derivatives(times, np.stack([q[i], qd[i], qdd[i]], axis=1))
+        for k in range(3):
+            out[k][i] = poly(fine, k)
+    return out
+
+
+def compare(data: dict, ours_dir: Path, moco: dict, fine_points: int = FINE_POINTS) -> dict:
     """Both solutions on Moco's grid: our functional (trapezoid) and Moco's quadrature (Simpson) of each, the
     joint-angle RMSE, and how far our inverse dynamics of Moco's states is from its actuators' moments."""
-    from motionspec.results.io import read_csv
-
     skeleton, load, joints, T = data["skeleton"], data["load"], data["joints"], data["duration"]
-    table = read_csv(ours_dir / "phases" / "lift" / "trajectory.csv")
     t_moco = np.asarray(moco["time"])
-    t_ours = np.asarray(table["time"], dtype=float)
-    if len(t_ours) != len(t_moco) or np.max(np.abs(t_ours - t_moco)) > 1e-9:
-        raise ValueError(f"the grids differ ({len(t_ours)} samples against Moco's {len(t_moco)}): "
-                         "use --nodes = 2 --mesh-intervals + 1")
     names = skeleton.dof_names
     by_dof = {j["dof"]: j for j in joints}
 
     def moco_column(kind):
         return np.array([by_dof[d]["sign"] * np.asarray(moco[f"{kind}.{d}"]) for d in names])
 
-    ours = [np.array([np.asarray(table[f"{kind}.{d}"], dtype=float) for d in names]) for kind in ("q", "qd", "qdd")]
+    ours = bspline_motion(ours_dir, names, t_moco, T)
     theirs = [moco_column(kind) for kind in ("q", "u", "a")]
     rate_ours, _ = effort_rates(skeleton, load, joints, *ours)
     rate_moco, tau_moco = effort_rates(skeleton, load, joints, *theirs)
@@ -261,12 +290,20 @@ def compare(data: dict, ours_dir: Path, moco: dict) -> dict:
     trapezoid = np.full(len(t_moco), 1.0 / (len(t_moco) - 1))
     trapezoid[[0, -1]] *= 0.5
     simpson = simpson_weights(len(t_moco))
+    fine = np.linspace(0.0, T, fine_points)
+    fine_weights = np.full(fine_points, 1.0 / (fine_points - 1))
+    fine_weights[[0, -1]] *= 0.5
+    fine_ours = effort_rates(skeleton, load, joints, *bspline_motion(ours_dir, names, fine, T))[0]
+    fine_moco = effort_rates(skeleton, load, joints, *hermite_motion(t_moco, *theirs, fine))[0]
     summary = json.loads((ours_dir / "summary.json").read_text())
     return {
         "ours": {"reported": summary["phases"][0]["objective"], "trapezoid": T * trapezoid @ rate_ours,
-                 "simpson": T * simpson @ rate_ours, "iterations": summary["phases"][0]["iterations"]},
+                 "simpson": T * simpson @ rate_ours, "fine": T * fine_weights @ fine_ours,
+                 "max_qdd": float(np.max(np.abs(ours[2]))), "iterations": summary["phases"][0]["iterations"]},
         "moco": {"reported": moco["objective"], "trapezoid": T * trapezoid @ rate_moco,
-                 "simpson": T * simpson @ rate_moco, "iterations": moco["iterations"]},
+                 "simpson": T * simpson @ rate_moco, "fine": T * fine_weights @ fine_moco,
+                 "max_qdd": float(np.max(np.abs(theirs[2]))), "iterations": moco["iterations"],
+                 "status": moco["status"]},
         "rmse_deg": float(np.sqrt(np.mean((ours[0] - theirs[0]) ** 2)) / DEG),
         "rmse_deg_per_joint": {d: float(np.sqrt(np.mean((ours[0][i] - theirs[0][i]) ** 2)) / DEG)
                                for i, d in enumerate(names)},
@@ -324,6 +361,10 @@ def print_table(r: dict, args) -> None:
           f"{moco['trapezoid']:.5f} | {moco['trapezoid'] / ours['trapezoid']:.4f} |")
     print(f"| effort, Moco's quadrature (Simpson on the shared grid) | {ours['simpson']:.5f} | "
           f"{moco['simpson']:.5f} | {moco['simpson'] / ours['simpson']:.4f} |")
+    print(f"| effort of the motion between the grid points (trapezoid, {FINE_POINTS} points; Moco's: quintic "
+          f"through its q, q-dot, q-ddot) | {ours['fine']:.5f} | {moco['fine']:.5f} | "
+          f"{moco['fine'] / ours['fine']:.4f} |")
+    print(f"| largest joint acceleration on the grid, rad/s^2 | {ours['max_qdd']:.1f} | {moco['max_qdd']:.1f} | |")
     print(f"| objective as each solver reports it | {ours['reported']:.5f} | {moco['reported']:.5f} | |")
     print(f"| iterations | {ours['iterations']} | {moco['iterations']} | |")
     print(f"| CPU s (user + sys, whole process, cold) | {r['cpu_median']['motionspec']:.2f} | "
