@@ -20,8 +20,8 @@ grip; ``moco_model_text``), and one ``CoordinateActuator`` per joint whose optim
 control is M_i / S_i and ``MocoControlGoal`` (weight 1, exponent 2) is the integral of eq. 3 exactly.  The
 coordinates' bounds are Table 2's limits (the preset's ranges are the same), their initial and final values
 the postures, the speeds zero at both ends.  ``MocoCasADiSolver``, Hermite-Simpson, ``--mesh-intervals``
-uniform intervals, every other setting Moco's default (IPOPT, limited-memory Hessian, finite-difference
-derivatives of the multibody functions, its bounds-based initial guess).
+uniform intervals, every other setting but the tolerances (below) Moco's default (IPOPT, limited-memory Hessian,
+finite-difference derivatives of the multibody functions, its bounds-based initial guess).
 
 **motionspec**: ``motionspec solve`` of the same problem as a spec (built here from lift_2d_moo.yaml), the
 joint angles clamped cubic B-splines with ``--control-points`` per joint, ``--nodes`` evaluation nodes (the
@@ -29,18 +29,28 @@ effort integrated by the trapezoidal rule over them, the limits held at them: ``
 bounds its grid points).  With ``--nodes`` = 2 ``--mesh-intervals`` + 1 the nodes are Moco's grid: its mesh
 points and interval midpoints.
 
-**Both objectives evaluated the same way**, on that shared grid: our effort functional (trapezoidal rule,
-torques by motionspec's inverse dynamics) of our solution and of Moco's (its coordinates and speeds at its
-grid points, its accelerations from OpenSim's forward dynamics with its controls; the benchmark checks our
-inverse dynamics of that state gives back Moco's torques S_i u_i); and Simpson's rule on the same points, Moco's
-own quadrature, for both.  The joint-angle RMSE is over the five joints and the shared grid.
+**Both objectives evaluated the same way**, on Moco's grid (its mesh points and midpoints): our effort
+functional (trapezoidal rule, torques by motionspec's inverse dynamics) of our solution (its B-spline from its
+control points, ``solution.json``) and of Moco's (its coordinates and speeds at its grid points, its
+accelerations from OpenSim's forward dynamics with its controls; the benchmark checks that our inverse dynamics
+of that state gives back Moco's moments S_i u_i); Simpson's rule on the same points, Moco's own quadrature, for
+both; and the effort of each *motion* between the grid points (``FINE_POINTS`` uniform times: our B-spline as
+it is, Moco's as the piecewise quintic through its q, q-dot and q-ddot at its grid points).  The joint-angle
+RMSE is over the five joints and Moco's grid.
+
+Moco's tolerances are 1e-4 (convergence and constraint, as in Moco's examples): at motionspec's 1e-6, and so
+at IPOPT's default 1e-8 (Moco's default), its limited-memory iterations crawl (measured: 620 iterations, 263 s
+of CPU, the objective 0.1973 still falling when stopped).
 
 **CPU**: every solve is a fresh child process (``python -m motionspec solve SPEC`` with an empty derivative
 cache, ``MOTIONSPEC_CACHE_DIR``: cold; and this file's ``--moco-worker`` mode, which imports only opensim and
 numpy: OpenSim's wheel and casadi's both ship ``libcasadi.so.3.7``, so they cannot share a process), user +
 system time from ``os.wait4`` including the interpreter's start, run one after the other in every round; the
 medians over ``--runs`` rounds.  Writing the ``.osim`` file and the Moco request (this process, before the
-rounds) is not counted; motionspec's child writes its whole results directory.
+rounds) is not counted; motionspec's child writes its whole results directory.  The children run with
+compiled bytecode, as an installed package does (``PYTHONPYCACHEPREFIX`` in the benchmark's temporary
+directory, filled by one motionspec solve before the rounds, as in ``process_times.py``).  The benchmark fails
+(exit 1) when a solver does not converge.
 
 Without ``opensim`` the benchmark says so and exits 0 (``pip install motionspec[peer]``).
 """
@@ -299,7 +309,8 @@ def compare(data: dict, ours_dir: Path, moco: dict, fine_points: int = FINE_POIN
     return {
         "ours": {"reported": summary["phases"][0]["objective"], "trapezoid": T * trapezoid @ rate_ours,
                  "simpson": T * simpson @ rate_ours, "fine": T * fine_weights @ fine_ours,
-                 "max_qdd": float(np.max(np.abs(ours[2]))), "iterations": summary["phases"][0]["iterations"]},
+                 "max_qdd": float(np.max(np.abs(ours[2]))), "iterations": summary["phases"][0]["iterations"],
+                 "status": summary["phases"][0]["status"]},
         "moco": {"reported": moco["objective"], "trapezoid": T * trapezoid @ rate_moco,
                  "simpson": T * simpson @ rate_moco, "fine": T * fine_weights @ fine_moco,
                  "max_qdd": float(np.max(np.abs(theirs[2]))), "iterations": moco["iterations"],
@@ -327,6 +338,8 @@ def measure(runs: int, control_points: int, nodes: int, intervals: int, work: Pa
                                    "joints": data["joints"], "mesh_intervals": intervals,
                                    "tolerance": MOCO_TOLERANCE}))
     env = checkout_env(ROOT, work / "pycache")
+    run_child([sys.executable, "-m", "motionspec", "solve", str(spec_path), "-o", str(work / "compile"), "--quiet"],
+              {**env, "MOTIONSPEC_CACHE_DIR": str(work / "cache-compile")})  # compiles the bytecode; not counted
     cpu = {"motionspec": [], "moco": []}
     wall = {"motionspec": [], "moco": []}
     result = None
@@ -366,7 +379,8 @@ def print_table(r: dict, args) -> None:
           f"{moco['fine'] / ours['fine']:.4f} |")
     print(f"| largest joint acceleration on the grid, rad/s^2 | {ours['max_qdd']:.1f} | {moco['max_qdd']:.1f} | |")
     print(f"| objective as each solver reports it | {ours['reported']:.5f} | {moco['reported']:.5f} | |")
-    print(f"| iterations | {ours['iterations']} | {moco['iterations']} | |")
+    print(f"| iterations (status) | {ours['iterations']} ({ours['status']}) | {moco['iterations']} ({moco['status']}) "
+          "| |")
     print(f"| CPU s (user + sys, whole process, cold) | {r['cpu_median']['motionspec']:.2f} | "
           f"{r['cpu_median']['moco']:.2f} | {r['ratio_median']:.1f} (paired) |")
     print(f"| wall s | {r['wall_median']['motionspec']:.2f} | {r['wall_median']['moco']:.2f} | |")
@@ -397,7 +411,8 @@ def main(argv=None) -> int:
     print_table(result, args)
     if args.json:
         print(json.dumps(result, default=float))
-    return 0
+    converged = result["ours"]["status"] == "optimal" and result["moco"]["status"] == "Solve_Succeeded"
+    return 0 if converged else 1
 
 
 if __name__ == "__main__":
