@@ -112,6 +112,8 @@ def problem_data(spec_path: Path) -> dict:
     """What both solvers need, from the spec as motionspec reads it: the skeleton and load, the duration, and
     per joint its OpenSim coordinate (name, sign), strength, bounds and start and end values (rad, OpenSim's
     signs)."""
+    from ruamel.yaml import YAML
+
     from motionspec.builtin.constraints.angle_limits import AngleLimits
     from motionspec.results.export.names import opensim_coordinates
     from motionspec.skeleton.build import build_load, build_skeleton
@@ -122,8 +124,8 @@ def problem_data(spec_path: Path) -> dict:
     skeleton = build_skeleton(task.skeleton)
     load = build_load(task.load, skeleton)
     phase = task.phases["lift"]
-    raw = effort_spec(4, 4)["phases"]["lift"]
-    postures = {c.get("params", {})["at"]: c["params"]["values"] for c in raw["constraints"] if c["name"] == "posture"}
+    raw = YAML(typ="safe").load(spec_path.read_text())["phases"]["lift"]  # the values as written, with units
+    postures = {c["params"]["at"]: c["params"]["values"] for c in raw["constraints"] if c["name"] == "posture"}
     limits = next(c for c in raw["constraints"] if c["name"] == "angle_limits")["params"]
     angle_bounds = AngleLimits.Params(**limits)
     bounds = {d: [-math.inf, math.inf] for d in skeleton.dof_names}
