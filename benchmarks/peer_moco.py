@@ -52,6 +52,10 @@ compiled bytecode, as an installed package does (``PYTHONPYCACHEPREFIX`` in the 
 directory, filled by one motionspec solve before the rounds, as in ``process_times.py``).  The benchmark fails
 (exit 1) when a solver does not converge.
 
+At the issue's 30 intervals Moco's optimum is not resolved: its motion zigzags between its grid points (its
+effort there several times ours), so its objective is below the resolved one; ``--mesh-intervals 120`` gives a
+smooth Moco motion (docs/performance.md, "Against OpenSim Moco").
+
 Without ``opensim`` the benchmark says so and exits 0 (``pip install motionspec[peer]``).
 """
 
