@@ -65,13 +65,14 @@ phases:
                    hip_rotation_l, lumbar_bending, lumbar_rotation, thoracic_bending, thoracic_rotation,
                    subtalar_inversion_r, subtalar_inversion_l, mtp_extension_r, mtp_extension_l]
       - name: symmetry                # Section 2.3 (9): the lift is symmetric
-      - name: foot_contact            # eq. 12: both feet flat where they stand
+      - name: foot_contact            # eq. 12: both feet flat where they stand (the heels held forward and
+                                      # laterally: with x alone both feet slid 7 cm apart, foot_slip 13 cm/s)
         params:
           targets:
-            - {point: heel_lateral_r, x: heel_lateral_r_x}
-            - {point: heel_medial_r, x: heel_medial_r_x}
-            - {point: heel_lateral_l, x: heel_lateral_l_x}
-            - {point: heel_medial_l, x: heel_medial_l_x}
+            - {point: heel_lateral_r, x: heel_lateral_r_x, y: heel_lateral_r_y}
+            - {point: heel_medial_r, x: heel_medial_r_x, y: heel_medial_r_y}
+            - {point: heel_lateral_l, x: heel_lateral_l_x, y: heel_lateral_l_y}
+            - {point: heel_medial_l, x: heel_medial_l_x, y: heel_medial_l_y}
           tolerance: 5 mm             # 2 mm (as specs/max_lift_2d.yaml) ends locally infeasible at z = 0
       - name: ground_clearance        # no contact point below the floor
       - name: box_body_clearance      # eq. 14: the box clear of the body's spheres

@@ -56,7 +56,7 @@ def test_every_check_has_the_documented_fields(skeleton):
     found = pc.phase_checks(_standing(skeleton), skeleton, "box", pc.PhaseFacts(grip=True, release=True))
     names = [c["name"] for c in found]
     assert names == ["joints_at_limit", "limits_between_nodes", "torque_within_strength", "friction_fore_aft", "friction_lateral",
-                     "vertical_force_min", "cop_in_support", "load_speed_grip", "load_speed_release",
+                     "vertical_force_min", "cop_in_support", "foot_slip", "load_speed_grip", "load_speed_release",
                      "lumbar_moment"]
     for c in found:
         assert {"name", "value", "threshold", "unit", "status", "explanation"} <= set(c)
@@ -154,6 +154,25 @@ def test_centre_of_pressure_outside_the_feet_in_contact(skeleton):
     table["zmp.x"][30] = 0.19 + 0.076  # the issue's 7.6 cm in front of the toe
     c = _by_name(pc.phase_checks(table, skeleton))["cop_in_support"]
     assert c["status"] == "warn" and c["value"] == pytest.approx(0.076) and c["time_s"] == pytest.approx(0.3)
+
+
+def test_a_loaded_foot_sliding_on_the_floor(skeleton):
+    """A sole point on the floor that moves while its foot carries load slides; lifted or unloaded, it may move."""
+    table = _standing(skeleton)
+    t = table["time"]
+    slide = np.clip((t - 0.4) / 0.2, 0.0, 1.0) * 0.02  # the right heel moves 2 cm sideways in 0.2 s: 10 cm/s
+    table["heel_r.y"] = slide.copy()
+    c = _by_name(pc.phase_checks(table, skeleton))["foot_slip"]
+    assert c["status"] == "warn" and c["point"] == "heel_r" and c["value"] == pytest.approx(0.1, rel=0.02)
+    assert 0.4 <= c["time_s"] <= 0.6
+    table["heel_r.y"] = slide / 10  # 1 cm/s: within the contact rows' tolerance between the nodes
+    assert _by_name(pc.phase_checks(table, skeleton))["foot_slip"]["status"] == "ok"
+    table["heel_r.y"] = slide.copy()
+    table["heel_r.z"] = np.full(len(t), 0.02)  # 2 cm above the floor: the heel is lifted, not sliding
+    assert _by_name(pc.phase_checks(table, skeleton))["foot_slip"]["status"] == "ok"
+    table["heel_r.z"][:] = 0.0
+    table["grf.z"][:] = 0.0  # nothing loaded (in flight): no check, as for the centre of pressure
+    assert "foot_slip" not in _by_name(pc.phase_checks(table, skeleton))
 
 
 def test_no_centre_of_pressure_where_almost_no_force_acts(skeleton):

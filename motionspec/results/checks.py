@@ -38,6 +38,8 @@ FRICTION_TOLERANCE = 0.01  # |F_t|/F_z may exceed mu by this much (interpolation
 AIRBORNE_FRACTION = 0.05  # vertical ground force below 5 % of body weight: nearly airborne
 SUPPORT_TOLERANCE_M = 0.005  # centre of pressure more than 5 mm outside the sole
 LOADED_FRACTION = 0.01  # a contact body carrying less than 1 % of body weight has no meaningful CoP or friction ratio
+SLIP_SPEED = 0.05  # m/s: a loaded sole point on the floor moving faster than this slides (docs/plausibility.md)
+TOUCH_HEIGHT_M = 0.01  # a sole point within 1 cm of the floor (z = 0) touches it
 LOAD_REST_SPEED = 0.1  # m/s: a box at grip or release moves slower than this
 LUMBAR_RATIO = 1.0  # peak lumbar moment / static moment of the start posture
 SEAM_QDD = 25.0  # rad/s^2
@@ -291,6 +293,45 @@ def support(table: Mapping[str, np.ndarray], skeleton: Skeleton, body_weight: fl
                  contact=label)
 
 
+def foot_slip(table: Mapping[str, np.ndarray], skeleton: Skeleton, body_weight: float) -> dict | None:
+    """Fastest horizontal speed of a sole point that touches the floor while its body carries load.
+
+    The contact rows hold a foot's points at the nodes within their tolerance; nothing holds their velocity
+    there or between the nodes, and a foot that carries the body while it slides needs friction it may
+    not have.  Per contact body with its own reaction (``grf.<body>.z`` above 1 % of ``body_weight``), else
+    every foot while the whole reaction is (above 5 %); speeds from the output grid's positions.
+    """
+    time = np.asarray(table.get("time", ()), dtype=float)
+    if len(time) < 3:
+        return None
+    bodies = sorted({n.split(".")[1] for n in table if n.startswith("grf.") and n.count(".") == 2})
+    if bodies:
+        loads = [(b, table[f"grf.{b}.z"] > LOADED_FRACTION * body_weight) for b in bodies if f"grf.{b}.z" in table]
+    elif "grf.z" in table:
+        loaded = table["grf.z"] > AIRBORNE_FRACTION * body_weight
+        loads = [(b, loaded) for foot in skeleton.roles.feet for b in foot.bodies]
+    else:
+        return None
+    worst, at, where = 0.0, None, None
+    for body, loaded in loads:
+        for point in _sole(table, skeleton, body):
+            vx = np.gradient(np.asarray(table[f"{point}.x"], dtype=float), time)
+            vy = np.gradient(np.asarray(table[f"{point}.y"], dtype=float), time) if f"{point}.y" in table else 0 * vx
+            touching = loaded & (np.asarray(table[f"{point}.z"], dtype=float) < TOUCH_HEIGHT_M)
+            speed = np.where(touching, np.hypot(vx, vy), 0.0)
+            i = int(np.argmax(speed))
+            if touching.any() and (where is None or speed[i] > worst):
+                worst, at, where = float(speed[i]), float(time[i]), point
+    if where is None:
+        return None
+    warn = worst > SLIP_SPEED
+    explanation = (f"{where} slides at {100 * worst:.1f} cm/s on the floor at t = {at:.2f} s while its foot carries "
+                   "load: the contact rows hold the feet's points at the nodes only (tighten 'foot_contact', or "
+                   "add 'rest' where the phase starts or ends)" if warn else
+                   f"the loaded soles stay put on the floor (at most {100 * worst:.1f} cm/s)")
+    return check("foot_slip", worst, SLIP_SPEED, "m/s", warn, explanation, time_s=at, point=where)
+
+
 def _unloaded(table: Mapping[str, np.ndarray], i: int, body_weight: float | None) -> bool:
     """Whether sample i carries less than ``AIRBORNE_FRACTION`` of body weight vertically."""
     return body_weight is not None and "grf.z" in table and table["grf.z"][i] < AIRBORNE_FRACTION * body_weight
@@ -387,7 +428,7 @@ def phase_checks(table: Mapping[str, np.ndarray], skeleton: Skeleton, load_name:
     found = [joints_at_limit(table, skeleton), limits_between_nodes(table, skeleton),
              torque_within_strength(table, skeleton, facts.strengths, facts.dynamic),
              friction(table, "x", facts.friction, weight), friction(table, "y", facts.friction, weight),
-             nearly_airborne(table, weight), support(table, skeleton, weight)]
+             nearly_airborne(table, weight), support(table, skeleton, weight), foot_slip(table, skeleton, weight)]
     if load_name is not None:
         if facts.grip:
             found.append(load_speed(table, load_name, "grip"))
