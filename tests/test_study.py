@@ -287,14 +287,16 @@ def _page_faults_of_fresh_arrays(n: int = 100) -> int:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
-def test_dask_tasks_take_large_arrays_from_the_heap_despite_the_nannys_malloc_setting(cluster):
+def test_dask_tasks_take_large_arrays_from_the_heap_despite_the_nannys_malloc_setting():
     """Dask's nanny sets MALLOC_TRIM_THRESHOLD_, which sends every large array to a fresh mmap (a page fault per
-    4 KiB page); a motionspec task raises the mmap threshold first (``on_worker``), as a solve's arrays need."""
-    from distributed import Client
+    4 KiB page); a motionspec task raises the mmap threshold first (``on_worker``), as a solve's arrays need.
+    A cluster of its own: a worker that ran a motionspec task before keeps the setting."""
+    distributed = pytest.importorskip("distributed")
 
     from motionspec.study.dask_executor import on_worker
 
-    with Client(cluster.scheduler_address) as client:
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0") as c, \
+            distributed.Client(c.scheduler_address) as client:
         worker = next(iter(client.nthreads()))
         plain = client.submit(_page_faults_of_fresh_arrays, pure=False, workers=[worker]).result()
         if client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"), workers=[worker])[worker] is None:
