@@ -105,6 +105,10 @@ def main() -> None:
     if args.subjects:
         groups.append((f"{args.subjects}-subject lift", LIFT, subject_cases(args.subjects), False))
     for title, spec, case_list, with_front in groups:
+        # The parent's one-time imports (Pyomo, CasADi, the pipeline: what run_sweep preloads before it forks)
+        # on a warm-up sweep, so that the first configuration timed does not pay them alone.
+        measure("local, 1 worker (warm-up)", make_executor("local", {"workers": 1}), 1, spec=spec,
+                case_list=(case_list or cases())[:1])
         results = [measure("local, 1 worker", make_executor("local", {"workers": 1}), 1, spec=spec, case_list=case_list,
                            split=args.split)]
         if not args.one_worker:
