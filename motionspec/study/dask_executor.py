@@ -14,7 +14,7 @@ dynamic mmap threshold, so every array over 128 KiB is a fresh ``mmap``.  Either
 again on the next touch: ~178 000 page faults and 0.6 s of system time per solve of the MOO lift
 (3.3 s of CPU in a plain process, 4.2 s in a Dask worker; measured).  Each task therefore first sets
 the two thresholds in its worker to where glibc's own dynamic rule takes them for 32 MiB arrays
-(``_heap_for_arrays``): 3.1–3.5 s, as in a plain process.
+(``_heap_for_arrays``): 3.1–3.8 s and a few hundred page faults, as in a plain process.
 
 Needs the optional extra ``dask`` (``pip install motionspec[dask]``).
 """
@@ -70,7 +70,8 @@ class DaskExecutor(ExecutorPlugin):
                     if job is None:
                         exhausted = True
                         return
-                    future = client.submit(on_worker, fn, job, pure=False, key=f"motionspec-{job.label}-{uuid.uuid4().hex[:8]}")
+                    key = f"motionspec-{job.label}-{uuid.uuid4().hex[:8]}"
+                    future = client.submit(on_worker, fn, job, pure=False, key=key)
                     futures[future] = job
                     if pending is not None:
                         pending.add(future)
