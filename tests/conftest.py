@@ -69,6 +69,17 @@ def one_phase_spec(name: str, costs: str) -> str:
             f"    costs: {costs}\n")
 
 
+def lift_with_constraint(directory, name: str, file_name: str) -> str:
+    """The path of a copy of specs/lift_2d.yaml, written to ``directory``, whose lift phase also has the
+    constraint ``name`` (a term a test registers)."""
+    text = (SPECS / "lift_2d.yaml").read_text(encoding="utf-8")
+    marker = "    constraints:\n"
+    assert marker in text
+    path = directory / file_name
+    path.write_text(text.replace(marker, marker + f"      - {{name: {name}}}\n", 1), encoding="utf-8")
+    return str(path)
+
+
 @pytest.fixture(scope="session")
 def solved_lift(tmp_path_factory):
     """The bundled 2D lift solved once and written as a results directory (about 2 s of solve)."""

@@ -15,7 +15,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import SPECS
+from conftest import SPECS, lift_with_constraint
 
 MIDDLE_TERM = "test_from_middle"
 
@@ -45,13 +45,7 @@ def from_middle():
 
 
 def _spec_with_middle_term(tmp_path) -> str:
-    text = (SPECS / "lift_2d.yaml").read_text(encoding="utf-8")
-    marker = "    constraints:\n"
-    assert marker in text
-    text = text.replace(marker, marker + f"      - {{name: {MIDDLE_TERM}}}\n", 1)
-    path = tmp_path / "lift_from_middle.yaml"
-    path.write_text(text, encoding="utf-8")
-    return str(path)
+    return lift_with_constraint(tmp_path, MIDDLE_TERM, "lift_from_middle.yaml")
 
 
 def test_rows_about_the_middle_node_hold_at_the_solution(tmp_path, from_middle):

@@ -16,7 +16,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import SPECS
+from conftest import SPECS, lift_with_constraint
 
 NODES = ["phases.lift.nodes=11"]
 SECOND = ["skeleton.subject.stature=1.60 m", "skeleton.subject.mass=57 kg", "skeleton.subject.sex=female"]
@@ -101,12 +101,7 @@ def baked():
 
 
 def _spec_with_baked_term(tmp_path) -> str:
-    text = (SPECS / "lift_2d.yaml").read_text(encoding="utf-8")
-    marker = "    constraints:\n"
-    text = text.replace(marker, marker + f"      - {{name: {BAKED_TERM}}}\n", 1)
-    path = tmp_path / "lift_baked.yaml"
-    path.write_text(text, encoding="utf-8")
-    return str(path)
+    return lift_with_constraint(tmp_path, BAKED_TERM, "lift_baked.yaml")
 
 
 def test_a_baked_subject_number_is_caught_at_the_random_point(fresh, baked):

@@ -576,6 +576,12 @@ def oracle_key(task, phase_name: str, extra_constraints=()) -> str:
     inputs of the oracle's functions (``Oracle.set_weights``), so the anchors,
     the weighted solve and every weight of a sweep share one entry.
     """
+    return key_of(*key_sections(task, phase_name, extra_constraints))
+
+
+def key_sections(task, phase_name: str, extra_constraints=()) -> tuple[dict, list]:
+    """The spec sections an oracle's key hashes (the phase without its cost weights), and the plugin classes
+    whose sources it hashes; ``nlp.subject.structure_key`` takes the subject out of the same sections."""
     phase = task.phases[phase_name]
     dumped = phase.model_dump(mode="json", exclude={"description", "reference", "objective"})
     for cost in dumped.get("costs", []):
@@ -588,8 +594,14 @@ def oracle_key(task, phase_name: str, extra_constraints=()) -> str:
     }
     classes = [e.plugin_class for e in (*phase.costs, *phase.constraints) if e.enabled]
     classes += [type(t.plugin) for t in extra_constraints]
+    return sections, classes
+
+
+def key_of(sections: dict, classes: list, *tags: str) -> str:
+    """SHA-256 of the cache format, ``tags``, ``sections``, the plugins' and motionspec's sources and the
+    library versions."""
     plugins = sorted({_plugin_source_hash(c) for c in classes if c is not None})
-    material = json.dumps([FORMAT, sections, plugins, _motionspec_source_hash(), _versions()], sort_keys=True)
+    material = json.dumps([FORMAT, *tags, sections, plugins, _motionspec_source_hash(), _versions()], sort_keys=True)
     return hashlib.sha256(material.encode()).hexdigest()
 
 

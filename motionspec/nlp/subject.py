@@ -19,7 +19,6 @@ velocity that is zero at the guess); on a mismatch the phase is built anew.
 
 from __future__ import annotations
 
-import hashlib
 import json
 from functools import lru_cache
 
@@ -43,31 +42,20 @@ def subject_parametric(task, phase_name: str, extra_constraints=()) -> bool:
 def structure_key(task, phase_name: str, extra_constraints=()) -> str:
     """The derivative-cache key of a phase's oracle: ``oracle_key`` for a phase that is not
     subject-parametric, else the same material without the subject (see module docstring)."""
-    from motionspec.nlp.cache import FORMAT, _motionspec_source_hash, _plugin_source_hash, _versions, oracle_key
+    from motionspec.nlp.cache import key_of, key_sections, oracle_key
 
     if not subject_parametric(task, phase_name, extra_constraints):
         return oracle_key(task, phase_name, extra_constraints)
-    phase = task.phases[phase_name]
-    dumped = phase.model_dump(mode="json", exclude={"description", "reference", "objective"})
-    entries = [e for e in (*phase.costs, *phase.constraints)]
+    sections, classes = key_sections(task, phase_name, extra_constraints)
+    phase, dumped = task.phases[phase_name], sections["phase"]
+    entries = [*phase.costs, *phase.constraints]
     for entry, data in zip(entries, [*dumped.get("costs", []), *dumped.get("constraints", [])]):
-        data.pop("weight", None)
         data["params"] = _masked_params(data.get("params", {}), entry.plugin_class)
-    skeleton = task.skeleton.model_dump(mode="json")
-    skeleton.pop("subject", None)
-    sections = {
-        "skeleton": skeleton,
-        "layout": _skeleton_structure(json.dumps(task.skeleton.model_dump(mode="json"), sort_keys=True)),
-        "load": task.load.model_dump(mode="json") if task.load else None,
-        "phase": dumped,
-        "extra": [(t.key, t.name, _masked_params(t.plugin.params.model_dump(mode="json"), type(t.plugin)))
-                  for t in extra_constraints],
-    }
-    classes = [e.plugin_class for e in entries if e.enabled] + [type(t.plugin) for t in extra_constraints]
-    plugins = sorted({_plugin_source_hash(c) for c in classes if c is not None})
-    material = json.dumps([FORMAT, "subject-parametric", sections, plugins, _motionspec_source_hash(), _versions()],
-                          sort_keys=True)
-    return hashlib.sha256(material.encode()).hexdigest()
+    sections["skeleton"].pop("subject", None)
+    sections["layout"] = _skeleton_structure(json.dumps(task.skeleton.model_dump(mode="json"), sort_keys=True))
+    sections["extra"] = [(key, name, _masked_params(params, type(t.plugin)))
+                         for (key, name, params), t in zip(sections["extra"], extra_constraints)]
+    return key_of(sections, classes, "subject-parametric")
 
 
 def _masked_params(params: dict, plugin_class) -> dict:
