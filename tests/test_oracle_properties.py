@@ -181,6 +181,7 @@ def test_a_wrong_oracle_is_an_internal_error_naming_the_term(base_problem, monke
     verify_phase(oracle, problem, x, evaluate_rows(problem, x), evaluate_costs(problem, x), "solution")
     rows_class = next(c for c in oracle.classes if c.n_rows)
     rows_class.C[0] += 0.05  # a translation error in one member
+    x = _point(problem, np.random.default_rng(4))  # another point: the oracle keeps its last point's values
     with pytest.raises(OracleMismatch, match="random_rows") as info:
         verify_phase(oracle, problem, x, evaluate_rows(problem, x), evaluate_costs(problem, x), "solution")
     assert info.value.exit_code == 70 and info.value.terms == ["random_rows"]
@@ -213,3 +214,26 @@ def test_cost_weights_are_inputs_of_one_oracle():
     np.testing.assert_allclose(reused.hessian(x, lam, 0.6), fresh.hessian(x, lam, 0.6), rtol=1e-10, atol=1e-12)
     with pytest.raises(ValueError, match="cost terms"):
         reused.set_weights({"effort": 1.0})
+
+
+def test_objective_and_rows_at_one_point_share_one_evaluation(base_problem, monkeypatch):
+    """IPOPT asks for f and g at the same x: the classes are evaluated once; new weights or a new point
+    evaluate again (a stale value would be a wrong objective)."""
+    costs, constraints = _terms([Piece(1.0, "sin", (Leaf(True, 0, "lumbar", 0),))],
+                                [Piece(0.5, "square", (Leaf(True, 0, "hip_r", 1),))])
+    problem, _, oracle = _compile(base_problem, costs, constraints)
+    calls = []
+    for cls in oracle.classes:
+        original = cls.eval_value
+        monkeypatch.setattr(cls, "eval_value", lambda z, original=original: calls.append(1) or original(z))
+    x = _point(problem, np.random.default_rng(5))
+    f, g = oracle.objective(x), oracle.constraints(x).copy()
+    assert len(calls) == len(oracle.classes)
+    assert oracle.objective(x.copy()) == f and np.array_equal(oracle.constraints(x), g)
+    assert len(calls) == len(oracle.classes)
+    oracle.set_weights({key: 2.0 * factor for key, factor in oracle.factors.items()})
+    assert oracle.objective(x) == pytest.approx(2.0 * f, rel=1e-12)
+    assert len(calls) == 2 * len(oracle.classes)
+    y = x + 0.01
+    assert oracle.objective(y) != f
+    assert len(calls) == 3 * len(oracle.classes)

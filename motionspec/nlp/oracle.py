@@ -288,6 +288,7 @@ class Oracle:
         self.parameter_names = list(parameter_names)
         self.parameters = np.zeros(len(self.parameter_names))  # the values in force
         self.factors = {k: 1.0 for k in self.term_keys}  # the weights in force (every class starts at 1)
+        self._at: tuple | None = None  # (x as bytes, z per class, values per class or None): ``_local``
         self._jac_pattern()
         self._hess_pattern()
 
@@ -299,6 +300,7 @@ class Oracle:
         for cls in self.classes:
             cls.set_parameters(values)
         self.parameters = values.copy()
+        self._at = None
 
     def set_weights(self, factors: dict[str, float]) -> None:
         """Set every cost term's factor; a term missing from ``factors`` (or an unknown one) is an error."""
@@ -308,6 +310,7 @@ class Oracle:
         for cls in self.classes:
             cls.set_weights(weights)
         self.factors = {k: float(factors[k]) for k in self.term_keys}
+        self._at = None
 
     # ------------------------------------------------------------ patterns
     def _jac_pattern(self) -> None:
@@ -403,27 +406,48 @@ class Oracle:
         return self.hess_rows, self.hess_cols
 
     # ---------------------------------------------------------- evaluation
+    def _local(self, x: np.ndarray) -> list[np.ndarray]:
+        """Every class's local inputs z at ``x``, kept for the last point: IPOPT asks for the objective and
+        the rows (and for the gradient, the Jacobian and the Hessian) at the same point."""
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._at is None or self._at[0] != key:
+            self._at = (key, [cls.z(x) for cls in self.classes], None)
+        return self._at[1]
+
+    def _values(self, x: np.ndarray) -> list[tuple]:
+        """Every class's (f pieces, g rows) at ``x``: one evaluation serves ``objective`` and ``constraints``
+        (the value function computes both; the torque-squared cost and the rows share the inverse dynamics)."""
+        z = self._local(x)
+        if self._at[2] is None:
+            values = [cls.eval_value(zc) for cls, zc in zip(self.classes, z)]  # views of the classes' buffers
+            self._at = (self._at[0], z, [(f.copy(), g.copy()) for f, g in values])
+        return self._at[2]
+
     def objective(self, x: np.ndarray) -> float:
-        return float(sum(np.sum(cls.eval_value(cls.z(x))[0]) for cls in self.classes))
+        return float(sum(np.sum(f) for f, _ in self._values(x)))
 
     def constraints(self, x: np.ndarray) -> np.ndarray:
         g = np.zeros(self.n_g)
-        for cls in self.classes:
+        for cls, (_, rows) in zip(self.classes, self._values(x)):
             if cls.n_rows:
-                g[cls.rows] = cls.eval_value(cls.z(x))[1]
+                g[cls.rows] = rows
         return g
 
     def gradient(self, x: np.ndarray) -> np.ndarray:
-        local = [cls.eval_first(cls.z(x))[0].ravel() for cls in self.classes]
+        z = self._local(x)
+        local = [cls.eval_first(zc)[0].ravel() for cls, zc in zip(self.classes, z)]
         return self._grad_map(np.concatenate(local)) if local else np.zeros(self.n_x)
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
-        local = [self.classes[i].eval_first(self.classes[i].z(x))[1].ravel() for i in self._jac_classes]
+        z = self._local(x)
+        local = [self.classes[i].eval_first(z[i])[1].ravel() for i in self._jac_classes]
         return self._jac_map(np.concatenate(local)) if local else np.zeros(0)
 
     def hessian(self, x: np.ndarray, lagrange: np.ndarray, obj_factor: float) -> np.ndarray:
+        z = self._local(x)
         local = []
-        for cls in (self.classes[i] for i in self._hess_classes):
+        for i in self._hess_classes:
+            cls = self.classes[i]
             lam = lagrange[cls.rows].T if cls.n_rows else np.zeros((0, cls.n_members))
-            local.append(cls.eval_second(cls.z(x), obj_factor, lam).ravel())
+            local.append(cls.eval_second(z[i], obj_factor, lam).ravel())
         return self._hess_map(np.concatenate(local)) if local else np.zeros(0)
