@@ -44,8 +44,10 @@ def measured(command: list[str], env: dict) -> dict:
     with tempfile.NamedTemporaryFile("r", suffix=".rss") as rss:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = time.perf_counter()
+        # in ROOT: ``python -c`` puts the working directory first on sys.path, so this tree's motionspec is
+        # measured (with its own spec), whatever directory the benchmark is started from
         done = subprocess.run([sys.executable, "-c", WRAPPER, rss.name, *command], capture_output=True, text=True,
-                              env=env)
+                              env=env, cwd=ROOT)
         wall = time.perf_counter() - t
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         peak_kb = float(rss.read() or 0.0)
