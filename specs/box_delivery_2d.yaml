@@ -111,7 +111,8 @@ phases:
       # within 0.95 mu at the nodes and midpoints (without: |Fx|/Fz = 0.512 between them, 190 cm)
       between_nodes: true
       friction_margin: 0.05
-      bodies:
+      no_slip: 1 cm/s                                     # loaded soles do not slide (docs/delivery.md, "Feet that
+      bodies:                                             # do not slide"); without: toe_l 10.5 cm/s at t = 0.78 s
         hindfoot_r: [0, 0.8]
         forefoot_r: always
         hindfoot_l: [[0, 0.1], [0.9, 1]]
@@ -123,7 +124,7 @@ phases:
       - {name: discomfort, weight: 1.0}                   # eq. 22, second term
     constraints:
       - {name: joint_limits}
-      - {name: torque_limits}
+      - {name: torque_limits, params: {between_nodes: true}}   # also between the nodes (docs/delivery.md)
       # the right foot stands flat, then rolls onto its ball before the carrying step starts (s = 0.8);
       # the left foot pushes off on its ball, swings, and lands flat one step ahead
       - name: foot_contact
@@ -161,6 +162,7 @@ phases:
       # the whole reaction inside the left forefoot between the nodes too, before the right heel strikes
       # (without: 0.8 cm past the toes at t = 0.49 s; docs/delivery.md)
       between_nodes: true
+      no_slip: 1 cm/s                                     # without: ball_r 12 cm/s at t = 0.04 s
       bodies:
         hindfoot_r: [1, 1]
         forefoot_r: [[0, 0.1], [1, 1]]
@@ -171,6 +173,8 @@ phases:
       - {name: torque_squared}                            # eq. 9 over the step
     constraints:
       - {name: joint_limits}                              # eq. 10
+      # not in the paper's carry: without it ankle_l reached 133 % of its strength (docs/delivery.md)
+      - {name: torque_limits, params: {between_nodes: true}}
       # Contact schedule, consistent with the mirrored repeat: at the left heel strike (s = 0) the right foot
       # is already on its ball; it pushes off, swings and lands flat one step ahead (s = 1), while the left
       # foot is flat until heel-off (s = 0.6) and then rolls over its ball.
@@ -216,6 +220,7 @@ phases:
       margin: 1 cm
       between_nodes: true                                 # without: 1-1.6 cm past the right toes (t = 0.32 s)
       friction_margin: 0.05                               # as transition_1
+      no_slip: 1 cm/s                                     # without: toe_r 8.2 cm/s at t = 0 (the landed foot)
       bodies:
         hindfoot_r: always
         forefoot_r: always
@@ -228,7 +233,7 @@ phases:
       - {name: discomfort, weight: 1.0}
     constraints:
       - {name: joint_limits}
-      - {name: torque_limits}
+      - {name: torque_limits, params: {between_nodes: true}}   # also between the nodes (docs/delivery.md)
       - name: foot_contact                                # right foot, just landed, flat at x = 0
         label: stance_right
         params:

@@ -26,6 +26,8 @@ per node,
 * optionally (``between_nodes``), between two nodes on a single foot, the
   whole reaction pushing, within friction and inside that foot (dynamics at
   the midpoint: ``_between_rows``);
+* optionally (``no_slip``), the support points of every body that carries
+  force moving at most that fast, at its nodes and midpoints (``no_slip_rows``);
 
 and a body's forces are zero (bounds) at its last node before it lifts off
 (a foot leaves the floor unloaded).  Between the nodes (the result files'
@@ -65,6 +67,7 @@ class ContactModel:
     feet: tuple[tuple[int, int], ...] = ()  # per body: (index of its foot, its place in the foot, rear first)
     between_nodes: bool = False  # rows on the total reaction between the nodes in single support
     friction_margin: float = 0.0  # the NLP's forces within (1 - this) mu; the result samples are judged with mu
+    no_slip: float | None = None  # m/s: loaded support points move at most this fast (None: not held)
 
     @property
     def friction_in_rows(self) -> float:
@@ -103,6 +106,13 @@ class ContactModel:
         return [f"L[{k},{self.bodies[b]},{self.supports[b][j // n_gen]}.{j % n_gen}]"
                 for k, b, j in self.layout(s_nodes)]
 
+    def carries(self, b: int, k: int, s_nodes: Sequence[float]) -> bool:
+        """Whether body ``b`` may carry force at node k: in contact there and not at its last node before it
+        lifts off (its forces are zero there, ``leaving``)."""
+        if b not in self.active(float(s_nodes[k])):
+            return False
+        return k + 1 >= len(s_nodes) or b in self.active(float(s_nodes[k + 1]))
+
     def leaving(self, s_nodes: Sequence[float]) -> np.ndarray:
         """Per force variable: True at a body's last node before it lifts off (its forces are zero there)."""
         out = []
@@ -124,7 +134,7 @@ def contact_model(spec, skeleton, load_mass: float = 0.0) -> ContactModel | None
                         tuple(skeleton.roles.support_of(b) for b in bodies), float(spec.friction),
                         float(spec.tolerance), spanned_components(skeleton), float(weight), float(spec.margin),
                         tuple(feet.get(b, (-1 - i, 0)) for i, b in enumerate(bodies)), bool(spec.between_nodes),
-                        float(spec.friction_margin))
+                        float(spec.friction_margin), None if spec.no_slip is None else float(spec.no_slip))
 
 
 # ------------------------------------------------------------------ wrenches at nodes
@@ -498,28 +508,65 @@ def wrench_seam_rows(target, k_target: int, source, k_source: int, rename, mirro
     return rows
 
 
-def at_rest_rows(ctx, k: int) -> list[tuple[str, object]]:
-    """(label, value) rows, each = 0: the bodies in contact at node ``k`` do not slide (planar models).
+def rest_components(model: ContactModel, bodies: Sequence[str]) -> list[tuple[str, str, int]]:
+    """(body, support point, axis 0 = x or 2 = z) whose velocities, all zero, hold ``bodies`` still (planar).
 
     Each rigid contact body's motion (v_x, v_z, pitch rate) is fixed once: v_z of every support point (two
     points a foot length apart: no pitch rate) and v_x of one point per group of bodies sharing a point (a
-    hindfoot and a forefoot share the ball), so no row is implied by the others.  Empty for a 3D model.
+    hindfoot and a forefoot share the ball), so no component is implied by the others (a foot flat on the
+    floor, hindfoot and forefoot: four components for its four degrees of freedom).  Empty for a 3D model.
     """
-    model = ctx.contact
-    if model is None or not model.planar:
+    if not model.planar:
         return []
-    rows, seen = [], set()
-    for body in ctx.contact_bodies(k):
+    out, seen = [], set()
+    for body in bodies:
         support = model.supports[model.bodies.index(body)]
         joined = any(name in seen for name in support)
         for i, name in enumerate(support):
-            v = ctx.point(k, name).v
             if i == 0 and not joined:
-                rows.append((f"{body}.{name}.vx@{k}", v[0]))
+                out.append((body, name, 0))
             if name not in seen:
-                rows.append((f"{body}.{name}.vz@{k}", v[2]))
+                out.append((body, name, 2))
             seen.add(name)
-    return rows
+    return out
+
+
+def at_rest_rows(ctx, k: int) -> list[tuple[str, object]]:
+    """(label, value) rows, each = 0: the bodies in contact at node ``k`` do not slide (``rest_components``;
+    empty for a 3D model)."""
+    model = ctx.contact
+    if model is None:
+        return []
+    return [(f"{body}.{name}.v{'xyz'[axis]}@{k}", ctx.point(k, name).v[axis])
+            for body, name, axis in rest_components(model, ctx.contact_bodies(k))]
+
+
+def no_slip_rows(ctx, model: ContactModel):
+    """Rows |v| <= ``model.no_slip`` on the support points of the bodies that carry load (planar models).
+
+    A point that carries ground reaction under static friction does not slide.  Holding the feet's
+    points within a band of their positions at the nodes does not say so: a 2 mm band every 25 ms lets a
+    point move 4 mm between two nodes, 16 cm/s, and a support point that no ``foot_contact`` target names
+    (the toe of a forefoot while ball and heel are held) is held on the floor only.  These rows bound the
+    velocities of ``rest_components`` (a set with no component implied by the others, so the bands stay
+    independent where they bind) of every body that carries force: at each node where it is in contact but
+    the last before it lifts off (its forces are zero there), and at the midpoint between two nodes both
+    in contact, where the result samples carry its interpolated force.  A band, not v = 0: with equalities
+    at every node the feet's splines would be over-determined, as for ``foot_contact``'s positions.
+    """
+    speed = model.no_slip
+    n = ctx.n_nodes
+    for k in range(n):
+        s = float(ctx.s[k])
+        bodies = [model.bodies[b] for b in model.active(s) if model.carries(b, k, ctx.s)]
+        for body, name, axis in rest_components(model, bodies):
+            yield Row(f"no_slip.{body}.{name}.v{'xyz'[axis]}@{k}", ctx.point(k, name).v[axis], -speed, speed, s=s)
+        if k + 1 < n:
+            mid = 0.5 * (s + float(ctx.s[k + 1]))
+            both = [model.bodies[b] for b in model.active(s) if b in model.active(float(ctx.s[k + 1]))]
+            for body, name, axis in rest_components(model, both):
+                v = ctx.point_state_at(mid, name).v[axis]
+                yield Row(f"no_slip.{body}.{name}.v{'xyz'[axis]}@{k}+", v, -speed, speed, s=mid)
 
 
 # ------------------------------------------------------------------ the constraint term
@@ -529,9 +576,10 @@ class GroundContact(ConstraintTerm):
     Rows per node, in units of the subject's weight W (moments W m): the
     bodies' wrenches add up to the ground wrench the motion needs (the
     floating-base equations of motion; zero where nothing touches the floor),
-    and the support points of the bodies in contact lie on the floor.
-    Unilateral contact, friction and the centres of pressure hold by the
-    construction of the wrenches (bounds on the force variables).
+    and the support points of the bodies in contact lie on the floor (and,
+    with ``no_slip``, do not slide while they carry force).  Unilateral
+    contact, friction and the centres of pressure hold by the construction
+    of the wrenches (bounds on the force variables).
     """
 
     subject_parametric = True  # reads the subject through the context only (registry.plugin.Plugin)
@@ -558,6 +606,8 @@ class GroundContact(ConstraintTerm):
             if model.between_nodes and k + 1 < ctx.n_nodes:  # at the midpoint (what the bundled delivery was
                 # measured with for all six subjects; the knots too, as torque_limits does, is not measured yet)
                 yield from self._between_rows(ctx, model, f"{k}+", 0.5 * (s + float(ctx.s[k + 1])))
+        if model.no_slip is not None:
+            yield from no_slip_rows(ctx, model)
 
     def _between_rows(self, ctx, model: ContactModel, suffix: str, s: float):
         """Between nodes k and k+1, on one foot: the whole reaction pushes, within friction, inside that foot.

@@ -188,6 +188,11 @@ class PhaseContext(ABC):
         point = self.model_skeleton.points[name]
         return point_kinematics(self._dynamics_at(s).kinematics, point.body, point.position).p
 
+    def point_state_at(self, s: float, name: str) -> PointState:
+        """World position, velocity and acceleration of a named skeleton point at normalized time s."""
+        point = self.model_skeleton.points[name]
+        return point_kinematics(self._dynamics_at(s).kinematics, point.body, point.position)
+
     def between_times(self, k: int) -> list[tuple[str, float]]:
         """(label suffix, s) of the instants between node k and k+1 that rows 'between the nodes' use: the
         midpoint ('<k>+') and every interior knot of the transcription strictly inside ('<k>^<j>'): q-ddot of a

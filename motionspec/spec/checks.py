@@ -247,6 +247,13 @@ def _contact_bodies(contact: Any) -> tuple[str, ...]:
     return ()
 
 
+def _planar(skeleton: "Skeleton") -> bool:
+    """Whether the floating base spans only the sagittal wrench (fx, fz, my), as ``ContactModel.planar``."""
+    from motionspec.dynamics.contact import spanned_components
+
+    return set(spanned_components(skeleton)) <= {0, 2, 4}
+
+
 def _check_contacts(raw_phases: Any, skeleton: "Skeleton", add) -> None:
     """Every ``ground_contact`` body is a contact body of one of the skeleton's feet, with a support."""
     if not isinstance(raw_phases, dict):
@@ -259,6 +266,10 @@ def _check_contacts(raw_phases: Any, skeleton: "Skeleton", add) -> None:
                 "to the world, which carries it, so there is no ground reaction to give to its feet",
                 "remove 'ground_contact' (or use a floating-base preset such as sagittal-14dof)")
             continue
+        if isinstance(contact, dict) and contact.get("no_slip") is not None and not _planar(skeleton):
+            add(("phases", name, "ground_contact", "no_slip"), f"'no_slip' holds the support points of sagittal "
+                f"models only; skeleton {skeleton.name!r} moves in 3D", "remove 'no_slip' (foot_contact still holds "
+                "the targets' positions at the nodes), or use a sagittal preset such as sagittal-14dof")
         path = ("phases", name, "ground_contact") + (("bodies",) if isinstance(contact, dict) else ())
         for body in _contact_bodies(contact):
             if body in allowed:

@@ -451,6 +451,12 @@ class GroundContactSpec(Strict):
     tolerance: Length = Field(0.004, gt=0, description="A body in contact keeps its support points within this "
                               "height of the floor (m); twice foot_contact's default band, so the two never "
                               "coincide where both hold a point.")
+    no_slip: Velocity | None = Field(None, gt=0, le=1, description="Loaded contact does not slide: wherever a "
+                                     "body carries force (its nodes in contact but the last before it lifts off, and "
+                                     "the midpoints between two nodes in contact) its support points move at most this "
+                                     "fast (m/s), horizontally and vertically; 1 cm/s is a fifth of the plausibility "
+                                     "report's slide threshold. Default: not held (the support points stay only on the "
+                                     "floor and foot_contact's targets at theirs, node by node). Sagittal models only.")
 
     @model_validator(mode="before")
     @classmethod
