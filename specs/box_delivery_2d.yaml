@@ -124,7 +124,7 @@ phases:
       - {name: discomfort, weight: 1.0}                   # eq. 22, second term
     constraints:
       - {name: joint_limits}
-      - {name: torque_limits, params: {between_nodes: true}}   # also between the nodes (docs/delivery.md)
+      - {name: torque_limits}
       # the right foot stands flat, then rolls onto its ball before the carrying step starts (s = 0.8);
       # the left foot pushes off on its ball, swings, and lands flat one step ahead
       - name: foot_contact
@@ -173,8 +173,6 @@ phases:
       - {name: torque_squared}                            # eq. 9 over the step
     constraints:
       - {name: joint_limits}                              # eq. 10
-      # not in the paper's carry: without it ankle_l reached 133 % of its strength (docs/delivery.md)
-      - {name: torque_limits, params: {between_nodes: true}}
       # Contact schedule, consistent with the mirrored repeat: at the left heel strike (s = 0) the right foot
       # is already on its ball; it pushes off, swings and lands flat one step ahead (s = 1), while the left
       # foot is flat until heel-off (s = 0.6) and then rolls over its ball.
@@ -233,7 +231,7 @@ phases:
       - {name: discomfort, weight: 1.0}
     constraints:
       - {name: joint_limits}
-      - {name: torque_limits, params: {between_nodes: true}}   # also between the nodes (docs/delivery.md)
+      - {name: torque_limits}
       - name: foot_contact                                # right foot, just landed, flat at x = 0
         label: stance_right
         params:

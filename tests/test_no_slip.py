@@ -33,9 +33,8 @@ def test_rest_components_hold_each_degree_of_freedom_of_a_foot_once():
 
 
 def test_no_slip_rows_bound_the_loaded_points_velocities_where_the_bodies_carry_force():
-    """The carry's right forefoot pushes off in [0, 0.1] and lands at s = 1: rows at the nodes where it carries
-    force (not s = 0.1, where it leaves the floor unloaded), at the midpoint between two nodes in contact, and
-    none in the swing; the values are the points' velocities in m/s (central differences of their positions)."""
+    """The carry's right forefoot pushes off in [0, 0.1] and lands at s = 1: rows at its nodes in contact (s = 0.1
+    too, where it leaves the floor unloaded), at the midpoint between two of them, and none in the swing; the values are the points' velocities in m/s (central differences of their positions)."""
     from motionspec.compile.rows import evaluate_rows
 
     problem = _problem("box_delivery_2d.yaml", "carry", ["phases.carry.nodes=11"])
@@ -43,11 +42,11 @@ def test_no_slip_rows_bound_the_loaded_points_velocities_where_the_bodies_carry_
     mine = {label: (lo, hi, v) for term, label, lo, hi, v in
             zip(rows.terms, rows.labels, rows.lower, rows.upper, rows.values) if label.startswith("no_slip.")}
     forefoot_r = sorted(label.split("@")[1] for label in mine if label.startswith("no_slip.forefoot_r.toe_r.vz"))
-    assert forefoot_r == ["0", "0+", "10"]
+    assert forefoot_r == ["0", "0+", "1", "10"]
     assert {lo for lo, _, _ in mine.values()} == {-0.01} and {hi for _, hi, _ in mine.values()} == {0.01}
     # the left foot flat until s = 0.6: its heel holds the foot's x; alone on its forefoot after, the ball does
-    assert "no_slip.hindfoot_l.heel_l.vx@6" not in mine and "no_slip.hindfoot_l.heel_l.vx@5+" in mine
-    assert "no_slip.forefoot_l.ball_l.vx@6" in mine and "no_slip.forefoot_l.ball_l.vx@5" not in mine
+    assert "no_slip.hindfoot_l.heel_l.vx@6" in mine and "no_slip.hindfoot_l.heel_l.vx@6+" not in mine
+    assert "no_slip.forefoot_l.ball_l.vx@7" in mine and "no_slip.forefoot_l.ball_l.vx@6" not in mine
 
     ctx = problem.numeric_context(problem.x0)
     T, h = ctx.duration, 1e-6

@@ -106,13 +106,6 @@ class ContactModel:
         return [f"L[{k},{self.bodies[b]},{self.supports[b][j // n_gen]}.{j % n_gen}]"
                 for k, b, j in self.layout(s_nodes)]
 
-    def carries(self, b: int, k: int, s_nodes: Sequence[float]) -> bool:
-        """Whether body ``b`` may carry force at node k: in contact there and not at its last node before it
-        lifts off (its forces are zero there, ``leaving``)."""
-        if b not in self.active(float(s_nodes[k])):
-            return False
-        return k + 1 >= len(s_nodes) or b in self.active(float(s_nodes[k + 1]))
-
     def leaving(self, s_nodes: Sequence[float]) -> np.ndarray:
         """Per force variable: True at a body's last node before it lifts off (its forces are zero there)."""
         out = []
@@ -549,17 +542,17 @@ def no_slip_rows(ctx, model: ContactModel):
     point move 4 mm between two nodes, 16 cm/s, and a support point that no ``foot_contact`` target names
     (the toe of a forefoot while ball and heel are held) is held on the floor only.  These rows bound the
     velocities of ``rest_components`` (a set with no component implied by the others, so the bands stay
-    independent where they bind) of every body that carries force: at each node where it is in contact but
-    the last before it lifts off (its forces are zero there), and at the midpoint between two nodes both
-    in contact, where the result samples carry its interpolated force.  A band, not v = 0: with equalities
+    independent where they bind) of every body in contact: at each of its nodes (at the last before it lifts
+    off its forces are zero, but the samples before it carry their share of the previous node's: without a
+    row there the carry's pushing-off forefoot slid at 11 cm/s 10 ms before it left the floor) and at the
+    midpoint between two nodes both in contact.  A body leaves the floor, and lands on it, at rest.  A band, not v = 0: with equalities
     at every node the feet's splines would be over-determined, as for ``foot_contact``'s positions.
     """
     speed = model.no_slip
     n = ctx.n_nodes
     for k in range(n):
         s = float(ctx.s[k])
-        bodies = [model.bodies[b] for b in model.active(s) if model.carries(b, k, ctx.s)]
-        for body, name, axis in rest_components(model, bodies):
+        for body, name, axis in rest_components(model, ctx.contact_bodies(k)):
             yield Row(f"no_slip.{body}.{name}.v{'xyz'[axis]}@{k}", ctx.point(k, name).v[axis], -speed, speed, s=s)
         if k + 1 < n:
             mid = 0.5 * (s + float(ctx.s[k + 1]))

@@ -452,8 +452,8 @@ class GroundContactSpec(Strict):
                               "height of the floor (m); twice foot_contact's default band, so the two never "
                               "coincide where both hold a point.")
     no_slip: Velocity | None = Field(None, gt=0, le=1, description="Loaded contact does not slide: wherever a "
-                                     "body carries force (its nodes in contact but the last before it lifts off, and "
-                                     "the midpoints between two nodes in contact) its support points move at most this "
+                                     "body is in contact (its nodes in contact, and the midpoints between two of "
+                                     "them) its support points move at most this "
                                      "fast (m/s), horizontally and vertically; 1 cm/s is a fifth of the plausibility "
                                      "report's slide threshold. Default: not held (the support points stay only on the "
                                      "floor and foot_contact's targets at theirs, node by node). Sagittal models only.")
