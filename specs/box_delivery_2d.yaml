@@ -124,7 +124,10 @@ phases:
       - {name: discomfort, weight: 1.0}                   # eq. 22, second term
     constraints:
       - {name: joint_limits}
-      - {name: torque_limits}
+      # between the nodes too (midpoints and knots), within 90 % of the strength there: the right ankle's torque
+      # changes by 30 N m in 10 ms in single support, and peaked at 105 % (rows at 100 %), 102 % (95 %) between
+      # the rows (docs/delivery.md, "Joint torques between the nodes")
+      - {name: torque_limits, params: {between_nodes: true, fraction: 0.9}}
       # the right foot stands flat, then rolls onto its ball before the carrying step starts (s = 0.8);
       # the left foot pushes off on its ball, swings, and lands flat one step ahead
       - name: foot_contact
@@ -153,7 +156,9 @@ phases:
   carry:
     description: One carrying step (the right leg swings); repeated mirrored for the following steps (Section 4.2).
     duration: step_time   # assumed
-    transcription: {bspline: {control_points: 6}}        # Table 2
+    # Table 2 uses 6; with the loaded feet held still (ground_contact's no_slip) 6 cannot lift the pushing-off
+    # right forefoot from rest at s = 0.1 and still flex the knee for the swing (locally infeasible: docs/delivery.md)
+    transcription: {bspline: {control_points: 8}}
     nodes: 21
     # the trailing right forefoot pushes off in double support (s <= 0.1) and the right foot lands flat at s = 1;
     # the left foot is flat until heel-off (s = 0.6), then on its forefoot
@@ -173,6 +178,9 @@ phases:
       - {name: torque_squared}                            # eq. 9 over the step
     constraints:
       - {name: joint_limits}                              # eq. 10
+      # eq. 11, not in the paper's carry (without it: knee_l 152 %, hip_l 148 % of their strength), between the
+      # nodes too and within 95 % of the strength at the rows (with 100 %: ankle_l 101 % between them)
+      - {name: torque_limits, params: {between_nodes: true, fraction: 0.95}}
       # Contact schedule, consistent with the mirrored repeat: at the left heel strike (s = 0) the right foot
       # is already on its ball; it pushes off, swings and lands flat one step ahead (s = 1), while the left
       # foot is flat until heel-off (s = 0.6) and then rolls over its ball.
@@ -231,7 +239,9 @@ phases:
       - {name: discomfort, weight: 1.0}
     constraints:
       - {name: joint_limits}
-      - {name: torque_limits}
+      # between the nodes too, within 95 % of the strength at the rows (with 100 %: ankle_r 103 %, knee_r 102 %
+      # between them; docs/delivery.md)
+      - {name: torque_limits, params: {between_nodes: true, fraction: 0.95}}
       - name: foot_contact                                # right foot, just landed, flat at x = 0
         label: stance_right
         params:

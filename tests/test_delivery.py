@@ -106,6 +106,17 @@ def test_stance_feet_stay_still(delivery):
                 assert np.ptp(table[f"heel_{side}.x"][mask]) < 0.006, (slot, side)
 
 
+def test_loaded_feet_do_not_slide_and_torques_stay_within_strength_between_the_nodes(delivery):
+    """The plausibility report's slide and strength checks on the 100 Hz output grid: ``ground_contact``'s
+    ``no_slip`` and ``torque_limits`` with ``between_nodes`` in the gait phases (before: ball_r slid at 12 cm/s
+    in the carry, ankle_l reached 133 % of its strength; docs/delivery.md)."""
+    _, summary, _, _ = delivery
+    for phase in summary["phases"]:
+        checks = {c["name"]: c for c in phase["checks"]}
+        for name in ("foot_slip", "torque_within_strength"):
+            assert checks[name]["status"] == "ok", (phase["name"], checks[name]["explanation"])
+
+
 def test_contact_rows_hold_at_every_node(delivery):
     out, summary, _, _ = delivery
     for phase in summary["phases"]:
