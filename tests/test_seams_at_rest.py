@@ -18,12 +18,15 @@ from conftest import SPECS
 SPEC = SPECS / "box_delivery_2d.yaml"
 # What the sequential strategy needs besides the rest rows (docs/delivery.md, "Sequential against
 # simultaneous"): the lift and the unload standing still where a transition continues (rest at both ends,
-# so 5 control points: with 4 none would be free), 16 control points for transition_1.
+# so 5 control points: with 4 none would be free), 16 control points for transition_1, and its torques within
+# the full strength at the nodes only (with the bundled spec's rows between the nodes at 90 % of it, transition_1
+# between the fixed ends of its neighbours was locally infeasible after 619 iterations; 2026-12-20).
 SEQUENTIAL = ["solve.strategy=sequential",
               "phases.lift.transcription.bspline.control_points=5", "phases.lift.constraints[10].params.at=[start, end]",
               "phases.unload.transcription.bspline.control_points=5",
               "phases.unload.constraints[11].params.at=[start, end]",
-              "phases.transition_1.transcription.bspline.control_points=16"]
+              "phases.transition_1.transcription.bspline.control_points=16",
+              "phases.transition_1.constraints[1].params={between_nodes: false, fraction: 1.0}"]
 
 
 @pytest.fixture(scope="module")
