@@ -296,8 +296,8 @@ def support(table: Mapping[str, np.ndarray], skeleton: Skeleton, body_weight: fl
 def foot_slip(table: Mapping[str, np.ndarray], skeleton: Skeleton, body_weight: float) -> dict | None:
     """Fastest horizontal speed of a sole point that touches the floor while its body carries load.
 
-    The contact rows hold a foot's points at the nodes within their tolerance; nothing holds their velocity
-    there or between the nodes, and a foot that carries the body while it slides needs friction it may
+    The contact rows hold a foot's points at the nodes within their tolerance; unless ``ground_contact``
+    sets ``no_slip`` nothing holds their velocity there or between the nodes, and a foot that carries the body while it slides needs friction it may
     not have.  Per contact body with its own reaction (``grf.<body>.z`` above 1 % of ``body_weight``), else
     every foot while the whole reaction is (above 5 %); speeds from the output grid's positions.
     """
@@ -326,8 +326,8 @@ def foot_slip(table: Mapping[str, np.ndarray], skeleton: Skeleton, body_weight: 
         return None
     warn = worst > SLIP_SPEED
     explanation = (f"{where} slides at {100 * worst:.1f} cm/s on the floor at t = {at:.2f} s while its foot carries "
-                   "load: the contact rows hold the feet's points at the nodes only (tighten 'foot_contact', or "
-                   "add 'rest' where the phase starts or ends)" if warn else
+                   "load: the contact rows hold the feet's points at the nodes only (set 'ground_contact: {no_slip: "
+                   "1 cm/s}', tighten 'foot_contact', or add 'rest' where the phase starts or ends)" if warn else
                    f"the loaded soles stay put on the floor (at most {100 * worst:.1f} cm/s)")
     return check("foot_slip", worst, SLIP_SPEED, "m/s", warn, explanation, time_s=at, point=where)
 
