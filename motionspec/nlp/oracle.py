@@ -268,6 +268,66 @@ def _row_pairs(used: np.ndarray, members: np.ndarray, a: np.ndarray, b: np.ndarr
     return e, columns[starts[left][e] + p // width], columns[starts[right][e] + p % width]
 
 
+def _member_pairs(used: np.ndarray, hi: np.ndarray, hj: np.ndarray, lower: bool = False):
+    """(m, k, r, c) for every member m, local nonzero k = (hi[k], hj[k]) and column pair (r, c) with
+    used[m, hi[k], r] and used[m, hj[k], c], ordered by m, then k, r, c -- ``_row_pairs`` of every member's
+    entries, computed once per distinct pattern ``used[m]`` (members sharing a pattern share the list).
+    ``lower``: only the pairs with r >= c."""
+    by_pattern: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    per_member = []
+    zeros = np.zeros(len(hi), dtype=int)
+    for member in range(used.shape[0]):
+        pattern = used[member:member + 1]
+        local = by_pattern.get(pattern.tobytes())
+        if local is None:
+            k, r, c = _row_pairs(pattern, zeros, hi, hj)
+            if lower:
+                keep = r >= c
+                k, r, c = k[keep], r[keep], c[keep]
+            local = by_pattern[pattern.tobytes()] = (k, r, c)
+        per_member.append(local)
+    lengths = np.array([len(k) for k, _, _ in per_member], dtype=int)
+    m = np.repeat(np.arange(used.shape[0]), lengths)
+    if len(by_pattern) == 1:  # the common case: one pattern, tiled
+        k, r, c = (np.tile(a, used.shape[0]) for a in per_member[0])
+    else:
+        k, r, c = (np.concatenate([local[i] for local in per_member]) for i in range(3))
+    return m, k, r, c
+
+
+def _used_columns_increasing(cols: np.ndarray, used: np.ndarray) -> bool:
+    """Whether every member's columns that its map uses (``used``: (members, n_z, n_cols)) increase strictly
+    with their local index, so that comparing two of them globally is comparing their local indices."""
+    active = used.any(axis=1)
+    for member in range(cols.shape[0]):
+        if np.any(np.diff(cols[member][active[member]]) <= 0):
+            return False
+    return True
+
+
+# The largest n * n for which the Hessian's keys are ranked with a dense table (int32, 4 bytes per entry) instead
+# of a sort: 16 M entries (64 MB at most, briefly), i.e. up to 4096 design variables.
+DENSE_KEYS_MAX = 1 << 24
+
+
+def _sorted_keys(flats: list[np.ndarray], space: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The sorted distinct values of the arrays ``flats`` (non-negative, below ``space``) and, for each array,
+    every entry's position among them -- ``np.unique`` and ``np.searchsorted``, without sorting when a dense
+    table of ``space`` entries is small (``DENSE_KEYS_MAX``): the probe's 2.8 M Hessian entries sorted took
+    0.3 s."""
+    if not flats:
+        return np.zeros(0, np.int64), []
+    if space <= DENSE_KEYS_MAX:
+        seen = np.zeros(space, dtype=bool)
+        for flat in flats:
+            seen[flat] = True
+        keys = np.flatnonzero(seen).astype(np.int64)
+        rank = np.cumsum(seen, dtype=np.int32) - 1
+        return keys, [rank[flat].astype(np.int64) for flat in flats]
+    keys = np.unique(np.concatenate(flats))
+    return keys, [np.searchsorted(keys, flat) for flat in flats]
+
+
 class Oracle:
     """f, grad f, g, sparse J and sparse lower-triangular Hessian of the Lagrangian for x in R^n.
 
@@ -373,7 +433,11 @@ class Oracle:
         and a pattern of every member's whole column block (as before) cost 58 ms per Hessian of the
         delivery's one NLP with 167 031 entries, 113 175 of them structural zeros that MUMPS factorized at
         every iteration.  Classes without second derivatives (rows linear in z) contribute nothing.
-        No n x n array is formed; keys are sorted flat indices r * n + c.
+        No n x n array is formed for large n; keys are sorted flat indices r * n + c (``_sorted_keys``).
+
+        The pairs (k, r, c) of local columns depend on a member only through the pattern ``A[m] != 0``, which
+        the members of a class mostly share (the probe's 38 interior nodes: one pattern): they are enumerated
+        once per distinct pattern and repeated, in the member-major order of enumerating every member.
         """
         n = self.n_x
         parts = []
@@ -384,19 +448,27 @@ class Oracle:
                 continue
             used = cls.A != 0
             k_count = len(hi)
-            members = np.repeat(np.arange(cls.n_members), k_count)
-            k_all = np.tile(np.arange(k_count), cls.n_members)
-            pair, r, c = _row_pairs(used, members, hi[k_all], hj[k_all])
-            m, k = members[pair], k_all[pair]
-            gr, gc = cls.cols[m, r], cls.cols[m, c]
-            keep = gr >= gc
-            m, k, r, c = m[keep], k[keep], r[keep], c[keep]
-            parts.append((gr[keep].astype(np.int64) * n + gc[keep], m * k_count + k,
-                          cls.A[m, hi[k], r] * cls.A[m, hj[k], c], cls.n_members * k_count))
+            n_members, n_cols = cls.cols.shape
+            # Within a member the used columns are increasing (``build._linear_map`` sorts them; padding columns
+            # carry zeros), so global row >= column is local r >= c, decided once per pattern; else per entry.
+            ordered = _used_columns_increasing(cls.cols, used)
+            m, k, r, c = _member_pairs(used, np.asarray(hi), np.asarray(hj), lower=ordered)
+            at = m * n_cols
+            flat_cols = cls.cols.ravel()
+            gr, gc = flat_cols[at + r], flat_cols[at + c]
+            if not ordered:
+                keep = gr >= gc
+                m, k, r, c, gr, gc = m[keep], k[keep], r[keep], c[keep], gr[keep], gc[keep]
+                at = m * n_cols
+            flat_a = cls.A.ravel()
+            at = at * cls.n_z
+            parts.append((gr.astype(np.int64) * n + gc, m * k_count + k,
+                          flat_a[at + hi[k] * n_cols + r] * flat_a[at + hj[k] * n_cols + c], n_members * k_count))
             self._hess_classes.append(index)
-        keys = np.unique(np.concatenate([flat for flat, _, _, _ in parts])) if parts else np.zeros(0, np.int64)
+        flats = [flat for flat, _, _, _ in parts]
+        keys, dests = _sorted_keys(flats, n * n)
         self.hess_rows, self.hess_cols = keys // n, keys % n
-        self._hess_map = self._scatter([(np.searchsorted(keys, flat), s, c, length) for flat, s, c, length in parts],
+        self._hess_map = self._scatter([(dest, s, c, length) for dest, (_, s, c, length) in zip(dests, parts)],
                                        len(keys))
 
     def jacobian_structure(self) -> tuple[np.ndarray, np.ndarray]:
