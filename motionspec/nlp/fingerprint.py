@@ -59,46 +59,57 @@ class Fingerprinter:
 
     # ------------------------------------------------------------ local pass
     def _visit(self, node: Any) -> Fingerprint:
+        """The local fingerprint of ``node``, memoized.  The hot path of the oracle's setup (350 000 nodes on the
+        40-DOF probe): one function per node, the common cases (memo hit, leaf, two-argument node) first."""
         if type(node) in native_numeric_types:
             return (hash(("c", float(node))), _EMPTY, _EMPTY)
         key = id(node)
-        hit = self._memo.get(key)
+        memo = self._memo
+        hit = memo.get(key)
         if hit is not None:
             return hit
         leaf = self._leaves.get(key)
         if leaf is not None:
             result = (hash(("L", leaf[1])), frozenset((leaf[0],)), _EMPTY)
         else:
-            result = self._compose(node)
-        self._memo[key] = result
+            kind = _KINDS.get(type(node)) or _classify(node)
+            if kind is _NAMED:
+                result = self._visit(node.expr)
+            elif kind is _VARIABLE:
+                result = self._variable(node)
+            elif kind is _OTHER or not node.is_potentially_variable():
+                from pyomo.core import value
+
+                result = (hash(("c", float(value(node)))), _EMPTY, _EMPTY)
+            else:
+                tag = node.getname() if kind is _UNARY else kind
+                visit = self._visit
+                args = node.args
+                if len(args) == 2:  # most nodes: products, divisions, powers, two-term sums
+                    a, b = visit(args[0]), visit(args[1])
+                    sa, sb, va, vb = a[1], b[1], a[2], b[2]
+                    result = (hash((tag, a[0], b[0])),
+                              sa if not sb or sa is sb else (sb if not sa else _union2(sa, sb)),
+                              va if not vb else (vb if not va else _union2(va, vb)))
+                elif len(args) == 1:  # negations, unary functions
+                    a = visit(args[0])
+                    result = (hash((tag, a[0])), a[1], a[2])
+                else:
+                    parts = [visit(arg) for arg in args]
+                    result = (hash((tag, *[p[0] for p in parts])), _union([p[1] for p in parts]),
+                              _union([p[2] for p in parts]))
+        memo[key] = result
         self._alive.append(node)
         return result
 
-    def _compose(self, node: Any) -> Fingerprint:
-        kind = _KINDS.get(type(node)) or _classify(node)
-        if kind is _VARIABLE:
-            param = self._params.get(id(node))
-            if param is not None:  # every subject hashes alike: the value is an input of the oracle
-                return (hash(("P", param)), _EMPTY, _EMPTY)
-            if node.fixed:
-                return (hash(("c", float(node.value))), _EMPTY, _EMPTY)
-            index = self._vars[id(node)]
-            return (hash(("X", index)), _EMPTY, frozenset((index,)))
-        if kind is _NAMED:
-            return self._visit(node.expr)
-        if kind is _OTHER or not node.is_potentially_variable():
-            from pyomo.core import value
-
-            return (hash(("c", float(value(node)))), _EMPTY, _EMPTY)
-        tag = node.getname() if kind is _UNARY else kind
-        visit = self._visit
-        args = node.args
-        if len(args) == 2:  # most nodes: products, divisions, powers, two-term sums
-            a, b = visit(args[0]), visit(args[1])
-            return (hash((tag, a[0], b[0])), _union2(a[1], b[1]), _union2(a[2], b[2]))
-        parts = [visit(arg) for arg in args]
-        digest = hash((tag, *[p[0] for p in parts]))
-        return (digest, _union([p[1] for p in parts]), _union([p[2] for p in parts]))
+    def _variable(self, node: Any) -> Fingerprint:
+        param = self._params.get(id(node))
+        if param is not None:  # every subject hashes alike: the value is an input of the oracle
+            return (hash(("P", param)), _EMPTY, _EMPTY)
+        if node.fixed:
+            return (hash(("c", float(node.value))), _EMPTY, _EMPTY)
+        index = self._vars[id(node)]
+        return (hash(("X", index)), _EMPTY, frozenset((index,)))
 
     # ----------------------------------------------------------- ranked pass
     def _ranked(self, node: Any, rank: dict, memo: dict[int, int]) -> int:
