@@ -220,17 +220,20 @@ def _oracle(problem: PhaseProblem, bounds: RowTable, solver: str, say):
     from motionspec.compile.pyomo_model import compile_phase
     from motionspec.nlp.build import build_oracle
 
+    from motionspec.compile.gc_pause import paused_gc
+
     timings = {}
-    say(problem.name, "build", {})
-    t = time.perf_counter()
-    compiled = compile_phase(problem)
-    timings["build_s"] = time.perf_counter() - t
-    if [(r.term, r.label) for r in compiled.rows] != list(zip(bounds.terms, bounds.labels)):
-        raise InternalError("the Pyomo rows and the numeric rows of a phase disagree")
-    say(problem.name, "derivatives", {})
-    t = time.perf_counter()
-    oracle = build_oracle(compiled, derivatives=solver_capabilities(solver).derivatives)
-    timings["derivative_setup_s"] = time.perf_counter() - t
+    with paused_gc():  # one pause for both: no collection of the whole model between them
+        say(problem.name, "build", {})
+        t = time.perf_counter()
+        compiled = compile_phase(problem)
+        timings["build_s"] = time.perf_counter() - t
+        if [(r.term, r.label) for r in compiled.rows] != list(zip(bounds.terms, bounds.labels)):
+            raise InternalError("the Pyomo rows and the numeric rows of a phase disagree")
+        say(problem.name, "derivatives", {})
+        t = time.perf_counter()
+        oracle = build_oracle(compiled, derivatives=solver_capabilities(solver).derivatives)
+        timings["derivative_setup_s"] = time.perf_counter() - t
     return oracle, timings
 
 

@@ -27,6 +27,7 @@ import numpy as np
 import pyomo.core as pyo
 
 from motionspec.compile.context import PhaseContext
+from motionspec.compile.gc_pause import without_gc
 from motionspec.compile.problem import PhaseProblem, term_call
 from motionspec.dynamics.algebra import Ops, is_number
 from motionspec.dynamics.inverse import DynamicsResult, inverse_dynamics
@@ -187,6 +188,7 @@ class PyomoPhaseContext(PhaseContext):
                 for w in wrenches]
 
 
+@without_gc  # a million objects, none garbage: the collector's traversals were half the build (compile.gc_pause)
 def compile_phase(problem: PhaseProblem, block=None) -> CompiledPhase:
     """The Pyomo model of one phase (see module docstring), or its components in ``block``."""
     m = pyo.ConcreteModel(name=problem.name) if block is None else block

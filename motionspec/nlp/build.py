@@ -22,6 +22,7 @@ import casadi as ca
 import numpy as np
 from pyomo.repn import generate_standard_repn
 
+from motionspec.compile.gc_pause import without_gc
 from motionspec.compile.pyomo_model import CompiledPhase
 from motionspec.nlp.fingerprint import Fingerprinter
 from motionspec.nlp.oracle import GroupClass, Oracle, lifted_pattern
@@ -44,6 +45,7 @@ class _Group:
                 tuple((t, c, h) for t, c, _, h in self.pieces), tuple(h for _, _, h in self.rows))
 
 
+@without_gc  # the fingerprint's and translator's memos: see compile.gc_pause
 def build_oracle(compiled: CompiledPhase, derivatives: bool = True) -> Oracle:
     """Exact-derivative oracle of ``compiled`` (see module docstring).
 

@@ -1,0 +1,61 @@
+"""Python's cyclic garbage collector paused while a model is built: half of a cold build's CPU went to it.
+
+Building a phase allocates about a million Python objects that all stay alive: the Pyomo
+expression nodes and named ``Expression`` components of every node, then the fingerprint's
+and the translator's memos.  Each allocation counts towards the collector's thresholds, and
+every collection it triggers traverses the objects of its generation; the oldest one holds the
+whole model, so the full collections cost more as the model grows.  None of these objects is
+garbage, so the traversals find nothing.  Measured on the 40-DOF probe (issue 11, 2880
+variables): ``compile_phase`` 1.8 s with the collector, 0.7 s without it; the fingerprint walk
+of ``build_oracle`` 1.7-2.1 s against 0.8-0.95 s.
+
+``paused_gc`` disables the collector for the enclosed block and enables it again afterwards
+if it was enabled when the outermost block was entered (nested and concurrent blocks count
+depth under a lock, so the collector resumes when the last one ends).  Reference counting goes
+on meanwhile: only cyclic garbage waits until the collector runs again.  Nothing is collected
+on exit: the collector resumes with its usual thresholds.
+"""
+
+from __future__ import annotations
+
+import functools
+import gc
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import TypeVar
+
+_lock = threading.Lock()
+_depth = 0
+_resume = False  # whether the outermost block found the collector enabled
+
+F = TypeVar("F", bound=Callable)
+
+
+@contextmanager
+def paused_gc() -> Iterator[None]:
+    """The enclosed block runs without the cyclic garbage collector (see module docstring)."""
+    global _depth, _resume
+    with _lock:
+        if _depth == 0:
+            _resume = gc.isenabled()
+            gc.disable()
+        _depth += 1
+    try:
+        yield
+    finally:
+        with _lock:
+            _depth -= 1
+            if _depth == 0 and _resume:
+                gc.enable()
+
+
+def without_gc(function: F) -> F:
+    """``function`` run inside ``paused_gc``."""
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with paused_gc():
+            return function(*args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
