@@ -55,22 +55,24 @@ SOLVE = "solve (IPOPT)"
 
 
 class Timers:
-    """Exclusive seconds per part; a stack takes a nested part's time out of its caller's."""
+    """Exclusive seconds per part; a stack takes a nested part's time out of its caller's.  ``clock``: wall time
+    (``time.perf_counter``, the default) or e.g. the process's CPU time (``time.process_time``)."""
 
-    def __init__(self):
+    def __init__(self, clock=time.perf_counter):
+        self.clock = clock
         self.parts: dict[str, float] = {}
         self._stack: list[list] = []  # [part, start, time of the children]
 
     def wrap(self, fn, part: str):
         @functools.wraps(fn)
         def timed(*args, **kwargs):
-            frame = [part, time.perf_counter(), 0.0]
+            frame = [part, self.clock(), 0.0]
             self._stack.append(frame)
             try:
                 return fn(*args, **kwargs)
             finally:
                 self._stack.pop()
-                spent = time.perf_counter() - frame[1]
+                spent = self.clock() - frame[1]
                 self.parts[part] = self.parts.get(part, 0.0) + spent - frame[2]
                 if self._stack:
                     self._stack[-1][2] += spent

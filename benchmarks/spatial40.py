@@ -13,10 +13,11 @@ The probe is a bundled 3D task on the preset ``spatial-40dof`` made bigger throu
 Each run is a fresh process (cold: no derivative cache), solved by ``motionspec.pipeline.solve_phase``, and
 reports:
 
-* the cold setup split (exclusive timers around the pipeline's steps, ``benchmarks/case_split.Timers``):
-  initial guess, Pyomo build, fingerprint walk and grouping, CasADi translation of the representatives,
-  CasADi derivatives, sparsity maps, the rows and the oracle check -- and the seconds from ``solve_phase``'s
-  start to IPOPT's first iteration;
+* the cold setup split (exclusive timers around the pipeline's steps, ``benchmarks/case_split.Timers``, in
+  seconds of the process's CPU time, or of wall time with ``--clock wall``): initial guess, Pyomo build,
+  fingerprint walk and grouping, CasADi translation of the representatives, CasADi derivatives, sparsity maps,
+  the rows and the oracle check -- and the seconds from ``solve_phase``'s start to IPOPT's first iteration,
+  wall and CPU;
 * IPOPT's ``print_timing_statistics`` (written to a file through ``output_file``): the function, gradient,
   Jacobian and Hessian callbacks against the linear solver and the rest of IPOPT, per iteration;
 * iterations, status, objective, peak RSS.
@@ -96,14 +97,16 @@ def probe_task(spec: str):
     return load_spec(Path(spec), overrides), phase
 
 
-def _install_timers():
-    """Exclusive timers (``case_split.Timers``) around the TARGETS that exist in this checkout."""
+def _install_timers(clock: str = "cpu"):
+    """Exclusive timers (``case_split.Timers``, CPU or wall ``clock``) around the TARGETS that exist in this
+    checkout."""
     import importlib
+    import time
 
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from case_split import Timers
 
-    timers = Timers()
+    timers = Timers(time.process_time if clock == "cpu" else time.perf_counter)
     for module_name, attribute, part in TARGETS:
         owner = importlib.import_module(module_name)
         name = attribute
@@ -115,7 +118,7 @@ def _install_timers():
     return timers
 
 
-def run_probe(spec: str, max_iter: int | None) -> dict:
+def run_probe(spec: str, max_iter: int | None, clock: str = "cpu") -> dict:
     """Executed in a child process: one cold solve of the probe; returns its measurements."""
     import resource
     import time
@@ -129,19 +132,20 @@ def run_probe(spec: str, max_iter: int | None) -> dict:
 
     task, phase = probe_task(spec)
     imports_s = time.perf_counter() - t
-    timers = _install_timers()
+    timers = _install_timers(clock)
     with tempfile.TemporaryDirectory() as tmp:
         log = Path(tmp) / "ipopt.out"
         options = task.solver.options
         options.update({"print_timing_statistics": "yes", "output_file": str(log), "file_print_level": 3})
         if max_iter is not None:
             options["max_iter"] = max_iter
-        first = []
-        start = time.perf_counter()
+        first, first_cpu = [], []
+        start, start_cpu = time.perf_counter(), time.process_time()
 
         def progress(_phase, event, data):
             if event == "iteration" and not first:
                 first.append(time.perf_counter() - start)
+                first_cpu.append(time.process_time() - start_cpu)
 
         outcome = solve_phase(task, phase, progress=progress, cache=None)
         total = time.perf_counter() - start
@@ -158,6 +162,7 @@ def run_probe(spec: str, max_iter: int | None) -> dict:
     return {"motionspec": motionspec.__file__, "status": outcome.status.value, "iterations": iterations, "objective": outcome.result.objective,
             "n_x": outcome.problem.n_x, "n_g": len(outcome.rows.labels), "classes": outcome.n_classes, "lifted_classes": lifted,
             "imports_s": imports_s, "total_s": total, "to_first_iteration_s": first[0] if first else float("nan"),
+            "to_first_iteration_cpu_s": first_cpu[0] if first_cpu else float("nan"), "clock": clock,
             "solve_s": outcome.result.solve_time_s, "parts": parts, "ipopt": timing,
             "peak_rss_mb": usage.ru_maxrss / 1024.0, "cpu_s": usage.ru_utime + usage.ru_stime}
 
@@ -224,10 +229,13 @@ def report(name: str, runs: list[dict]) -> list[str]:
     lines = [f"## {name}: {len(runs)} run(s), {r0['n_x']} variables, {r0['n_g']} rows; statuses "
              f"{sorted({r['status'] for r in runs})}, iterations {[r['iterations'] for r in runs]}, objectives "
              f"{sorted({round(r['objective'], 8) for r in runs})}"]
-    lines.append("| to first iteration s | " + " | ".join(f"{p} s" for p in SETUP_PARTS) + " | solve s | total s "
+    lines.append(f"setup parts in seconds of {'CPU' if r0.get('clock', 'wall') == 'cpu' else 'wall'} time")
+    lines.append("| to first iteration s | CPU to first iteration s | " + " | ".join(f"{p} s" for p in SETUP_PARTS)
+                 + " | solve s | total s "
                  "| iterations | ms / iteration | peak RSS MB | process CPU s |")
-    lines.append("| " + " | ".join(["---"] * (len(SETUP_PARTS) + 7)) + " |")
-    lines.append(f"| {_median(runs, lambda r: r['to_first_iteration_s']):.2f} | "
+    lines.append("| " + " | ".join(["---"] * (len(SETUP_PARTS) + 8)) + " |")
+    lines.append(f"| {_median(runs, lambda r: r['to_first_iteration_s']):.2f} "
+                 f"| {_median(runs, lambda r: r.get('to_first_iteration_cpu_s', float('nan'))):.2f} | "
                  + " | ".join(f"{setup[p]:.2f}" for p in SETUP_PARTS)
                  + f" | {_median(runs, lambda r: r['solve_s']):.1f} | {_median(runs, lambda r: r['total_s']):.1f} "
                  f"| {_median(runs, lambda r: r['iterations']):.0f} | {it['total']:.0f} "
@@ -246,6 +254,7 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--max-iter", type=int, default=None, help="cap IPOPT's iterations (per-iteration cost only)")
     parser.add_argument("--nlpsol", action="store_true", help="also CasADi's nlpsol('ipopt') on one SX graph")
+    parser.add_argument("--clock", choices=["cpu", "wall"], default="cpu", help="the setup parts' clock")
     args = parser.parse_args(argv)
     spec = str(Path(args.spec).resolve())
     trees = [ROOT] + [Path(c).resolve() for c in args.checkout]
@@ -253,10 +262,10 @@ def main(argv=None) -> int:
     load = [os.getloadavg()[0]]
     for round_ in range(args.repeat):
         for tree in trees if round_ % 2 == 0 else trees[::-1]:
-            r = _child("run_probe", tree, spec, args.max_iter)
+            r = _child("run_probe", tree, spec, args.max_iter, args.clock)
             runs[str(tree)].append(r)
             print(f"round {round_ + 1} {tree}: {r['status']} {r['iterations']} its, total {r['total_s']:.1f} s, "
-                  f"first iteration at {r['to_first_iteration_s']:.1f} s, "
+                  f"first iteration at {r['to_first_iteration_s']:.1f} s ({r['to_first_iteration_cpu_s']:.1f} s CPU), "
                   f"{per_iteration(r)['total']:.0f} ms/it (Hessian {per_iteration(r)['Hessian']:.0f})", flush=True)
             load.append(os.getloadavg()[0])
     casadi = _child("run_casadi", ROOT, spec) if args.nlpsol else None

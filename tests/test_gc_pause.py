@@ -114,3 +114,28 @@ def test_building_a_phase_runs_no_collection(collector_on, monkeypatch):
         gc.callbacks.remove(count)
     assert during == [[]] and collections[-1] == 2
     assert oracle.n_x == problem.n_x and gc.isenabled()
+
+
+def test_objects_of_a_pause_go_to_the_oldest_generation(collector_on):
+    """After the block its objects are neither in the young generation nor counted towards its next collection,
+    and they are still collected (a cycle made inside is freed by a full collection)."""
+    import weakref
+
+    from motionspec.compile.gc_pause import paused_gc
+
+    class Node:
+        pass
+
+    gc.collect()
+    with paused_gc():
+        kept = [[i] for i in range(20_000)]
+        cycle = Node()
+        cycle.self = cycle
+        alive = weakref.ref(cycle)
+        del cycle
+    assert gc.get_count()[0] < 100 and gc.get_freeze_count() == 0
+    assert any(o is kept[7] for o in gc.get_objects(generation=2))
+    assert not any(o is kept[7] for o in gc.get_objects(generation=0))
+    assert alive() is not None
+    gc.collect()
+    assert alive() is None

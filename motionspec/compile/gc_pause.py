@@ -12,8 +12,16 @@ of ``build_oracle`` 1.7-2.1 s against 0.8-0.95 s.
 ``paused_gc`` disables the collector for the enclosed block and enables it again afterwards
 if it was enabled when the outermost block was entered (nested and concurrent blocks count
 depth under a lock, so the collector resumes when the last one ends).  Reference counting goes
-on meanwhile: only cyclic garbage waits until the collector runs again.  Nothing is collected
-on exit: the collector resumes with its usual thresholds.
+on meanwhile: only cyclic garbage waits until the collector runs again.
+
+On resuming, the objects allocated meanwhile are moved to the oldest generation
+(``gc.freeze()`` then ``gc.unfreeze()``, which the documentation defines as moving every
+tracked object to the permanent generation and back into the oldest one) instead of being left
+in the youngest: else the first allocation after the block starts a young collection that
+traverses the whole new model once more (0.3 s on the probe) and the next generation's does
+it again.  They are still collected, by the collector's next full collection.  Skipped when
+the process has frozen objects of its own (``gc.get_freeze_count()``), which unfreezing would
+release.
 """
 
 from __future__ import annotations
@@ -47,6 +55,9 @@ def paused_gc() -> Iterator[None]:
         with _lock:
             _depth -= 1
             if _depth == 0 and _resume:
+                if gc.get_freeze_count() == 0:
+                    gc.freeze()  # the young objects into the oldest generation, without a traversal
+                    gc.unfreeze()
                 gc.enable()
 
 
