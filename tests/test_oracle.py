@@ -225,3 +225,46 @@ def test_square_lifting_lifts_squares_only():
     plain = ca.Function("f", [z], [PyomoToCasadi(symbols)(expr)])
     for point in ([0.3, -1.2], [1.1, 0.4]):
         assert float(composed(point)) == pytest.approx(float(plain(point)), rel=1e-14)
+
+
+def test_translation_gives_the_instructions_of_casadis_operators(monkeypatch):
+    """``PyomoToCasadi`` builds with ``SX.binary`` / ``SX.unary`` (no SWIG overload resolution per node): the
+    functions are the ones CasADi's own operators and functions build from the same Pyomo expressions,
+    instruction for instruction."""
+    import operator
+
+    import casadi as ca
+    import pyomo.environ as pyo
+
+    from motionspec.nlp import translate as tr
+
+    m = pyo.ConcreteModel()
+    m.x = pyo.Var(range(3), initialize=0.5)
+    m.c = pyo.Var(initialize=1.5)
+    m.c.fix()
+    exprs = [
+        m.x[0] + m.x[1] + 2.0 * m.x[2] - 1.0,
+        m.x[0] * m.x[1] / (m.x[2] + 3.0) - m.x[1] / 4.0,
+        m.x[0] ** 2 + m.x[1] ** m.x[2] + 2.0 ** m.x[0] + m.x[2] ** 0.5,
+        -(m.x[0] * m.c) + m.c * m.c,
+        pyo.sin(m.x[0]) * pyo.cos(m.x[1]) + pyo.exp(m.x[2]) - pyo.log(m.x[0]) + pyo.sqrt(m.x[1]),
+        pyo.tanh(m.x[0]) + pyo.atan(m.x[1]) + pyo.log10(m.x[2]) + abs(m.x[0] - m.x[1]) + pyo.sin(m.c),
+    ]
+    x = [ca.SX.sym(f"x{i}") for i in range(3)]
+
+    def functions():
+        translate = tr.PyomoToCasadi({id(m.x[i]): x[i] for i in range(3)})
+        return [ca.Function("f", x, [translate(e)]).serialize() for e in exprs]
+
+    ours = functions()
+    point = [0.7, 1.3, 0.4]
+    for i, v in enumerate(point):
+        m.x[i].value = v
+    for expr, blob in zip(exprs, ours):  # and the values are Pyomo's
+        assert float(ca.Function.deserialize(blob)(*point)) == pytest.approx(pyo.value(expr), rel=1e-14)
+    by_operator = {ca.OP_ADD: operator.add, ca.OP_MUL: operator.mul, ca.OP_DIV: operator.truediv, ca.OP_POW: operator.pow}
+    by_function = {op: tr._UNARY[name] for name, op in tr._UNARY_OP.items()}
+    by_function[ca.OP_FABS] = ca.fabs
+    monkeypatch.setattr(tr, "_BINARY", lambda op, a, b: by_operator[op](a, b))
+    monkeypatch.setattr(tr, "_UNARY_SX", lambda op, a: by_function[op](a))
+    assert functions() == ours

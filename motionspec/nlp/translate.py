@@ -22,6 +22,26 @@ _UNARY = {
 }
 
 
+# The same functions as CasADi operation codes for ``SX.unary``: CasADi's overloaded Python functions and
+# operators (``ca.sin(x)``, ``x * y``) resolve their SWIG overloads at every call, ~20 us each on this machine,
+# against ~2.5 us for ``SX.unary`` / ``SX.binary`` with the same result (the same instructions, checked by
+# ``tests/test_oracle.py``): the translation of the 40-DOF probe's representatives was mostly that resolution.
+_UNARY_OP = {
+    "sin": ca.OP_SIN, "cos": ca.OP_COS, "tan": ca.OP_TAN, "asin": ca.OP_ASIN, "acos": ca.OP_ACOS,
+    "atan": ca.OP_ATAN, "exp": ca.OP_EXP, "log": ca.OP_LOG, "sqrt": ca.OP_SQRT, "sinh": ca.OP_SINH,
+    "cosh": ca.OP_COSH, "tanh": ca.OP_TANH, "asinh": ca.OP_ASINH, "acosh": ca.OP_ACOSH, "atanh": ca.OP_ATANH,
+    "ceil": ca.OP_CEIL, "floor": ca.OP_FLOOR,
+}
+_BINARY, _UNARY_SX = ca.SX.binary, ca.SX.unary
+
+
+def _binary(op: int, a, b, numbers):
+    """``a op b`` as the operator gives it: Python arithmetic for two numbers, else CasADi's ``SX.binary``."""
+    if type(a) is float and type(b) is float:
+        return numbers(a, b)
+    return _BINARY(op, a, b)
+
+
 class TranslationError(TypeError):
     pass
 
@@ -70,23 +90,26 @@ class PyomoToCasadi:
         if name in ("SumExpression", "LinearExpression", "NPV_SumExpression"):
             total = args[0]
             for a in args[1:]:
-                total = total + a
+                total = _binary(ca.OP_ADD, total, a, float.__add__)
             return total
         if name in ("ProductExpression", "MonomialTermExpression", "NPV_ProductExpression"):
-            return args[0] * args[1]
+            return _binary(ca.OP_MUL, args[0], args[1], float.__mul__)
         if name in ("DivisionExpression", "NPV_DivisionExpression"):
-            return args[0] / args[1]
+            return _binary(ca.OP_DIV, args[0], args[1], float.__truediv__)
         if name in ("PowExpression", "NPV_PowExpression"):
-            return args[0] ** args[1]
+            return _binary(ca.OP_POW, args[0], args[1], float.__pow__)
         if name in ("NegationExpression", "NPV_NegationExpression"):
             return -args[0]
         if name in ("UnaryFunctionExpression", "NPV_UnaryFunctionExpression"):
             fn = _UNARY.get(node.getname())
             if fn is None:
                 raise TranslationError(f"unsupported function {node.getname()!r}")
-            return fn(args[0])
+            op = _UNARY_OP.get(node.getname())
+            if op is None or type(args[0]) is float:  # log10 has no operation code; numbers stay numbers
+                return fn(args[0])
+            return _UNARY_SX(op, args[0])
         if name in ("AbsExpression", "NPV_AbsExpression"):
-            return ca.fabs(args[0])
+            return ca.fabs(args[0]) if type(args[0]) is float else _UNARY_SX(ca.OP_FABS, args[0])
         raise TranslationError(f"cannot translate Pyomo node {name}")
 
 
