@@ -452,6 +452,17 @@ class Oracle:
             # Within a member the used columns are increasing (``build._linear_map`` sorts them; padding columns
             # carry zeros), so global row >= column is local r >= c, decided once per pattern; else per entry.
             ordered = _used_columns_increasing(cls.cols, used)
+            if ordered and (used == used[:1]).all():  # one pattern: (members, pairs) arrays, no index per entry
+                k, r, c = _row_pairs(used[:1], np.zeros(k_count, dtype=int), np.asarray(hi), np.asarray(hj))
+                keep = r >= c
+                k, r, c = k[keep], r[keep], c[keep]
+                flat_a = cls.A.reshape(n_members, -1)
+                coef = flat_a[:, hi[k] * n_cols + r] * flat_a[:, hj[k] * n_cols + c]
+                flat = cls.cols[:, r].astype(np.int64) * n + cls.cols[:, c]
+                src = np.arange(n_members, dtype=np.int64)[:, None] * k_count + k
+                parts.append((flat.ravel(), src.ravel(), coef.ravel(), n_members * k_count))
+                self._hess_classes.append(index)
+                continue
             m, k, r, c = _member_pairs(used, np.asarray(hi), np.asarray(hj), lower=ordered)
             at = m * n_cols
             flat_cols = cls.cols.ravel()
