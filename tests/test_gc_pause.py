@@ -106,6 +106,9 @@ def test_building_a_phase_runs_no_collection(collector_on, monkeypatch):
         return result
 
     monkeypatch.setattr(build, "build_oracle", build_and_count)
+    from motionspec.compile import gc_pause
+
+    monkeypatch.setattr(gc_pause, "_pending", False)  # the full collection on entry after the build above: tested below
     gc.callbacks.append(count)
     try:
         oracle, _ = pipeline._oracle(problem, bounds, "ipopt", lambda *_: None)
@@ -139,3 +142,28 @@ def test_objects_of_a_pause_go_to_the_oldest_generation(collector_on):
     assert alive() is not None
     gc.collect()
     assert alive() is None
+
+
+def test_the_next_pause_collects_what_the_last_one_left(collector_on):
+    """Builds one after another (a sweep's worker) do not pile up their models' cyclic garbage: entering a block
+    after an earlier one ended runs a full collection first (the objects skipped the generation by which the
+    collector schedules its own)."""
+    import weakref
+
+    from motionspec.compile.gc_pause import paused_gc
+
+    class Model:
+        pass
+
+    refs = []
+    for _ in range(3):
+        with paused_gc():
+            alive = [r for r in refs if r() is not None]
+            assert len(alive) <= 1 and all(r is refs[-1] for r in alive) if refs else True
+            model = Model()
+            model.self = model  # garbage in a cycle once the name goes
+            model.payload = [[i] for i in range(5_000)]
+            refs.append(weakref.ref(model))
+            del model
+    with paused_gc():
+        assert all(r() is None for r in refs)

@@ -22,6 +22,14 @@ traverses the whole new model once more (0.3 s on the probe) and the next genera
 it again.  They are still collected, by the collector's next full collection.  Skipped when
 the process has frozen objects of its own (``gc.get_freeze_count()``), which unfreezing would
 release.
+
+Those objects bypass the generation the collector counts its full collections by, so the collector
+alone would rarely run one again: a process that builds phase after phase (a sweep's worker) kept
+every old model's cyclic garbage (the Pyomo model is garbage in cycles once its oracle is built,
+550 000 objects on the probe; +11 MB per build of a 12-node squat, never collected).  The first
+block entered after an earlier one has ended therefore runs a full collection first
+(``gc.collect()``), which frees the previous build's model: one traversal per build, where the
+collector without the pause ran three per build.
 """
 
 from __future__ import annotations
@@ -36,6 +44,7 @@ from typing import TypeVar
 _lock = threading.Lock()
 _depth = 0
 _resume = False  # whether the outermost block found the collector enabled
+_pending = False  # an earlier block's objects went to the oldest generation: collect before the next block
 
 F = TypeVar("F", bound=Callable)
 
@@ -43,7 +52,13 @@ F = TypeVar("F", bound=Callable)
 @contextmanager
 def paused_gc() -> Iterator[None]:
     """The enclosed block runs without the cyclic garbage collector (see module docstring)."""
-    global _depth, _resume
+    global _depth, _resume, _pending
+    with _lock:
+        collect = _depth == 0 and _pending and gc.isenabled()
+        if collect:
+            _pending = False
+    if collect:  # outside the lock: a finalizer run by the collection may enter a block itself
+        gc.collect()
     with _lock:
         if _depth == 0:
             _resume = gc.isenabled()
@@ -58,6 +73,7 @@ def paused_gc() -> Iterator[None]:
                 if gc.get_freeze_count() == 0:
                     gc.freeze()  # the young objects into the oldest generation, without a traversal
                     gc.unfreeze()
+                    _pending = True
                 gc.enable()
 
 
