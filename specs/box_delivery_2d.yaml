@@ -302,4 +302,9 @@ graph:
 solve: {strategy: auto}       # here simultaneous: q, q-dot, q-ddot and the feet's forces continuous at seams
 solver:
   name: ipopt
-  options: {max_iter: 1000}
+  # IPOPT scales down every row whose largest gradient entry at the initial guess exceeds 10 (its default: 100):
+  # the torque and balance rows' gradients are 1e2-1e4 against ~1 for the positions'.  With 100 the one NLP
+  # crawled ~400 iterations with steps cut to 1e-4..1e-2 by the fraction-to-the-boundary rule; with 10 it
+  # reaches the same optimum in 148 iterations instead of 431 (docs/performance.md, "The complete delivery").
+  # Not a default of the route: on the multi-objective lift it changes the anchors (docs/performance.md).
+  options: {max_iter: 1000, nlp_scaling_max_gradient: 10}
