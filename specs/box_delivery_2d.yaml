@@ -304,7 +304,8 @@ solver:
   name: ipopt
   # IPOPT scales down every row whose largest gradient entry at the initial guess exceeds 10 (its default: 100):
   # the torque and balance rows' gradients are 1e2-1e4 against ~1 for the positions'.  With 100 the one NLP
-  # crawled ~400 iterations with steps cut to 1e-4..1e-2 by the fraction-to-the-boundary rule; with 10 it
-  # reaches the same optimum in 148 iterations instead of 431 (docs/performance.md, "The complete delivery").
-  # Not a default of the route: on the multi-objective lift it changes the anchors (docs/performance.md).
-  options: {max_iter: 1000, nlp_scaling_max_gradient: 10}
+  # crawled ~400 iterations with steps cut to 1e-4..1e-2 by the fraction-to-the-boundary rule; with 10 and the
+  # first barrier parameter 0.01 (the route's default: 0.001) it reaches the same optimum in 87 iterations
+  # instead of 431, 178 instead of 642 for a 155 cm subject (docs/performance.md, "Fewer iterations").
+  # Not defaults of the route: on the multi-objective lift the scaling changes the anchors.
+  options: {max_iter: 1000, nlp_scaling_max_gradient: 10, mu_init: 0.01}
