@@ -315,4 +315,10 @@ graph:
 solve: {strategy: auto}       # here simultaneous: q, q-dot, q-ddot and the feet's forces continuous at seams
 solver:
   name: ipopt
-  options: {max_iter: 1000}
+  # IPOPT scales down every row whose largest gradient entry at the initial guess exceeds 10 (its default: 100):
+  # the torque and balance rows' gradients are 1e2-1e4 against ~1 for the positions'.  With 100 the one NLP
+  # crawled ~400 iterations with steps cut to 1e-4..1e-2 by the fraction-to-the-boundary rule; with 10 and the
+  # first barrier parameter 0.01 (the route's default: 0.001) it reaches the same optimum in 87 iterations
+  # instead of 431, 178 instead of 642 for a 155 cm subject (docs/performance.md, "Fewer iterations").
+  # Not defaults of the route: on the multi-objective lift the scaling changes the anchors.
+  options: {max_iter: 1000, nlp_scaling_max_gradient: 10, mu_init: 0.01}
