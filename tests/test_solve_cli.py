@@ -111,3 +111,29 @@ def test_bad_solver_option_is_a_clear_error(run_cli, tmp_path):
                      "--set", "solver.options.not_an_option=3")
     assert result.returncode == 1
     assert "solver.options.not_an_option" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_an_integer_for_a_real_option_is_taken_quietly(run_cli, tmp_path):
+    """YAML's 10 for a real IPOPT option: set as 10.0, without IPOPT's type complaint on the console."""
+    result = run_cli("solve", str(SPECS / "lift_2d.yaml"), "-o", str(tmp_path / "o"), "--no-cache", *FAST,
+                     "--set", "solver.options.nlp_scaling_max_gradient=10")
+    assert result.returncode in (0, 3), result.stderr
+    assert "Tried to set Option" not in result.stdout + result.stderr
+
+
+def test_ipopt_words_on_a_rejected_option_reach_the_error():
+    """An option of the wrong kind altogether: the error names it and carries IPOPT's reason."""
+    import cyipopt
+
+    from motionspec.nlp.solvers import SolverOptionError, _set_option
+
+    class Tiny:
+        def objective(self, x):
+            return float(x @ x)
+
+        def gradient(self, x):
+            return 2 * x
+
+    problem = cyipopt.Problem(n=2, m=0, problem_obj=Tiny(), lb=[-1, -1], ub=[1, 1])
+    with pytest.raises(SolverOptionError, match=r"solver.options.max_iter = 'many'.*IPOPT: .*max_iter"):
+        _set_option(problem, "max_iter", "many")

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -199,21 +200,58 @@ class SolverOptionError(MotionspecError, ValueError):
 
 
 def _set_option(problem, key: str, value) -> None:
-    """IPOPT distinguishes integer and real options; YAML's 100 may be meant as 100.0."""
-    try:
-        problem.add_option(key, value)
-        return
-    except TypeError:
-        if isinstance(value, int) and not isinstance(value, bool):
+    """IPOPT distinguishes integer and real options; YAML's 100 may be meant as 100.0.
+
+    IPOPT prints a complaint to the process's standard output when an option has the other type
+    ("Tried to set Option: ... of type Number, not of type Integer"), also when the retry as a real
+    number then succeeds; its words are kept out of the console and go into the error when neither
+    type is accepted.
+    """
+    attempts = [value, float(value)] if isinstance(value, int) and not isinstance(value, bool) else [value]
+    said = ""
+    for attempt in attempts:
+        with _ipopt_output() as output:
             try:
-                problem.add_option(key, float(value))
+                problem.add_option(key, attempt)
                 return
             except TypeError:
                 pass
+        said = said or output.text
+    detail = f" (IPOPT: {' '.join(said.split())[:300]})" if said.strip() else ""
     raise SolverOptionError(
-        f"IPOPT rejected option solver.options.{key} = {value!r}: unknown name or wrong type; "
+        f"IPOPT rejected option solver.options.{key} = {value!r}: unknown name or wrong type{detail}; "
         "see https://coin-or.github.io/Ipopt/OPTIONS.html for the names and types"
     )
+
+
+class _Captured:
+    text = ""
+
+
+@contextmanager
+def _ipopt_output():
+    """What IPOPT writes to file descriptor 1 inside the block (its journalist writes there, not through
+    Python's ``sys.stdout``), captured instead of printed."""
+    import os
+    import sys
+    import tempfile
+
+    captured = _Captured()
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no descriptor 1 (a detached process): nothing to keep clean
+        yield captured
+        return
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 1)
+        try:
+            yield captured
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+            sink.seek(0)
+            captured.text = sink.read().decode("utf-8", "replace")
 
 
 def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progress | None = None) -> SolverResult:
