@@ -172,3 +172,26 @@ def test_the_console_names_the_lumbar_limit_its_verdict_is_about():
               "time_above_maximum_permissible_limit_s": 0.0}
     (line,) = [x for x in ergonomics_lines({"lumbar": action}) if "lumbar load" in x]
     assert "above the action limit (3400 N) for 0.97 s; shear 715 N" in line
+
+
+def test_the_one_nlp_reports_the_tasks_objective_and_worst_rows():
+    """A task solved as one NLP: the console shows its total objective and the worst rows of every phase and
+    seam (its first phase's alone hid a 0.18 m/s no_slip row of another phase behind 1e-8 residues)."""
+    import numpy as np
+
+    from motionspec.compile.rows import RowTable
+    from motionspec.graph.simultaneous import _worst_rows
+
+    def table(term, values):
+        n = len(values)
+        return RowTable([term] * n, [f"{term}@{k}" for k in range(n)], np.zeros(n), np.zeros(n), np.array(values))
+
+    rows = {"lift": table("rest", [1e-8, 0.0]), "carry": table("no_slip", [0.0, 0.18, -0.02])}
+    worst = _worst_rows(rows, table("edge_0", [0.05]), count=3)
+    assert [(w["term"], w["row"]) for w in worst] == [("carry: no_slip", "no_slip@1"), ("edge_0", "edge_0@0"),
+                                                      ("carry: no_slip", "no_slip@2")]
+    progress = ConsoleProgress(out=console())
+    progress("delivery", "done", {"outcome": outcome("lift", Status.ITERATION_LIMIT), "objective": 21.65,
+                                  "worst": worst})
+    text = printed(progress)
+    assert "objective 21.65;" in text and "carry: no_slip no_slip@1: 0.18" in text and "hip_r@start" not in text

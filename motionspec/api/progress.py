@@ -166,6 +166,8 @@ class ConsoleProgress:
             self.out.print(line, highlight=False)
 
     def _on_done(self, phase, data):
+        """A solved phase, or the one NLP of a task (``data``'s ``objective`` and ``worst`` rows then are the
+        whole task's; its ``outcome`` is the first phase's, for the timings and the status)."""
         o = data["outcome"]
         r = o.result
         if self.quiet and r.status.converged:
@@ -174,7 +176,7 @@ class ConsoleProgress:
         t = o.timings
         self.out.print(
             f"[bold]{phase}[/bold]: [{style}]{r.status.value}[/{style}] after {r.iterations} iterations, "
-            f"objective {r.objective:.6g}; build {t.get('build_s', 0):.2f} s, derivatives "
+            f"objective {data.get('objective', r.objective):.6g}; build {t.get('build_s', 0):.2f} s, derivatives "
             f"{t.get('derivative_setup_s', 0):.2f} s ({o.cache if o.cache != 'off' else 'no cache'}), "
             f"solve {t.get('solve_s', 0):.2f} s"
         )
@@ -186,7 +188,7 @@ class ConsoleProgress:
             self.out.print(f"    design parameters: {', '.join(free)}", highlight=False)
         if not r.status.converged:
             self.out.print(f"    solver: {r.message}", style="red", markup=False)
-            for w in o.rows.worst(5):
+            for w in data.get("worst", o.rows.worst(5)):
                 self.out.print(f"    violated: {w['term']} {w['row']}: {w['value']:.4g} outside "
                                f"[{w['lower']}, {w['upper']}] by {w['violation']:.3g}", style="red", markup=False)
 

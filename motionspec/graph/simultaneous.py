@@ -220,6 +220,14 @@ def _verify(oracle, task, graph: PhaseGraph, problems: dict, xs: dict, where: st
     return tables, costs, links
 
 
+def _worst_rows(rows: dict, links, count: int = 5) -> list[dict]:
+    """The ``count`` rows of the one NLP farthest outside their bounds, every phase's and the seams', each
+    ``term`` prefixed with its phase (what the console shows for the task, not for its first phase)."""
+    candidates = [{**w, "term": f"{name}: {w['term']}"} for name, table in rows.items() for w in table.worst(count)]
+    candidates += links.worst(count)
+    return sorted(candidates, key=lambda w: -w["violation"])[:count]
+
+
 def task_key(task, graph: PhaseGraph, own: dict[str, list]) -> str:
     """The derivative-cache key of the one NLP: every phase's own key (``nlp.cache.oracle_key``, with the
     conditions that stay inside it) and the graph section, whose edges and timeline make the seam rows."""
@@ -319,7 +327,8 @@ def solve_simultaneous(task, graph: PhaseGraph, progress=None, cache=None) -> di
         judge_written_solution(phase_result, rows[name], dict(task.solver.options))
         outcomes[name] = PhaseOutcome(problems[name], phase_result, rows[name], costs[name], dict(timings), cache_state,
                                       len(oracle.classes), {"shared_nlp": True})
-    say(task.name, "done", {"outcome": next(iter(outcomes.values()))})
+    say(task.name, "done", {"outcome": next(iter(outcomes.values())), "objective": float(result.objective),
+                            "worst": _worst_rows(rows, links)})
     if interrupted is not None:
         interrupted.outcomes.extend(outcomes.values())
         raise interrupted
