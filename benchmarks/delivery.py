@@ -9,7 +9,7 @@ Runs, each in a fresh process (imports timed apart):
 * with --slsqp: the sequential strategy with scipy-slsqp, for the per-subtask ratio;
 * with --casadi: the "hand-written CasADi" baseline of issue 11 -- the one NLP (our Pyomo model of every phase and
   seam, translated whole into one CasADi SX graph, as a user writing it in CasADi would have it) solved by CasADi's
-  own ``nlpsol('ipopt')`` with its exact Hessian and our IPOPT options, cold (nothing to cache); its end to end
+  own ``nlpsol('ipopt')`` with its exact Hessian and our IPOPT options with the spec's, cold (nothing to cache); its end to end
   counts the initial guess, the graph, nlpsol's setup and the solve, not the Pyomo build (reported apart), as
   ``benchmarks/lift_routes.py`` does for the lift.
 
@@ -94,7 +94,7 @@ def run_casadi(overrides: list[str]) -> dict:
     graph_s = time.perf_counter() - t
     t = time.perf_counter()
     solver = ca.nlpsol("delivery", "ipopt", {"x": x, "f": f, "g": g},
-                       {"ipopt": dict(IPOPT_DEFAULTS), "print_time": False})
+                       {"ipopt": {**IPOPT_DEFAULTS, **task.solver.options}, "print_time": False})
     setup_s = time.perf_counter() - t
     t = time.perf_counter()
     order = graph.order

@@ -31,7 +31,15 @@ def _subjects():
 
     yield pytest.param((), id="paper-subject")
     for case in SUBJECTS:
-        yield pytest.param(tuple(subject_overrides(*case)), id=subject_id(case), marks=pytest.mark.study)
+        marks = [pytest.mark.study]
+        if case[1] >= 1.9:  # strict: a 190 cm subject that solves again makes this fail, so the docs get updated
+            marks.append(pytest.mark.xfail(strict=True, reason=TALL))
+        yield pytest.param(tuple(subject_overrides(*case)), id=subject_id(case), marks=marks)
+
+
+# docs/subjects.md, "The delivery's feet and torques": measured 2026-12-20
+TALL = ("190 cm: the transitions' ankle and hip need more than the 90-95 % of their strength the spec allows "
+        "between the nodes (iteration limit or local infeasibility, the torque rows between the nodes violated)")
 
 
 @pytest.fixture(scope="module", params=list(_subjects()))

@@ -556,7 +556,8 @@ def no_slip_rows(ctx, model: ContactModel):
             yield Row(f"no_slip.{body}.{name}.v{'xyz'[axis]}@{k}", ctx.point(k, name).v[axis], -speed, speed, s=s)
         if k + 1 < n:
             mid = 0.5 * (s + float(ctx.s[k + 1]))
-            both = [model.bodies[b] for b in model.active(s) if b in model.active(float(ctx.s[k + 1]))]
+            touching = set(model.active(mid))  # not in a flight shorter than a node interval between two windows
+            both = [model.bodies[b] for b in model.active(s) if b in model.active(float(ctx.s[k + 1])) and b in touching]
             for body, name, axis in rest_components(model, both):
                 v = ctx.point_state_at(mid, name).v[axis]
                 yield Row(f"no_slip.{body}.{name}.v{'xyz'[axis]}@{k}+", v, -speed, speed, s=mid)

@@ -59,22 +59,31 @@ def paused_gc() -> Iterator[None]:
             _pending = False
     if collect:  # outside the lock: a finalizer run by the collection may enter a block itself
         gc.collect()
-    with _lock:
-        if _depth == 0:
-            _resume = gc.isenabled()
-            gc.disable()
-        _depth += 1
+    entered = False  # set with the count: an interrupt before it leaves nothing to undo, after it is undone
     try:
+        with _lock:
+            if _depth == 0:
+                _resume = gc.isenabled()
+                gc.disable()
+            _depth += 1
+            entered = True
         yield
     finally:
-        with _lock:
-            _depth -= 1
-            if _depth == 0 and _resume:
-                if gc.get_freeze_count() == 0:
-                    gc.freeze()  # the young objects into the oldest generation, without a traversal
-                    gc.unfreeze()
-                    _pending = True
-                gc.enable()
+        if entered:
+            _leave()
+
+
+def _leave() -> None:
+    """The end of a block: the collector resumes when the outermost one ends (see ``paused_gc``)."""
+    global _depth, _pending
+    with _lock:
+        _depth -= 1
+        if _depth == 0 and _resume:
+            if gc.get_freeze_count() == 0:
+                gc.freeze()  # the young objects into the oldest generation, without a traversal
+                gc.unfreeze()
+                _pending = True
+            gc.enable()
 
 
 def without_gc(function: F) -> F:

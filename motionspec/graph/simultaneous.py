@@ -244,6 +244,7 @@ def task_key(task, graph: PhaseGraph, own: dict[str, list]) -> str:
 def _prepared(task, graph: PhaseGraph, cache, say):
     """(problems, oracle, timings, cache state, the model's row labels or None on a hit): from the derivative
     cache on a hit, else built (and stored)."""
+    from motionspec.compile.gc_pause import paused_gc
     from motionspec.nlp.build import build_oracle
 
     derivatives = solver_capabilities(task.solver.name).derivatives
@@ -257,11 +258,12 @@ def _prepared(task, graph: PhaseGraph, cache, say):
         say(task.name, "cache", {"hit": True, "source": "hit"})
         timings = {"build_s": time.perf_counter() - t, "derivative_setup_s": entry.load_s}
         return problems, entry.oracle, timings, "hit", None
-    compiled, problems = compile_task(task, graph, build_problems(task, graph, own))
-    build_s = time.perf_counter() - t
-    say(task.name, "derivatives", {})
-    t = time.perf_counter()
-    oracle = build_oracle(compiled, derivatives=derivatives)
+    with paused_gc():  # one pause for every phase's model and the oracle: no full collection between them
+        compiled, problems = compile_task(task, graph, build_problems(task, graph, own))
+        build_s = time.perf_counter() - t
+        say(task.name, "derivatives", {})
+        t = time.perf_counter()
+        oracle = build_oracle(compiled, derivatives=derivatives)
     timings = {"build_s": build_s, "derivative_setup_s": time.perf_counter() - t}
     state = "off"
     if key is not None:

@@ -231,27 +231,45 @@ class _Captured:
 @contextmanager
 def _ipopt_output():
     """What IPOPT writes to file descriptor 1 inside the block (its journalist writes there, not through
-    Python's ``sys.stdout``), captured instead of printed."""
+    Python's ``sys.stdout``), captured instead of printed.
+
+    The descriptor belongs to the process: what another thread prints meanwhile (the block lasts one
+    ``add_option``) lands in the capture too.
+    """
     import os
     import sys
     import tempfile
 
     captured = _Captured()
-    sys.stdout.flush()
-    try:
-        saved = os.dup(1)
-    except OSError:  # no descriptor 1 (a detached process): nothing to keep clean
-        yield captured
-        return
+    if sys.stdout is not None:
+        sys.stdout.flush()
     with tempfile.TemporaryFile() as sink:
+        try:
+            saved = os.dup(1)
+        except OSError:  # no descriptor 1 (a detached process): nothing to keep clean
+            yield captured
+            return
+        _flush_c_stdout()
         os.dup2(sink.fileno(), 1)
         try:
             yield captured
         finally:
+            _flush_c_stdout()
             os.dup2(saved, 1)
             os.close(saved)
             sink.seek(0)
             captured.text = sink.read().decode("utf-8", "replace")
+
+
+def _flush_c_stdout() -> None:
+    """C's buffered stdout written out (an IPOPT build that prints through it keeps its text on its side of
+    the redirect)."""
+    import ctypes
+
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to ask (not a POSIX process)
+        pass
 
 
 def solve_slsqp(nlp: NLP, options: dict[str, Any] | None = None, progress: Progress | None = None) -> SolverResult:

@@ -453,8 +453,9 @@ class GroundContactSpec(Strict):
                               "coincide where both hold a point.")
     no_slip: Velocity | None = Field(None, gt=0, le=1, description="Loaded contact does not slide: wherever a "
                                      "body is in contact (its nodes in contact, and the midpoints between two of "
-                                     "them) its support points move at most this "
-                                     "fast (m/s), horizontally and vertically; 1 cm/s is a fifth of the plausibility "
+                                     "them) each independent velocity component of its support points (the vertical "
+                                     "one of each point, the horizontal one of one point per foot) stays within "
+                                     "plus or minus this speed (m/s); 1 cm/s is a fifth of the plausibility "
                                      "report's slide threshold. Default: not held (the support points stay only on the "
                                      "floor and foot_contact's targets at theirs, node by node). Sagittal models only.")
 
