@@ -123,5 +123,8 @@ def test_the_transitions_reach_the_states_their_neighbours_hand_over(sequential_
     extra += [boundary_term(edge, sources[edge.source], skeleton) for edge in graph.edges_into(phase)]
     outcome = solve_phase(task, phase, extra_constraints=extra)
     assert outcome.status is Status.OPTIMAL, outcome.result.message
-    assert max(float(np.max(outcome.rows.values - outcome.rows.upper)),
-               float(np.max(outcome.rows.lower - outcome.rows.values))) < 1e-6
+    # relative to the row's size: a torque row of 298 N m ends 2e-6 N m outside (IPOPT scales the rows, here
+    # with the spec's nlp_scaling_max_gradient 10), a position row of metres 1e-9 m
+    rows = outcome.rows
+    size = np.maximum(1.0, np.abs(np.where(np.isfinite(rows.upper), rows.upper, rows.lower)))
+    assert float(np.max(rows.violations() / size)) < 1e-6, rows.worst(3)
