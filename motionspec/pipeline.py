@@ -6,6 +6,7 @@ are the numbers a user tuning nodes or control points needs.
 
 from __future__ import annotations
 
+import threading
 import time
 from collections import OrderedDict
 from collections.abc import Callable
@@ -147,10 +148,42 @@ def perturbed_guess(seed: int, scale: float):
     return guess
 
 
-# The oracles of the last few phases solved in this process, by structure key: the anchors of a weighted
+class _PerThread:
+    """An ``OrderedDict`` of its own for each thread (the operations ``_RECENT`` needs).
+
+    An oracle holds the weights and subject parameters in force and the values of its last point: two
+    threads solving at once with one oracle (a Dask worker with ``--nthreads`` above 1) would each solve
+    with the other's weights, silently.  Each thread reuses only the oracles it built or loaded itself.
+    """
+
+    def __init__(self):
+        self._local = threading.local()
+
+    def _mine(self) -> OrderedDict:
+        if not hasattr(self._local, "entries"):
+            self._local.entries = OrderedDict()
+        return self._local.entries
+
+    def __contains__(self, key) -> bool:
+        return key in self._mine()
+
+    def __getitem__(self, key):
+        return self._mine()[key]
+
+    def __setitem__(self, key, value) -> None:
+        self._mine()[key] = value
+
+    def __len__(self) -> int:
+        return len(self._mine())
+
+    def __getattr__(self, name: str):  # get, move_to_end, popitem, clear
+        return getattr(self._mine(), name)
+
+
+# The oracles of the last few phases solved in this thread, by structure key: the anchors of a weighted
 # sum, the weighted solve and the cases of a sweep worker differ only in weights, which the oracle takes
 # as inputs, so they share one build.  Small: a delivery phase's oracle holds tens of MB of SX.
-_RECENT: "OrderedDict[tuple[str, bool], tuple]" = OrderedDict()
+_RECENT = _PerThread()
 RECENT_ORACLES = 2
 
 

@@ -149,3 +149,29 @@ def test_simultaneous_route_checks_its_oracle(monkeypatch):
                      [f"phases.{p}.nodes=5" for p in ("lift", "transition_1", "carry", "transition_2", "unload")])
     with pytest.raises(OracleMismatch, match="edge_"):
         solve_simultaneous(task, PhaseGraph.from_task(task))
+
+
+def test_threads_do_not_share_recent_oracles():
+    """An oracle carries the weights, the subject parameters and the last point's values: a thread reuses
+    only the oracles it remembered itself (two Dask threads would otherwise solve with each other's weights)."""
+    import threading
+
+    from motionspec import pipeline
+
+    recent = type(pipeline._RECENT)()
+    recent["lift"] = "main thread's oracle"
+    seen = {}
+
+    def other():
+        seen["before"] = "lift" in recent
+        recent["lift"] = "other thread's oracle"
+        seen["after"] = recent["lift"]
+
+    thread = threading.Thread(target=other)
+    thread.start()
+    thread.join()
+    assert seen == {"before": False, "after": "other thread's oracle"}
+    assert recent["lift"] == "main thread's oracle" and len(recent) == 1
+    recent.move_to_end("lift")
+    recent.clear()
+    assert "lift" not in recent and recent.get("lift") is None
