@@ -177,6 +177,8 @@ class _PerThread:
         return len(self._mine())
 
     def __getattr__(self, name: str):  # get, move_to_end, popitem, clear
+        if name.startswith("_"):  # not ours (e.g. ``_local`` on a copy made without __init__): no recursion
+            raise AttributeError(name)
         return getattr(self._mine(), name)
 
 
