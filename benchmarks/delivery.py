@@ -64,15 +64,14 @@ def run_casadi(overrides: list[str]) -> dict:
     import time
 
     t = time.perf_counter()
-    import casadi as ca
+    import casadi  # noqa: F401
     import cyipopt  # noqa: F401
     import numpy as np
     import pyomo.environ  # noqa: F401
+    from lift_routes import one_graph_nlpsol  # the lift's baseline, on the benchmarks' path in the child
 
     from motionspec.graph import simultaneous
     from motionspec.graph.model import PhaseGraph
-    from motionspec.nlp.solvers import IPOPT_DEFAULTS
-    from motionspec.nlp.translate import PyomoToCasadi
     from motionspec.spec.loader import load_spec
 
     task = load_spec(SPEC, ["solve.strategy=simultaneous", *overrides])
@@ -86,16 +85,7 @@ def run_casadi(overrides: list[str]) -> dict:
     t = time.perf_counter()
     compiled, _ = simultaneous.compile_task(task, graph, problems)
     pyomo_s = time.perf_counter() - t
-    t = time.perf_counter()
-    x = ca.SX.sym("x", len(compiled.variables))
-    translate = PyomoToCasadi({id(v): x[i] for i, v in enumerate(compiled.variables)})
-    f = translate(compiled.objective_expr)
-    g = ca.vertcat(*[translate(c.body) for c in compiled.constraints])
-    graph_s = time.perf_counter() - t
-    t = time.perf_counter()
-    solver = ca.nlpsol("delivery", "ipopt", {"x": x, "f": f, "g": g},
-                       {"ipopt": {**IPOPT_DEFAULTS, **task.solver.options}, "print_time": False})
-    setup_s = time.perf_counter() - t
+    solver, graph_s, setup_s = one_graph_nlpsol(compiled, "delivery", task.solver.options)
     t = time.perf_counter()
     order = graph.order
     solution = solver(x0=np.concatenate([x0s[n] for n in order]),
@@ -111,7 +101,7 @@ def run_casadi(overrides: list[str]) -> dict:
             "initial_guess_s": guess_s, "pyomo_build_s": pyomo_s, "graph_s": graph_s, "nlpsol_setup_s": setup_s,
             "solve_s": solve_s, "total_s": guess_s + graph_s + setup_s + solve_s,
             "process_cpu_s": usage.ru_utime + usage.ru_stime, "peak_rss_mb": usage.ru_maxrss / 1024.0,
-            "n_x": int(x.numel()), "n_g": int(g.numel())}
+            "n_x": len(compiled.variables), "n_g": len(compiled.constraints)}
 
 
 def _child(overrides: list[str], cache_dir: str | None, function: str = "run") -> dict:

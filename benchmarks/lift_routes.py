@@ -8,7 +8,7 @@ memory is per route) at 20, 40 and 80 nodes:
 * slsqp        — same compiled NLP, values only, scipy SLSQP with finite differences
 * casadi       — the "hand-written CasADi" baseline: the same NLP as one CasADi SX graph (our Pyomo model
                  translated whole, as a user writing it in CasADi would have it) solved by CasADi's own
-                 ``nlpsol('ipopt')`` with its exact Hessian and our IPOPT options; its e2e counts the initial
+                 ``nlpsol('ipopt')`` with its exact Hessian and our IPOPT options with the spec's; its e2e counts the initial
                  guess, the graph, nlpsol's setup and the solve, not the Pyomo build (reported apart)
 
 "e2e" is everything ``solve_phase`` does for the phase (initial guess, build,
@@ -83,14 +83,11 @@ def run_nlpsol(task, phase: str = "lift") -> dict:
     ``benchmarks/spatial40.py`` runs it on the 40-DOF probe)."""
     import time
 
-    import casadi as ca
     import numpy as np
 
     from motionspec.compile.problem import build_problem
     from motionspec.compile.pyomo_model import compile_phase
     from motionspec.compile.rows import evaluate_rows
-    from motionspec.nlp.solvers import IPOPT_DEFAULTS
-    from motionspec.nlp.translate import PyomoToCasadi
 
     t = time.perf_counter()
     problem = build_problem(task, phase)
@@ -99,15 +96,7 @@ def run_nlpsol(task, phase: str = "lift") -> dict:
     t = time.perf_counter()
     compiled = compile_phase(problem)
     pyomo_s = time.perf_counter() - t
-    t = time.perf_counter()
-    x = ca.SX.sym("x", len(compiled.variables))
-    translate = PyomoToCasadi({id(v): x[i] for i, v in enumerate(compiled.variables)})
-    f = translate(compiled.objective_expr)
-    g = ca.vertcat(*[translate(c.body) for c in compiled.constraints])
-    graph_s = time.perf_counter() - t
-    t = time.perf_counter()
-    solver = ca.nlpsol(phase, "ipopt", {"x": x, "f": f, "g": g}, {"ipopt": dict(IPOPT_DEFAULTS), "print_time": False})
-    setup_s = time.perf_counter() - t
+    solver, graph_s, setup_s = one_graph_nlpsol(compiled, phase, task.solver.options)
     t = time.perf_counter()
     solution = solver(x0=problem.x0, lbx=problem.x_lower, ubx=problem.x_upper, lbg=bounds.lower, ubg=bounds.upper)
     solve_s = time.perf_counter() - t
@@ -117,6 +106,29 @@ def run_nlpsol(task, phase: str = "lift") -> dict:
             "build_s": graph_s, "pyomo_build_s": pyomo_s, "derivative_setup_s": setup_s, "solve_s": solve_s,
             "end_to_end_s": guess_s + graph_s + setup_s + solve_s, "cache": "n/a",
             "n_variables": int(np.size(problem.x0)), "n_constraints": len(bounds.labels)}
+
+
+def one_graph_nlpsol(compiled, name: str, options: dict) -> tuple:
+    """(solver, graph seconds, nlpsol setup seconds): a compiled model (one phase's or a task's one NLP)
+    translated whole into one CasADi SX graph, as a user writing it in CasADi would have it, and CasADi's
+    ``nlpsol('ipopt')`` on it with its exact Hessian and our IPOPT options with the spec's."""
+    import time
+
+    import casadi as ca
+
+    from motionspec.nlp.solvers import IPOPT_DEFAULTS
+    from motionspec.nlp.translate import PyomoToCasadi
+
+    t = time.perf_counter()
+    x = ca.SX.sym("x", len(compiled.variables))
+    translate = PyomoToCasadi({id(v): x[i] for i, v in enumerate(compiled.variables)})
+    f = translate(compiled.objective_expr)
+    g = ca.vertcat(*[translate(c.body) for c in compiled.constraints])
+    graph_s = time.perf_counter() - t
+    t = time.perf_counter()
+    solver = ca.nlpsol(name, "ipopt", {"x": x, "f": f, "g": g},
+                       {"ipopt": {**IPOPT_DEFAULTS, **options}, "print_time": False})
+    return solver, graph_s, time.perf_counter() - t
 
 
 def _process_cpu(resource) -> float:
