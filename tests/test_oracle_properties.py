@@ -150,6 +150,26 @@ def test_rows_relative_to_a_middle_node_keep_their_sign(base_problem):
     np.testing.assert_allclose(oracle.constraints(x), evaluate_rows(problem, x).values, rtol=1e-12, atol=1e-12)
 
 
+def test_rows_that_differ_only_in_a_constant_do_not_share_a_class(base_problem):
+    """Fingerprints are exact: ``hash(-1.0) == hash(-2.0)`` in Python, and a hashed fingerprint put the rows
+    ``-1 * q(k)`` and ``-2 * q(k)`` into one structure class, evaluated with one constant."""
+    from motionspec.compile.problem import Term
+    from motionspec.compile.rows import evaluate_rows
+    from motionspec.registry.plugin import ConstraintTerm, Row
+
+    class Scaled(ConstraintTerm):
+        """The lumbar angle scaled by -1 at odd nodes and by -2 at even ones (0.0 and -0.0 added alike)."""
+
+        def rows(self, ctx):
+            for k in range(ctx.n_nodes):
+                yield Row(f"s{k}", ctx.q(k, "lumbar") * (-1.0 if k % 2 else -2.0), -5.0, 5.0)
+
+    problem, _, oracle = _compile(base_problem, [], [Term("scaled", "scaled", "constraint", Scaled())])
+    x = _point(problem, np.random.default_rng(1))
+    np.testing.assert_allclose(oracle.constraints(x), evaluate_rows(problem, x).values, rtol=1e-12, atol=1e-12)
+    assert len([c for c in oracle.classes if c.n_rows]) >= 2
+
+
 leaves = st.builds(Leaf, st.booleans(), st.integers(0, N_NODES - 1), st.sampled_from(DOFS), st.integers(0, 2))
 pieces = st.builds(Piece, st.floats(-2.0, 2.0, allow_nan=False).filter(lambda c: abs(c) > 1e-3),
                    st.sampled_from(FUNCTIONS), st.lists(leaves, min_size=1, max_size=3).map(tuple))

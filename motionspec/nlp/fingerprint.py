@@ -26,17 +26,26 @@ expression, which a bottom-up memo cannot know, so the walk has two passes:
 ``q(k) - q(mid)`` for k before and after ``mid`` then hash differently
 (the leaf of ``mid`` has rank 1 in one and rank 0 in the other), which is the
 orientation bug the property tests in ``tests/test_oracle_properties.py`` pin down.
+
+Exact, not probable.  A fingerprint is an *interned* id, not a hash: every
+distinct ``(tag, children's ids...)`` tuple gets the next integer of one table
+per walk, and a dictionary compares keys by equality, so two fingerprints are
+equal only if the structures are.  Python's ``hash`` would not do: ``hash(-1.0)
+== hash(-2.0)``, so rows ``-1 * q(k)`` and ``-2 * q(k)`` shared a class and the
+second was evaluated with the first's constant (``tests/test_oracle_properties.py``).
+Ids are per walk and per process; nothing stores them.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from pyomo.core.expr.numvalue import native_numeric_types
 
 _EMPTY: frozenset = frozenset()
 
-Fingerprint = tuple[int, frozenset, frozenset]  # (hash, sites touched, design-variable indices touched)
+Fingerprint = tuple[int, frozenset, frozenset]  # (interned id, sites touched, design-variable indices touched)
 
 
 class Fingerprinter:
@@ -48,6 +57,26 @@ class Fingerprinter:
         self._site_order = site_order or (lambda site: site)  # the sort key groups use for their sites
         self._memo: dict[int, Fingerprint] = {}
         self._alive: list[Any] = []  # keep visited nodes alive: the memo is keyed by id()
+        self._ids: dict[tuple, int] = {}  # structure -> interned id (see module docstring)
+        self._constants: dict[float, int] = {}  # nonzero constant -> its id, a shortcut of _constant
+
+    def _intern(self, key: tuple) -> int:
+        """The id of ``key``'s structure: equal ids if and only if equal keys."""
+        ids = self._ids
+        found = ids.get(key)
+        if found is None:
+            found = ids[key] = len(ids)
+        return found
+
+    def _constant(self, number) -> int:
+        """The id of a constant, exact to the bit (``0.0 == -0.0`` as keys, so the sign of zero is kept)."""
+        if number:  # not zero (NaN is true, and never equal to itself: a NaN gets a new id)
+            found = self._constants.get(number)
+            if found is None:
+                found = self._constants[number] = self._intern(("c", float(number)))
+            return found
+        number = float(number)
+        return self._intern(("c", number, math.copysign(1.0, number)))
 
     def __call__(self, expr: Any) -> Fingerprint:
         """(orientation-safe hash, sites touched, design-variable indices touched)."""
@@ -62,7 +91,7 @@ class Fingerprinter:
         """The local fingerprint of ``node``, memoized.  The hot path of the oracle's setup (350 000 nodes on the
         40-DOF probe): one function per node, the common cases (memo hit, leaf, two-argument node) first."""
         if type(node) in native_numeric_types:
-            return (hash(("c", float(node))), _EMPTY, _EMPTY)
+            return (self._constant(node), _EMPTY, _EMPTY)
         key = id(node)
         memo = self._memo
         hit = memo.get(key)
@@ -70,7 +99,7 @@ class Fingerprinter:
             return hit
         leaf = self._leaves.get(key)
         if leaf is not None:
-            result = (hash(("L", leaf[1])), frozenset((leaf[0],)), _EMPTY)
+            result = (self._intern(("L", leaf[1])), frozenset((leaf[0],)), _EMPTY)
         else:
             kind = _KINDS.get(type(node)) or _classify(node)
             if kind is _NAMED:
@@ -80,23 +109,27 @@ class Fingerprinter:
             elif kind is _OTHER or not node.is_potentially_variable():
                 from pyomo.core import value
 
-                result = (hash(("c", float(value(node)))), _EMPTY, _EMPTY)
+                result = (self._constant(value(node)), _EMPTY, _EMPTY)
             else:
                 tag = node.getname() if kind is _UNARY else kind
-                visit = self._visit
+                visit, ids = self._visit, self._ids
                 args = node.args
                 if len(args) == 2:  # most nodes: products, divisions, powers, two-term sums
                     a, b = visit(args[0]), visit(args[1])
                     sa, sb, va, vb = a[1], b[1], a[2], b[2]
-                    result = (hash((tag, a[0], b[0])),
+                    structure = (tag, a[0], b[0])  # self._intern, inlined: the hot path
+                    found = ids.get(structure)
+                    if found is None:
+                        found = ids[structure] = len(ids)
+                    result = (found,
                               sa if not sb or sa is sb else (sb if not sa else _union2(sa, sb)),
                               va if not vb else (vb if not va else _union2(va, vb)))
                 elif len(args) == 1:  # negations, unary functions
                     a = visit(args[0])
-                    result = (hash((tag, a[0])), a[1], a[2])
+                    result = (self._intern((tag, a[0])), a[1], a[2])
                 else:
                     parts = [visit(arg) for arg in args]
-                    result = (hash((tag, *[p[0] for p in parts])), _union([p[1] for p in parts]),
+                    result = (self._intern((tag, *[p[0] for p in parts])), _union([p[1] for p in parts]),
                               _union([p[2] for p in parts]))
         memo[key] = result
         self._alive.append(node)
@@ -105,15 +138,15 @@ class Fingerprinter:
     def _variable(self, node: Any) -> Fingerprint:
         param = self._params.get(id(node))
         if param is not None:  # every subject hashes alike: the value is an input of the oracle
-            return (hash(("P", param)), _EMPTY, _EMPTY)
+            return (self._intern(("P", param)), _EMPTY, _EMPTY)
         if node.fixed:
-            return (hash(("c", float(node.value))), _EMPTY, _EMPTY)
+            return (self._constant(node.value), _EMPTY, _EMPTY)
         index = self._vars[id(node)]
-        return (hash(("X", index)), _EMPTY, frozenset((index,)))
+        return (self._intern(("X", index)), _EMPTY, frozenset((index,)))
 
     # ----------------------------------------------------------- ranked pass
     def _ranked(self, node: Any, rank: dict, memo: dict[int, int]) -> int:
-        """Hash of ``node`` with every site replaced by its rank (see module docstring)."""
+        """Id of ``node`` with every site replaced by its rank (see module docstring)."""
         if type(node) in native_numeric_types:
             return self._visit(node)[0]
         local, sites, _ = self._visit(node)
@@ -121,7 +154,7 @@ class Fingerprinter:
             return local
         if len(sites) == 1:
             (site,) = sites
-            return hash(("R", rank[site], local))
+            return self._intern(("R", rank[site], local))
         key = id(node)
         hit = memo.get(key)
         if hit is not None:
@@ -129,7 +162,7 @@ class Fingerprinter:
         if node.is_named_expression_type():
             digest = self._ranked(node.expr, rank, memo)
         else:
-            digest = hash((_tag(node), *(self._ranked(a, rank, memo) for a in node.args)))
+            digest = self._intern((_tag(node), *(self._ranked(a, rank, memo) for a in node.args)))
         memo[key] = digest
         return digest
 
