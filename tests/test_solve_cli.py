@@ -137,3 +137,17 @@ def test_ipopt_words_on_a_rejected_option_reach_the_error():
     problem = cyipopt.Problem(n=2, m=0, problem_obj=Tiny(), lb=[-1, -1], ub=[1, 1])
     with pytest.raises(SolverOptionError, match=r"solver.options.max_iter = 'many'.*IPOPT: .*max_iter"):
         _set_option(problem, "max_iter", "many")
+
+
+def test_what_others_print_while_an_option_is_set_is_not_lost(capfd):
+    """The capture of IPOPT's descriptor 1 is process-wide: another thread's output in the window is passed on."""
+    import os
+
+    from motionspec.nlp.solvers import _set_option
+
+    class Problem:
+        def add_option(self, key, value):
+            os.write(1, b"a worker thread's line\n")  # as if printed by another thread meanwhile
+
+    _set_option(Problem(), "tol", 1e-6)
+    assert "a worker thread's line" in capfd.readouterr().out

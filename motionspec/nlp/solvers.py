@@ -205,7 +205,8 @@ def _set_option(problem, key: str, value) -> None:
     IPOPT prints a complaint to the process's standard output when an option has the other type
     ("Tried to set Option: ... of type Number, not of type Integer"), also when the retry as a real
     number then succeeds; its words are kept out of the console and go into the error when neither
-    type is accepted.
+    type is accepted.  What an accepted attempt's block captured is not IPOPT's complaint (that comes with a
+    rejection), so it is written back to the console: whatever another thread printed meanwhile.
     """
     attempts = [value, float(value)] if isinstance(value, int) and not isinstance(value, bool) else [value]
     said = ""
@@ -213,9 +214,12 @@ def _set_option(problem, key: str, value) -> None:
         with _ipopt_output() as output:
             try:
                 problem.add_option(key, attempt)
-                return
+                accepted = True
             except TypeError:
-                pass
+                accepted = False
+        if accepted:
+            _write_back(output.text)
+            return
         said = said or output.text
     detail = f" (IPOPT: {' '.join(said.split())[:300]})" if said.strip() else ""
     raise SolverOptionError(
@@ -234,7 +238,8 @@ def _ipopt_output():
     Python's ``sys.stdout``), captured instead of printed.
 
     The descriptor belongs to the process: what another thread prints meanwhile (the block lasts one
-    ``add_option``) lands in the capture too.
+    ``add_option``) lands in the capture too; ``_set_option`` writes an accepted option's capture back,
+    a rejected one's goes into its error.
     """
     import os
     import sys
@@ -259,6 +264,17 @@ def _ipopt_output():
             os.close(saved)
             sink.seek(0)
             captured.text = sink.read().decode("utf-8", "replace")
+
+
+def _write_back(text: str) -> None:
+    """``text`` to file descriptor 1, where it was going before ``_ipopt_output`` took it."""
+    import os
+
+    if text:
+        try:
+            os.write(1, text.encode("utf-8"))
+        except OSError:  # descriptor 1 closed since: nowhere to write it
+            pass
 
 
 def _flush_c_stdout() -> None:
