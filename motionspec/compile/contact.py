@@ -46,7 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from motionspec.dynamics.contact import COMPONENTS, ContactWrench, spanned_components
+from motionspec.dynamics.contact import COMPONENTS, ContactWrench, is_sagittal, spanned_components
 from motionspec.registry.plugin import ConstraintTerm, Row
 
 WINDOW_SLACK = 1e-9  # a node at a window's end is in contact
@@ -77,7 +77,7 @@ class ContactModel:
     @property
     def planar(self) -> bool:
         """A sagittal model: forces in x and z, moments about y only."""
-        return set(self.components) <= {0, 2, 4}
+        return is_sagittal(self.components)
 
     def active(self, s: float) -> tuple[int, ...]:
         """Indices of the bodies in contact at normalized time s."""

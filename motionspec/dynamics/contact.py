@@ -99,6 +99,14 @@ def path_to(skeleton: "Skeleton", body: str) -> list:
     return path[::-1]
 
 
+SAGITTAL = frozenset({0, 2, 4})  # fx, fz, my: the wrench of a planar (sagittal) model
+
+
+def is_sagittal(components) -> bool:
+    """Whether wrench ``components`` (indices into ``COMPONENTS``) are those of a sagittal model at most."""
+    return set(components) <= SAGITTAL
+
+
 def spanned_components(skeleton: "Skeleton") -> tuple[int, ...]:
     """Indices into ``COMPONENTS`` of the wrench the floating base can receive from the ground.
 

@@ -249,9 +249,9 @@ def _contact_bodies(contact: Any) -> tuple[str, ...]:
 
 def _planar(skeleton: "Skeleton") -> bool:
     """Whether the floating base spans only the sagittal wrench (fx, fz, my), as ``ContactModel.planar``."""
-    from motionspec.dynamics.contact import spanned_components
+    from motionspec.dynamics.contact import is_sagittal, spanned_components
 
-    return set(spanned_components(skeleton)) <= {0, 2, 4}
+    return is_sagittal(spanned_components(skeleton))
 
 
 def _check_contacts(raw_phases: Any, skeleton: "Skeleton", add) -> None:
