@@ -194,3 +194,17 @@ def test_bundled_lift_keeps_every_joint_inside_its_range_on_the_output_grid(solv
         assert q.min() >= lo - tolerance and q.max() <= hi + tolerance, (joint.name, np.degrees([q.min(), q.max()]))
     summary = json.loads((solved_lift / "summary.json").read_text())
     assert summary["phases"][0]["status"] == "optimal"
+
+
+def test_the_initial_guess_builds_no_rows_between_its_poses(monkeypatch):
+    """Placing the guess's free DOFs solves a static pose per suggested time; rows between those times are
+    never about one of them, so a ``between_nodes`` term must not build them (a full inverse dynamics each:
+    5.5 s of a cold delivery's CPU went into rows that were then dropped)."""
+    from motionspec.compile.context import NumericPhaseContext
+
+    calls = []
+    original = NumericPhaseContext.tau_at
+    monkeypatch.setattr(NumericPhaseContext, "tau_at", lambda self, s, dof: calls.append(s) or original(self, s, dof))
+    problem = _problem("box_delivery_2d.yaml", phase="carry")
+    between = next(t for t in problem.constraints if t.name == "torque_limits").plugin.params.between_nodes
+    assert between and np.all(np.isfinite(problem.x0)) and calls == []

@@ -55,6 +55,9 @@ class PhaseContext(ABC):
         self.ops = ops
         self._dofs = skeleton.dof_index
         self._points: dict[tuple, PointState] = {}
+        # True: the nodes are separate static poses (the initial guess's placement), not samples of one
+        # motion, so there is nothing "between the nodes" (``between_times``)
+        self.poses_only = False
 
     # ---------------------------------------------------------------- sizes
     @property
@@ -196,8 +199,9 @@ class PhaseContext(ABC):
     def between_times(self, k: int) -> list[tuple[str, float]]:
         """(label suffix, s) of the instants between node k and k+1 that rows 'between the nodes' use: the
         midpoint ('<k>+') and every interior knot of the transcription strictly inside ('<k>^<j>'): q-ddot of a
-        cubic B-spline is piecewise linear, so torques and ground reactions peak at its knots."""
-        if k + 1 >= self.n_nodes:
+        cubic B-spline is piecewise linear, so torques and ground reactions peak at its knots.  None when the
+        context's nodes are separate poses (``poses_only``: the initial guess places each pose by its own rows)."""
+        if k + 1 >= self.n_nodes or self.poses_only:
             return []
         s0, s1 = float(self.s[k]), float(self.s[k + 1])
         out = [(f"{k}+", 0.5 * (s0 + s1))]

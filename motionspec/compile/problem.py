@@ -360,6 +360,7 @@ def _place_free_dofs(problem: PhaseProblem, s: float, q: np.ndarray, free: list[
         P = np.repeat(pose[:, None], problem.n_params, axis=1)  # a constant trajectory: at rest
         ctx = NumericPhaseContext(problem.skeleton, problem.load, times, problem.transcription, P,
                                   problem.duration, problem.contact, vectorized=False)
+        ctx.poses_only = True  # rows between these times are never about s: not built (full dynamics each)
         out = []
         for term in (t for t in problem.constraints if t.places_guess):
             with term_call(term, problem.name, "rows"):
