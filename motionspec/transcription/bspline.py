@@ -29,17 +29,26 @@ class ClampedBSpline(Transcription):
         self.degree = degree
         interior = np.linspace(0.0, 1.0, n_params - degree + 1)
         self.knots = np.r_[[0.0] * degree, interior, [1.0] * degree]
+        self._splines: dict = {}  # derivative order -> the basis as one vector-valued scipy BSpline, built once
 
     def basis(self, s: np.ndarray, derivative: int = 0) -> np.ndarray:
-        from scipy.interpolate import BSpline
-
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        eye = np.eye(self.n_params)
-        spline = BSpline(self.knots, eye, self.degree, extrapolate=False)
-        values = spline.derivative(derivative)(s) if derivative else spline(s)
+        values = self._spline(derivative)(s)
         out = np.nan_to_num(np.asarray(values, dtype=float))
         out[np.abs(out) < 1e-14] = 0.0
         return out
+
+    def _spline(self, derivative: int):
+        """The basis functions' ``derivative``-th derivatives as one spline with identity coefficients: built on
+        first use (a build is 2-3 times the cost of evaluating it at a point, and the contexts evaluate the
+        basis at one time at a time: 7000 times in a cold delivery)."""
+        spline = self._splines.get(derivative)
+        if spline is None:
+            from scipy.interpolate import BSpline
+
+            spline = BSpline(self.knots, np.eye(self.n_params), self.degree, extrapolate=False)
+            self._splines[derivative] = spline = spline.derivative(derivative) if derivative else spline
+        return spline
 
     def parameters_through(self, s: np.ndarray, values: np.ndarray) -> np.ndarray:
         B = self.basis(s)
