@@ -182,28 +182,34 @@ def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives:
     n_rows = g.shape[0]
     n = len(members)
     value = ca.Function("value", [z, w, p], [ca.densify(f), ca.densify(g)])
-    first = second = residuals = lifted = None
+    first = second = lifted = None
     res_nz = lifted_nz = None
     jac = ca.SX(ca.jacobian_sparsity(g, z)) if n_rows else ca.SX(0, n_z)  # structure, for any route
     hess_nz = _nonzeros(ca.SX(n_z, n_z))
     if derivatives:
         lam = ca.SX.sym("lam", n_rows)
-        grad = ca.gradient(f, z)
-        jac = ca.jacobian(g, z)
-        first = ca.Function("first", [z, w, p], [ca.densify(grad), jac])
         constraint_part = ca.dot(lam, g) if n_rows else 0
         # IPOPT's sigma folds into the weights: sigma * w . f is w' . f with w' = sigma * w.
         if n_r:
             mu = ca.SX.sym("mu", n_r)
             f_w = ca.dot(w, f_lifted)
-            jac_r = ca.jacobian(r, z)
-            residuals = ca.Function("residuals", [z, w, p], [ca.densify(r), jac_r,
-                                                              ca.densify(ca.substitute(ca.gradient(f_w, u), u, r))])
+            # One Jacobian of the rows and the squares' bases: they share the dynamics (a torque in the cost and
+            # in the torque rows), so J_r costs 18 500 SX instructions beside J_g on the probe, against 99 000
+            # in a function of its own.  The gradient is F_z + J_r^T mu (GroupClass.eval_first), without a
+            # reverse sweep; r, J_r and mu serve the Hessian at the same point.
+            jac_all = ca.jacobian(ca.vertcat(g, r), z)
+            jac, jac_r = jac_all[:n_rows, :], jac_all[n_rows:, :]
+            mu_w = ca.substitute(ca.gradient(f_w, u), u, r)  # dF/du at u = r: linear in w
+            f_z = ca.substitute(ca.gradient(f_w, z), u, r)  # F's own dependence on z (none for pure squares)
+            first = ca.Function("first", [z, w, p], [ca.densify(f_z), jac, ca.densify(r), jac_r, ca.densify(mu_w)])
             hess, _ = ca.hessian(f_w + constraint_part + ca.dot(mu, r), ca.vertcat(z, u))
             lifted = ca.Function("lifted", [z, u, w, lam, mu, p], [hess])
             res_nz, lifted_nz = _nonzeros(jac_r), _nonzeros(hess)
             hess_nz = lifted_pattern(n_z, n_r, res_nz, lifted_nz)
         else:
+            grad = ca.gradient(f, z)
+            jac = ca.jacobian(g, z)
+            first = ca.Function("first", [z, w, p], [ca.densify(grad), jac])
             hess, _ = ca.hessian(f + constraint_part, z)
             second = ca.Function("second", [z, w, lam, p], [hess])
             hess_nz = _nonzeros(hess)
@@ -220,7 +226,7 @@ def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives:
         C[i] = const
     rows = np.array([[r for r, _, _ in grp.rows] for grp in members], dtype=int).reshape(n, n_rows)
     return GroupClass(n_z, n_rows, value, first, second, _nonzeros(jac), hess_nz, A, C, cols, rows,
-                      residuals, lifted, res_nz, lifted_nz)
+                      lifted, res_nz, lifted_nz)
 
 
 def _nonzeros(expr) -> tuple[np.ndarray, np.ndarray]:

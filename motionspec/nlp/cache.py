@@ -54,7 +54,8 @@ import numpy as np
 
 from motionspec.nlp.oracle import GroupClass, Oracle
 
-FORMAT = 5  # 3: cost-term weights are function inputs (the "terms" list); 4: subject parameters too; 5: lifted squares
+FORMAT = 6  # 3: cost-term weights are function inputs (the "terms" list); 4: subject parameters too; 5: lifted squares;
+# 6: a lifted class's r, J_r and mu from its "first" function (no "residuals" function)
 MAGIC = b"motionspec-cache 2\n"
 TAG_LENGTH = 64  # hex digits of an HMAC-SHA256
 SUFFIX = ".msc"
@@ -65,7 +66,7 @@ ENV_MAX_MB = "MOTIONSPEC_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 500.0
 STALE_TEMP_S = 3600.0  # temporary files of a crashed writer older than this are removed
 ZLIB_LEVEL = 1  # entries compress ~3x; level 1 keeps store and load fast
-FUNCTIONS = ("value", "first", "second", "residuals", "lifted")
+FUNCTIONS = ("value", "first", "second", "lifted")
 PATTERNS = ("res_nz", "lifted_nz")  # optional (rows, columns) pairs of a class (the lifted squares')
 
 
@@ -233,7 +234,7 @@ def decode_entry(key: str, payload: bytes) -> tuple[Oracle, np.ndarray, dict[str
                                       (npz[f"c{i}.jac_rows"], npz[f"c{i}.jac_cols"]),
                                       (npz[f"c{i}.hess_rows"], npz[f"c{i}.hess_cols"]),
                                       npz[f"c{i}.A"], npz[f"c{i}.C"], npz[f"c{i}.cols"], npz[f"c{i}.rows"],
-                                      fns["residuals"], fns["lifted"], patterns["res_nz"], patterns["lifted_nz"]))
+                                      fns["lifted"], patterns["res_nz"], patterns["lifted_nz"]))
         oracle = Oracle(int(header["n_x"]), int(header["n_g"]), classes, [str(t) for t in header["terms"]],
                         [str(p) for p in header["parameters"]])
         if oracle.parameter_names:

@@ -70,6 +70,7 @@ class GroupClass:
     n_rows: int
     value: ca.Function  # one member: (z, w, p) -> (f = w . f_terms, g), dense outputs
     first: ca.Function | None  # one member: (z, w, p) -> (grad f dense, J sparse); None for a value-only oracle
+    #   (a lifted class's: (F_z dense, J sparse, r dense, J_r sparse, mu dense), see ``eval_first``)
     second: ca.Function | None  # one member: (z, sigma w, lam, p) -> H sparse
     jac_nz: tuple[np.ndarray, np.ndarray]  # (rows, z-columns) of J's nonzeros in one member
     hess_nz: tuple[np.ndarray, np.ndarray]  # (rows, columns) of H's nonzeros in one member
@@ -77,8 +78,8 @@ class GroupClass:
     C: np.ndarray  # (members, n_z)
     cols: np.ndarray  # (members, n_cols) design-vector columns of each member
     rows: np.ndarray  # (members, n_rows) global constraint rows of each member
-    # Lifted squares (instead of ``second``): f(z) = F(z, r(z)), see ``eval_second``.
-    residuals: ca.Function | None = None  # one member: (z, w, p) -> (r dense, J_r sparse, mu = dF/du at u = r)
+    # Lifted squares (instead of ``second``): f(z) = F(z, r(z)), see ``eval_second``; r, J_r = dr/dz and
+    # mu = d(w . F)/du at u = r come from ``first``.
     lifted: ca.Function | None = None  # one member: (z, u, w, lam, mu, p) -> K, Hessian in (z, u) of w.F + lam.g + mu.r
     res_nz: tuple[np.ndarray, np.ndarray] | None = None  # (rows, z-columns) of J_r's nonzeros
     lifted_nz: tuple[np.ndarray, np.ndarray] | None = None  # (rows, columns) of K's nonzeros, indices in (z, u)
@@ -90,7 +91,7 @@ class GroupClass:
         self._second = Buffered(self.second.map(n)) if self.second is not None else None
         if self.lifted is not None:
             self._lifted_maps()
-        self._first_at: tuple[bytes, tuple] | None = None
+        self._first_at: tuple[bytes, tuple, tuple | None] | None = None  # (z, (grad, J), lifted's (r, J_r, mu))
         self._p = np.zeros(self.n_parameters * n)
         self.set_weights(np.ones(self.n_terms))
 
@@ -131,13 +132,29 @@ class GroupClass:
     def eval_first(self, z):
         """(grad (members, n_z), Jacobian nonzeros (members, len(jac_nz[0]))); IPOPT asks for both at the same
         point, so the last result is reused."""
+        return self._first_point(z)[1]
+
+    def _first_point(self, z) -> tuple:
+        """``first`` at z, kept for the last point: (z as bytes, (grad, J nonzeros), (r, dense J_r, mu) or None).
+
+        A lifted class's gradient is F_z + J_r^T mu (f(z) = F(z, r(z)), mu = d(w . F)/du at u = r), from the
+        same function's outputs as the Hessian's r, J_r and mu: one Jacobian of the rows and the bases
+        together, no reverse sweep, no second evaluation of J_r for the Hessian at the same point."""
         key = z.tobytes()
         if self._first_at is not None and self._first_at[0] == key:
-            return self._first_at[1]
-        grad, jnz = self._first(z, self._w, self._p)
-        result = (grad.reshape(self.n_members, self.n_z).copy(), jnz.reshape(self.n_members, -1).copy())
-        self._first_at = (key, result)
-        return result
+            return self._first_at
+        m = self.n_members
+        if self.lifted is None:
+            grad, jnz = self._first(z, self._w, self._p)
+            self._first_at = (key, (grad.reshape(m, self.n_z).copy(), jnz.reshape(m, -1).copy()), None)
+            return self._first_at
+        f_z, jnz, r, jrnz, mu = self._first(z, self._w, self._p)
+        J = np.zeros((m, self.n_r, self.n_z))
+        J[:, self.res_nz[0], self.res_nz[1]] = jrnz.reshape(m, -1)
+        mu = mu.reshape(m, self.n_r).copy()
+        grad = f_z.reshape(m, self.n_z) + np.matmul(mu[:, None, :], J)[:, 0, :]
+        self._first_at = (key, (grad, jnz.reshape(m, -1).copy()), (r.copy(), J, mu))
+        return self._first_at
 
     def eval_second(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
         """Local Hessian nonzeros (members, len(hess_nz[0])) of sigma * w . f + lam . g."""
@@ -151,8 +168,7 @@ class GroupClass:
         """Where K's nonzeros go: its (z, z) block straight into the Hessian's nonzeros, its (u, u) and (u, z)
         blocks into dense per-member arrays for the products with J_r."""
         n, n_z = self.n_members, self.n_z
-        self.n_r = int(self.residuals.size1_out(0))
-        self._residuals = Buffered(self.residuals.map(n))
+        self.n_r = int(self.first.size1_out(2))
         self._lifted = Buffered(self.lifted.map(n))
         hi, hj = (np.asarray(a, dtype=np.int64) for a in self.hess_nz)
         keys = hj * n_z + hi
@@ -181,14 +197,11 @@ class GroupClass:
         """
         m, n_z, n_r = self.n_members, self.n_z, self.n_r
         sw = sigma * self._w
-        r, jnz, mu = self._residuals(z, sw, self._p)
-        r, mu = r.copy(), mu.copy()
-        (knz,) = self._lifted(z, r, sw, lam, mu, self._p)
+        r, J, mu = self._first_point(z)[2]  # mu is linear in the weights: sigma w gives sigma mu
+        (knz,) = self._lifted(z, r, sw, lam, sigma * mu.T, self._p)
         knz = knz.reshape(m, -1)
         out = np.zeros((m, len(self._hi)))
         out[:, self._h_zz] = knz[:, self._k_zz]
-        J = np.zeros((m, n_r, n_z))
-        J[:, self.res_nz[0], self.res_nz[1]] = jnz.reshape(m, -1)
         Q = np.zeros((m, n_r, n_z))
         if len(self._k_uu):
             K_uu = np.zeros((m, n_r, n_r))
