@@ -201,6 +201,38 @@ def test_lifted_squares_give_the_hessian_of_the_whole_objective(lift, monkeypatc
             np.testing.assert_allclose(dense(oracle), expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
 
 
+def test_lifted_first_derivatives_serve_the_hessian_at_their_point_only(lift, monkeypatch):
+    """A lifted class's gradient (F_z + J_r^T mu) and Jacobian equal the plain oracle's, and the Hessian reuses
+    the r, J_r and mu of the first derivatives only at their own point: after the gradient at one point, the
+    Hessian at another (or after new weights) is that point's, as IPOPT's calls in any order need."""
+    from motionspec.nlp import build
+
+    problem, compiled, oracle = lift
+    monkeypatch.setattr(build, "LIFT_SQUARES", False)
+    plain = build.build_oracle(compiled)
+    saved = dict(oracle.factors)  # the fixture is shared: its weights are restored below
+    lam = np.random.default_rng(4).normal(size=oracle.n_g)
+    x, other = list(_points(problem, 2))
+    try:
+        for o in (oracle, plain):
+            o.set_weights({k: 1.0 + i for i, k in enumerate(o.term_keys)})
+        scale = np.abs(plain.gradient(x)).max()
+        np.testing.assert_allclose(oracle.gradient(x), plain.gradient(x), rtol=1e-10, atol=1e-12 * scale)
+        np.testing.assert_allclose(oracle.jacobian(x), plain.jacobian(x), rtol=1e-10, atol=1e-10)
+        expected = plain.hessian(other, lam, 0.6)
+        oracle.gradient(x)  # the first derivatives at x, kept
+        got = oracle.hessian(other, lam, 0.6)
+        np.testing.assert_allclose(got, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
+        oracle.gradient(other)
+        for o in (oracle, plain):
+            o.set_weights({k: 2.0 for k in o.term_keys})
+        expected = plain.hessian(other, lam, 0.6)
+        np.testing.assert_allclose(oracle.hessian(other, lam, 0.6), expected, rtol=1e-10,
+                                   atol=1e-10 * np.abs(expected).max())
+    finally:
+        oracle.set_weights(saved)
+
+
 def test_square_lifting_lifts_squares_only():
     """``x * x`` (one node twice) and ``x ** 2`` of variable bases are lifted, each base once however many
     squares it has; ``(2 a) * a``, a product of two different nodes and a constant square are not; F(z, r(z)) is
