@@ -85,24 +85,20 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
     timings["initial_guess_s"] = guess_s
     verify_phase(oracle, problem, problem.x0, bounds, evaluate_costs(problem, problem.x0), "initial guess")
     n_classes = len(oracle.classes)
-    nlp = NLP(oracle, problem.x0, problem.x_lower, problem.x_upper, bounds.lower, bounds.upper)
     say(phase_name, "solve", {"solver": solver, "n_x": problem.n_x, "n_g": len(bounds.labels)})
-
-    def on_iteration(it: int, obj: float, inf_pr: float) -> None:
-        say(phase_name, "iteration", {"iteration": it, "objective": obj, "infeasibility": inf_pr})
-
-    interrupted = None
-    with single_threaded_blas():
-        try:
-            result = SOLVERS[solver](nlp, dict(task.solver.options), on_iteration)
-        except Interrupted as exc:  # issue 9: keep the current iterate, then stop (re-raised below)
-            interrupted, result = exc, exc.result
-    timings["solve_s"] = result.solve_time_s
-    rows = evaluate_rows(problem, result.x)
+    result, rows, starts, interrupted = _solve_starts(task, phase_name, problem, oracle, bounds, say)
+    timings["solve_s"] = sum(s.result.solve_time_s for s in starts)
+    if rows is None:
+        rows = evaluate_rows(problem, result.x)
     costs = evaluate_costs(problem, result.x)
     verify_phase(oracle, problem, result.x, rows, costs, "solution")
     judge_written_solution(result, rows, dict(task.solver.options))
     extra = {}
+    if task.solver.multistart is not None:
+        spec = task.solver.multistart
+        extra["multistart"] = {"starts": spec.starts, "seed": spec.seed, "spread": spec.spread, "vary": list(spec.vary),
+                               "kept": next(s.index for s in starts if s.result is result),
+                               "runs": [s.record(problem) for s in starts]}
     if anchors is not None:
         normalized = anchors.normalized({t: costs[t]["value"] for t in anchors.terms})
         for term, value in normalized.items():
@@ -115,6 +111,45 @@ def solve_phase(task, phase_name: str, *, progress: PhaseProgress | None = None,
         interrupted.outcomes.append(outcome)
         raise interrupted
     return outcome
+
+
+def _solve_starts(task, phase_name: str, problem: PhaseProblem, oracle, bounds: RowTable, say):
+    """Solve the phase's NLP from each start of ``solver.multistart`` (one start, ``problem.x0``, without it) with
+    the one oracle: (the kept start's result, its rows if evaluated, every ``Start``, the ``Interrupted`` or None).
+
+    A converged start's status is judged on its written rows (``judge_written_solution``) before the starts are
+    compared, so a start that violates a row is never kept.  SIGINT/SIGTERM stops at the current start, whose
+    iterate is the result (as with one start); the starts not begun are skipped.
+    """
+    from motionspec.nlp.multistart import Start, best, start_points
+
+    spec = task.solver.multistart
+    points = [problem.x0] if spec is None else start_points(problem, spec.starts, spec.seed, spec.spread, spec.vary)
+    options = dict(task.solver.options)
+    starts: list[Start] = []
+    for i, x0 in enumerate(points):
+        if len(points) > 1:
+            say(phase_name, "start", {"index": i, "total": len(points)})
+
+        def on_iteration(it: int, obj: float, inf_pr: float) -> None:
+            say(phase_name, "iteration", {"iteration": it, "objective": obj, "infeasibility": inf_pr})
+
+        nlp = NLP(oracle, x0, problem.x_lower, problem.x_upper, bounds.lower, bounds.upper)
+        with single_threaded_blas():
+            try:
+                result = SOLVERS[task.solver.name](nlp, options, on_iteration)
+            except Interrupted as exc:  # issue 9: keep the current iterate, then stop (re-raised by the caller)
+                starts.append(Start(i, exc.result))
+                return exc.result, None, starts, exc
+        start = Start(i, result)
+        if len(points) > 1 and result.status.converged:
+            start.rows = evaluate_rows(problem, result.x)
+            judge_written_solution(result, start.rows, options)
+        starts.append(start)
+        if len(points) > 1:
+            say(phase_name, "start_done", {"index": i, "total": len(points), "result": result})
+    kept = best(starts)
+    return kept.result, kept.rows, starts, None
 
 
 def _warm_start(problem: PhaseProblem, guess) -> bool:

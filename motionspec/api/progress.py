@@ -156,6 +156,17 @@ class ConsoleProgress:
         self.out.print("      iter   objective      infeasibility   time", style="dim")
         self._solve_started = self._clock()
 
+    def _on_start(self, phase, data):
+        """A multistart's next start (``solver.multistart``): 0 is the usual initial guess."""
+        which = "the usual initial guess" if data["index"] == 0 else "a perturbed initial guess"
+        self.out.print(f"[bold]{phase}[/bold]: start {data['index'] + 1} of {data['total']}, from {which}")
+        self._solve_started = self._clock()
+
+    def _on_start_done(self, phase, data):
+        r = data["result"]
+        self.out.print(f"    start {data['index'] + 1}: {r.status.value} after {r.iterations} iterations, objective "
+                       f"{r.objective:.6g} ({r.solve_time_s:.2f} s)", highlight=False)
+
     def _on_iteration(self, phase, data):
         it = data["iteration"]
         if it % self.every == 0:
@@ -186,6 +197,9 @@ class ConsoleProgress:
             free.append(f"load W = {mass * o.problem.skeleton.gravity:.5g} N ({mass:.4g} kg)")
         if free:
             self.out.print(f"    design parameters: {', '.join(free)}", highlight=False)
+        multistart = o.extra.get("multistart")
+        if multistart is not None and len(multistart["runs"]) > 1:
+            self.out.print(f"    {starts_line(multistart)}", highlight=False)
         if not r.status.converged:
             self.out.print(f"    solver: {r.message}", style="red", markup=False)
             for w in data.get("worst", o.rows.worst(5)):
@@ -266,6 +280,17 @@ class ConsoleProgress:
 
             Console(stderr=True, highlight=False, soft_wrap=True).print(f"warning: analysis {name} {entry.get('status')}: {entry.get('error')}; the solve's "
                                 "results are kept (summary.json 'analysis')", style="yellow", markup=False)
+
+
+def starts_line(multistart: dict) -> str:
+    """A multistart in one line: which start was kept, each start's status, iterations, objective (and weight)."""
+    def run(r: dict) -> str:
+        objective = "-" if r.get("objective") is None else f"{r['objective']:.6g}"
+        weight = f", W = {r['load_weight_N']:.4g} N" if r.get("load_weight_N") is not None else ""
+        return f"{r['start']}: {r['status']} {r['iterations']} it {objective}{weight}"
+
+    return (f"{len(multistart['runs'])} starts, kept start {multistart['kept']}: "
+            + "; ".join(run(r) for r in multistart["runs"]))
 
 
 def ergonomics_lines(block: dict) -> list[str]:

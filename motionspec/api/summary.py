@@ -127,6 +127,30 @@ class TaskErgonomics(_Model):
     strength: Strength = Field(default_factory=Strength)
 
 
+class StartRun(_Model):
+    """One start of a multistart (``solver.multistart``): how its solve ended and where."""
+
+    start: int = Field(description="0: the usual initial guess; i > 0: perturbed, seeded by (seed, i)")
+    status: Status
+    iterations: int
+    objective: float | None
+    solve_s: float | None = None
+    duration_s: float | None = Field(None, description="the optimal duration when it is free")
+    load_mass_kg: float | None = Field(None, description="the optimal load mass when it is free")
+    load_weight_N: float | None = None
+
+
+class Multistart(_Model):
+    """A phase solved from several starts (``solver.multistart``): the settings, which start was kept, every run."""
+
+    starts: int
+    seed: int = 0
+    spread: float = 0.1
+    vary: list[str] = Field(default_factory=list, description="what the later starts perturbed")
+    kept: int = Field(description="the start these results are (the converged one with the lowest objective)")
+    runs: list[StartRun] = Field(default_factory=list)
+
+
 class PhaseSummary(_Model):
     """One solved phase: the solver's verdict, its objective and cost terms, sizes and times."""
 
@@ -150,6 +174,7 @@ class PhaseSummary(_Model):
     derivative_cache: str = "off"
     checks: list[Check] = Field(default_factory=list)
     ergonomics: PhaseErgonomics | None = None
+    multistart: Multistart | None = Field(None, description="every start's status, iterations and objective")
 
     @property
     def converged(self) -> bool:

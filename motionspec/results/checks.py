@@ -47,6 +47,7 @@ SEAM_TAU = 25.0  # N m
 SEAM_GRF_FRACTION = 0.05  # of body weight
 BETWEEN_NODES_RAD = math.radians(0.1)  # limits hold on the output grid within 0.1 deg
 TORQUE_TOLERANCE = 0.01  # a joint torque may exceed its static strength by 1 % on the output grid
+LOCAL_OPTIMA_TOLERANCE = 1e-4  # converged starts (solver.multistart) whose objectives differ by more: local optima
 
 
 @dataclass(frozen=True)
@@ -420,6 +421,40 @@ def seams(records: Sequence[dict], skeleton: Skeleton) -> list[dict]:
     return out
 
 
+# ------------------------------------------------------------------ multistart
+def local_optima(multistart: Mapping | None) -> dict | None:
+    """The converged starts of a multistart (``summary.json`` -> ``phases[i].multistart``) against each other:
+    the spread of their objectives relative to the larger magnitude; warn above ``LOCAL_OPTIMA_TOLERANCE``.
+    With a free load mass (a maximum-weight task) the explanation gives the weights' range too.  None without a
+    multistart of at least two starts."""
+    if not multistart or len(multistart.get("runs", [])) < 2:
+        return None
+    runs = multistart["runs"]
+    done = [r for r in runs if r.get("status") in ("optimal", "acceptable") and r.get("objective") is not None]
+    n = f"{len(done)} converged of {len(runs)} starts"
+    kept = multistart.get("kept")
+    if len(done) < 2:
+        return check("local_optima", None, LOCAL_OPTIMA_TOLERANCE, "relative", False,
+                     f"fewer than two starts converged ({n}): nothing to compare", kept=kept, converged=len(done))
+    values = [float(r["objective"]) for r in done]
+    low, high = min(values), max(values)
+    spread = (high - low) / max(abs(low), abs(high), 1e-300)
+    warn = spread > LOCAL_OPTIMA_TOLERANCE
+    weights = [float(r["load_weight_N"]) for r in done if r.get("load_weight_N") is not None]
+    if warn:
+        explanation = f"local optima: objectives from {low:.6g} to {high:.6g} over {n}"
+        if len(weights) == len(done) and weights:
+            explanation += f"; load weight from {min(weights):.4g} to {max(weights):.4g} N"
+        explanation += (f"; kept start {kept} (the lowest objective){'' if kept == 0 else ', not the usual guess'}:"
+                        " the optimum depends on where the solver starts (more starts, or a wider spread, may find"
+                        " a better one)")
+    else:
+        explanation = f"every converged start reached the same objective {low:.6g} (within {LOCAL_OPTIMA_TOLERANCE:g}; {n})"
+    return check("local_optima", spread, LOCAL_OPTIMA_TOLERANCE, "relative", warn, explanation, kept=kept,
+                 converged=len(done), objectives=[low, high],
+                 **({"load_weight_n": [min(weights), max(weights)]} if weights else {}))
+
+
 # ------------------------------------------------------------------ collections
 def phase_checks(table: Mapping[str, np.ndarray], skeleton: Skeleton, load_name: str | None = None,
                  facts: PhaseFacts = PhaseFacts()) -> list[dict]:
@@ -504,11 +539,18 @@ def check_directory(directory: Path) -> dict:
             held = with_mass(load, float(entry["load_mass_kg"]))
         phases[entry["name"]] = phase_checks(table, skeleton, load_name,
                                               phase_facts(task, entry["name"], held, skeleton))
+        phases[entry["name"]] += _optima(entry)
     motion: list[dict] = []
     if (directory / "trajectory.csv").exists() and "timeline" in summary:
         columns = read_csv(directory / "trajectory.csv")  # its text column 'phase' names the slots
         motion = motion_checks(columns, summary.get("seams", []), skeleton, load_name)
     return {"phases": phases, "motion": motion, "warnings": warnings(phases, motion)}
+
+
+def _optima(entry: Mapping) -> list[dict]:
+    """A phase summary's ``local_optima`` check, as a list (empty without a multistart)."""
+    found = local_optima(entry.get("multistart"))
+    return [] if found is None else [found]
 
 
 # ------------------------------------------------------------------ a fresh solve
@@ -528,6 +570,7 @@ def add_checks(summary: dict, task, outcomes: Sequence, stitched=None) -> dict:
         motion = motion_checks(stitched.columns, stitched.seams, outcomes[0].problem.skeleton, load_name)
     for entry in summary.get("phases", []):
         if entry.get("name") in phases:
+            phases[entry["name"]] += _optima(entry)
             entry["checks"] = phases[entry["name"]]
     summary["checks"] = {"warnings": warnings(phases, motion)}
     if stitched is not None:

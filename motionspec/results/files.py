@@ -357,6 +357,8 @@ def phase_summary(outcome: PhaseOutcome, reference: dict[str, Any]) -> dict[str,
         summary["reference"] = reference
     if "anchors" in outcome.extra:
         summary["anchors"] = outcome.extra["anchors"]
+    if "multistart" in outcome.extra:  # solver.multistart: every start, and which one these results are
+        summary["multistart"] = outcome.extra["multistart"]
     return summary
 
 

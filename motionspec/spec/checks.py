@@ -57,6 +57,7 @@ def semantic_diagnostics(raw: dict, smap: SourceMap, task_model: type[BaseModel]
     _check_graph(raw, add)
     _check_ergonomics(raw, add)
     _check_strategy(raw, add, where)
+    _check_multistart(raw, add)
     return out
 
 
@@ -333,3 +334,29 @@ def _check_strategy(raw: dict, add, where) -> None:
                 "use 'strategy: sequential' (or 'auto', the default), or give the scales yourself: 'normalize: {<term>: "
                 "<scale>, ...}' (max - min of each term in 'anchors' of a sequential run's summary.json: the same "
                 "optimum)")
+
+
+def _check_multistart(raw: dict, add) -> None:
+    """``solver.multistart`` with a task solved in one NLP (the simultaneous strategy): not implemented, refused
+    rather than ignored.  'auto' resolves as ``SolveSpec.resolved``: simultaneous when edges join different
+    phases and no phase uses anchor normalization."""
+    from motionspec.spec.models import EdgeSpec
+
+    solver = raw.get("solver")
+    if not isinstance(solver, dict) or solver.get("multistart") is None:
+        return
+    solve = raw.get("solve") if isinstance(raw.get("solve"), dict) else {}
+    strategy = solve.get("strategy", "auto")
+    if strategy == "auto":
+        graph = raw.get("graph") if isinstance(raw.get("graph"), dict) else {}
+        edges = [_valid(EdgeSpec, e) for e in _list(graph.get("edges"))]
+        between = any(e is not None and e.phases[0] != e.phases[1] for e in edges)
+        phases = raw.get("phases") if isinstance(raw.get("phases"), dict) else {}
+        objectives = [p.get("objective") for p in phases.values() if isinstance(p, dict)] + [raw.get("objective")]
+        anchors = any(isinstance(o, dict) and isinstance(o.get("weighted_sum"), dict)
+                      and o["weighted_sum"].get("normalize") == "anchor" for o in objectives)
+        strategy = "simultaneous" if between and not anchors else "sequential"
+    if strategy == "simultaneous":
+        add(("solver", "multistart"), "multistart applies to phases solved one at a time; this task is solved as "
+            "one NLP of all its phases (the simultaneous strategy)",
+            "remove 'multistart', or set 'solve: {strategy: sequential}'")

@@ -767,6 +767,33 @@ class GraphSpec(Strict):
 
 
 # ------------------------------------------------------------------------------ solver
+class MultistartSpec(Strict):
+    """Several starts of each phase solved one at a time, the best converged one kept (docs/max_lift.md,
+    "Robustness of the optimum"): how far an optimum depends on where the solver starts."""
+
+    starts: int = Field(ge=1, le=100, description="Solves per phase: the first from the usual initial guess "
+                        "(so the result is never worse than one start's), the others from it perturbed; the "
+                        "converged start with the lowest objective is kept.")
+    seed: int = Field(0, ge=0, description="Seed of the perturbations (start i draws from (seed, i)): a re-run "
+                      "repeats them.")
+    spread: float = Field(0.1, gt=0, le=1, description="How far a later start moves from the usual guess, as a "
+                          "fraction of each varied variable's range ('vary'): every control point of a revolute DOF by up to "
+                          "spread x the joint's range of motion (pi without limits), kept inside it; a free "
+                          "duration or load mass by up to spread x its bounds' range, kept inside them. Floating-"
+                          "base translations and contact forces stay (they follow the angles and the dynamics).")
+    vary: list[Literal["angles", "duration", "load_mass"]] = Field(
+        default_factory=lambda: ["angles", "duration", "load_mass"], min_length=1,
+        description="What the later starts perturb: the revolute DOFs' control points ('angles'), a free "
+        "duration, a free load mass (default: all three; one that is not free is left as it is).")
+
+    @field_validator("vary")
+    @classmethod
+    def _distinct(cls, vary: list[str]) -> list[str]:
+        if len(set(vary)) != len(vary):
+            raise ValueError("each of angles, duration, load_mass at most once")
+        return vary
+
+
 class SolverSpec(Strict):
     """The NLP solver: IPOPT with exact derivatives (default) or scipy SLSQP with finite differences."""
 
@@ -776,6 +803,11 @@ class SolverSpec(Strict):
         default_factory=dict, description="Passed to the solver (IPOPT option names, e.g. max_iter, tol). "
         "scipy-slsqp takes max_iter and its own names (maxiter, ftol, eps); other IPOPT names are ignored "
         "and listed in the solver message."
+    )
+    multistart: MultistartSpec | None = Field(
+        None, description="Solve each phase solved one at a time from several starts and keep the best converged "
+        "one; summary.json lists every start (status, iterations, objective) and the plausibility report warns "
+        "when the converged starts' objectives differ (local optima). Absent: one start."
     )
 
     @field_validator("name")
