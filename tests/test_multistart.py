@@ -201,3 +201,23 @@ def test_multistart_is_refused_with_the_simultaneous_strategy(registered):
     with pytest.raises(SpecError) as info:
         load_spec_text(text + "solve: {strategy: simultaneous}\n", "two_wells.yaml")
     assert any(d.path == ("solver", "multistart") and "simultaneous" in d.message for d in info.value.diagnostics)
+
+
+def test_the_warning_of_a_maximum_weight_task_and_of_an_anchor_names_what_differs():
+    """The check on a summary's records alone (as ``check_directory`` reads them back): the load weights' range
+    for a free mass; an anchor's starts (``anchors.multistart``) named by the anchor's term."""
+    from motionspec.results.checks import _optima
+
+    def run(start, objective, weight, status="optimal"):
+        return {"start": start, "status": status, "iterations": 40, "objective": objective, "load_weight_N": weight}
+
+    record = {"starts": 3, "kept": 1, "runs": [run(0, -0.78191, 169.74), run(1, -0.806958, 197.2),
+                                                run(2, -0.5, 49.0, "iteration_limit")]}
+    same = {"starts": 2, "kept": 0, "runs": [run(0, 1.0, None), run(1, 1.0 + 1e-7, None)]}
+    checks = _optima({"multistart": record, "anchors": {"multistart": {"effort": record, "log_weight": same}}})
+    assert [c["status"] for c in checks] == ["warn", "warn", "ok"]
+    assert checks[0]["explanation"].startswith("local optima: objectives from -0.806958 to -0.78191 over 2 "
+                                               "converged of 3 starts; load weight from 169.7 to 197.2 N; kept start 1")
+    assert checks[1]["anchor"] == "effort" and "local optima (the anchor minimizing effort)" in checks[1]["explanation"]
+    assert checks[2]["value"] < 1e-6
+    assert _optima({"multistart": {"starts": 1, "kept": 0, "runs": [run(0, 1.0, None)]}}) == []

@@ -9,7 +9,7 @@ axis and (for two terms) 1 on the other's.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from motionspec.spec.models import ObjectiveSpec, WeightedSum
 
@@ -19,6 +19,7 @@ class Anchors:
     terms: list[str]
     values: dict[str, dict[str, float]]  # anchor (term minimized) -> {term: J}
     status: dict[str, str]
+    multistart: dict[str, dict] = field(default_factory=dict)  # anchor -> its starts (solver.multistart)
 
     def minimum(self, term: str) -> float:
         return self.values[term][term]
@@ -39,7 +40,7 @@ class Anchors:
 
     def as_dict(self) -> dict:
         return {"values": self.values, "status": self.status, "min": {t: self.minimum(t) for t in self.terms},
-                "max": {t: self.maximum(t) for t in self.terms}}
+                "max": {t: self.maximum(t) for t in self.terms}, **({"multistart": self.multistart} if self.multistart else {})}
 
 
 def single_objective_task(task, phase: str, term: str):
@@ -55,9 +56,11 @@ def single_objective_task(task, phase: str, term: str):
 def solve_anchors(task, phase: str, solve_phase, **kwargs) -> Anchors:
     """Minimize each weighted-sum term alone; every term's value at every anchor."""
     terms = list(task.objective_of(phase).weighted_sum.terms)
-    values, status = {}, {}
+    values, status, starts = {}, {}, {}
     for term in terms:
         outcome = solve_phase(single_objective_task(task, phase, term), phase, **kwargs)
         values[term] = {t: c["value"] for t, c in outcome.costs.items() if t in terms}
         status[term] = outcome.status.value
-    return Anchors(terms, values, status)
+        if "multistart" in outcome.extra:
+            starts[term] = outcome.extra["multistart"]
+    return Anchors(terms, values, status, starts)

@@ -422,36 +422,41 @@ def seams(records: Sequence[dict], skeleton: Skeleton) -> list[dict]:
 
 
 # ------------------------------------------------------------------ multistart
-def local_optima(multistart: Mapping | None) -> dict | None:
+def local_optima(multistart: Mapping | None, anchor: str | None = None) -> dict | None:
     """The converged starts of a multistart (``summary.json`` -> ``phases[i].multistart``) against each other:
     the spread of their objectives relative to the larger magnitude; warn above ``LOCAL_OPTIMA_TOLERANCE``.
-    With a free load mass (a maximum-weight task) the explanation gives the weights' range too.  None without a
-    multistart of at least two starts."""
+    With a free load mass (a maximum-weight task) the explanation gives the weights' range too.  ``anchor``: the
+    starts are those of the anchor (single-objective solve) minimizing that term.  None without a multistart of
+    at least two starts."""
     if not multistart or len(multistart.get("runs", [])) < 2:
         return None
     runs = multistart["runs"]
     done = [r for r in runs if r.get("status") in ("optimal", "acceptable") and r.get("objective") is not None]
     n = f"{len(done)} converged of {len(runs)} starts"
     kept = multistart.get("kept")
+    whose = {} if anchor is None else {"anchor": anchor}
+    of = "" if anchor is None else f" (the anchor minimizing {anchor})"
     if len(done) < 2:
         return check("local_optima", None, LOCAL_OPTIMA_TOLERANCE, "relative", False,
-                     f"fewer than two starts converged ({n}): nothing to compare", kept=kept, converged=len(done))
+                     f"fewer than two starts converged{of} ({n}): nothing to compare", kept=kept, converged=len(done),
+                     **whose)
     values = [float(r["objective"]) for r in done]
     low, high = min(values), max(values)
     spread = (high - low) / max(abs(low), abs(high), 1e-300)
     warn = spread > LOCAL_OPTIMA_TOLERANCE
     weights = [float(r["load_weight_N"]) for r in done if r.get("load_weight_N") is not None]
     if warn:
-        explanation = f"local optima: objectives from {low:.6g} to {high:.6g} over {n}"
+        explanation = f"local optima{of}: objectives from {low:.6g} to {high:.6g} over {n}"
         if len(weights) == len(done) and weights:
             explanation += f"; load weight from {min(weights):.4g} to {max(weights):.4g} N"
         explanation += (f"; kept start {kept} (the lowest objective){'' if kept == 0 else ', not the usual guess'}:"
                         " the optimum depends on where the solver starts (more starts, or a wider spread, may find"
                         " a better one)")
     else:
-        explanation = f"every converged start reached the same objective {low:.6g} (within {LOCAL_OPTIMA_TOLERANCE:g}; {n})"
+        explanation = (f"every converged start{of} reached the same objective {low:.6g} (within "
+                       f"{LOCAL_OPTIMA_TOLERANCE:g}; {n})")
     return check("local_optima", spread, LOCAL_OPTIMA_TOLERANCE, "relative", warn, explanation, kept=kept,
-                 converged=len(done), objectives=[low, high],
+                 converged=len(done), objectives=[low, high], **whose,
                  **({"load_weight_n": [min(weights), max(weights)]} if weights else {}))
 
 
@@ -548,9 +553,10 @@ def check_directory(directory: Path) -> dict:
 
 
 def _optima(entry: Mapping) -> list[dict]:
-    """A phase summary's ``local_optima`` check, as a list (empty without a multistart)."""
-    found = local_optima(entry.get("multistart"))
-    return [] if found is None else [found]
+    """A phase summary's ``local_optima`` checks: its own starts' and each anchor's (empty without a multistart)."""
+    anchors = (entry.get("anchors") or {}).get("multistart", {})
+    found = [local_optima(entry.get("multistart"))] + [local_optima(m, term) for term, m in anchors.items()]
+    return [c for c in found if c is not None]
 
 
 # ------------------------------------------------------------------ a fresh solve
