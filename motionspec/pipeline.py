@@ -127,13 +127,13 @@ def _solve_starts(task, phase_name: str, problem: PhaseProblem, oracle, bounds: 
     points = [problem.x0] if spec is None else start_points(problem, spec.starts, spec.seed, spec.spread, spec.vary)
     options = dict(task.solver.options)
     starts: list[Start] = []
+
+    def on_iteration(it: int, obj: float, inf_pr: float) -> None:
+        say(phase_name, "iteration", {"iteration": it, "objective": obj, "infeasibility": inf_pr})
+
     for i, x0 in enumerate(points):
         if len(points) > 1:
             say(phase_name, "start", {"index": i, "total": len(points)})
-
-        def on_iteration(it: int, obj: float, inf_pr: float) -> None:
-            say(phase_name, "iteration", {"iteration": it, "objective": obj, "infeasibility": inf_pr})
-
         nlp = NLP(oracle, x0, problem.x_lower, problem.x_upper, bounds.lower, bounds.upper)
         with single_threaded_blas():
             try:

@@ -221,3 +221,27 @@ def test_the_warning_of_a_maximum_weight_task_and_of_an_anchor_names_what_differ
     assert checks[1]["anchor"] == "effort" and "local optima (the anchor minimizing effort)" in checks[1]["explanation"]
     assert checks[2]["value"] < 1e-6
     assert _optima({"multistart": {"starts": 1, "kept": 0, "runs": [run(0, 1.0, None)]}}) == []
+
+
+def test_an_interrupt_during_a_later_start_keeps_the_starts_so_far(registered):
+    """SIGINT in start 1: the solve stops there with its iterate (as one start would), the later starts are skipped."""
+    import os
+    import signal
+
+    from motionspec.errors import Interrupted
+    from motionspec.pipeline import solve_phase
+
+    current = []
+
+    def progress(phase, event, data):
+        if event == "start":
+            current.append(data["index"])
+        if event == "iteration" and current == [0, 1] and data["iteration"] == 2:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(Interrupted) as info:
+        solve_phase(_task("{starts: 3, seed: 1, spread: 0.5}"), "move", progress=progress)
+    outcome = info.value.outcomes[-1]
+    runs = outcome.extra["multistart"]["runs"]
+    assert [r["status"] for r in runs] == ["optimal", "interrupted"] and outcome.status.value == "interrupted"
+    assert outcome.extra["multistart"]["kept"] == 1 and current == [0, 1]
