@@ -43,7 +43,7 @@ def outcome(name: str, status: Status, iterations: int = 12):
     rows = SimpleNamespace(worst=lambda n: [{"term": "rest", "row": "hip_r@start", "value": -0.5, "lower": 0.0,
                                             "upper": 0.0, "violation": 0.5}])
     return SimpleNamespace(name=name, result=result, status=status, problem=problem, rows=rows, cache="off",
-                           timings={"build_s": 0.1, "derivative_setup_s": 0.2, "solve_s": 0.3})
+                           timings={"build_s": 0.1, "derivative_setup_s": 0.2, "solve_s": 0.3}, extra={})
 
 
 PLAN = {"phases": ["lift", "carry", "place"], "sizes": {"lift": 10, "carry": 20, "place": 10},

@@ -159,12 +159,12 @@ class ConsoleProgress:
     def _on_start(self, phase, data):
         """A multistart's next start (``solver.multistart``): 0 is the usual initial guess."""
         which = "the usual initial guess" if data["index"] == 0 else "a perturbed initial guess"
-        self.out.print(f"[bold]{phase}[/bold]: start {data['index'] + 1} of {data['total']}, from {which}")
+        self.out.print(f"[bold]{phase}[/bold]: start {data['index']} (of {data['total']}), from {which}")
         self._solve_started = self._clock()
 
     def _on_start_done(self, phase, data):
         r = data["result"]
-        self.out.print(f"    start {data['index'] + 1}: {r.status.value} after {r.iterations} iterations, objective "
+        self.out.print(f"    start {data['index']}: {r.status.value} after {r.iterations} iterations, objective "
                        f"{r.objective:.6g} ({r.solve_time_s:.2f} s)", highlight=False)
 
     def _on_iteration(self, phase, data):
