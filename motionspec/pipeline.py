@@ -154,11 +154,11 @@ def _solve_starts(task, phase_name: str, problem: PhaseProblem, oracle, bounds: 
 
 def _warm_start(problem: PhaseProblem, guess) -> bool:
     """Start ``problem`` from ``guess`` = (names, x) if it is a design vector of this phase, or from
-    ``guess(names, x0, lower, upper)`` if it is a function of the phase's own guess; True if so."""
+    ``guess(problem)`` if it is a function of the phase (and its own guess, ``problem.x0``); True if so."""
     if guess is None:
         return False
     if callable(guess):
-        x = guess(problem.variable_names(), np.array(problem.x0, dtype=float), problem.x_lower, problem.x_upper)
+        x = guess(problem)
         problem.x0 = np.clip(np.asarray(x, dtype=float), problem.x_lower, problem.x_upper)
         return True
     names, x = guess
@@ -169,16 +169,15 @@ def _warm_start(problem: PhaseProblem, guess) -> bool:
 
 
 def perturbed_guess(seed: int, scale: float):
-    """An initial-guess function for ``initial_guesses`` (multistart): the phase's own guess, each free
-    variable moved by uniform noise of ``scale`` times its range (times max(1, |x|) where the range is
-    unbounded or wider than 1000 times that), seeded; fixed variables (equal bounds) stay."""
+    """An initial-guess function for ``initial_guesses`` (a sweep's ``multistart``): the phase's own guess
+    perturbed as a later start of ``solver.multistart`` is (``nlp.multistart.perturbed``: the joint angles'
+    control points by up to ``scale`` times each joint's range, a free duration or load mass by ``scale``
+    times its bounds' range), seeded."""
 
-    def guess(names, x0: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-        rng = np.random.default_rng(seed)
-        size = np.maximum(1.0, np.abs(x0))
-        span = upper - lower
-        span = np.where(np.isfinite(span) & (span < 1e3 * size), span, size)
-        return x0 + np.where(lower < upper, scale * span * rng.uniform(-1.0, 1.0, x0.shape), 0.0)
+    def guess(problem: PhaseProblem) -> np.ndarray:
+        from motionspec.nlp.multistart import perturbed
+
+        return perturbed(problem, np.random.default_rng(seed), scale)
 
     return guess
 

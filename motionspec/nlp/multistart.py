@@ -35,14 +35,18 @@ def start_points(problem, starts: int, seed: int, spread: float, vary=VARIABLES)
     which of ``VARIABLES``); start i draws from ``numpy.random.default_rng((seed, i))``, so a start does not
     depend on how many others there are."""
     x0 = np.asarray(problem.x0, dtype=float)
-    half, lower, upper = _ranges(problem, tuple(vary))
-    points = [x0.copy()]
-    for i in range(1, starts):
-        rng = np.random.default_rng((int(seed), i))
-        x = x0 + spread * half * rng.uniform(-1.0, 1.0, x0.shape)
-        # kept inside the ranges, except where the guess itself is outside (then not pushed further out)
-        points.append(np.clip(x, np.minimum(lower, x0), np.maximum(upper, x0)))
-    return points
+    return [x0.copy()] + [perturbed(problem, np.random.default_rng((int(seed), i)), spread, vary)
+                          for i in range(1, starts)]
+
+
+def perturbed(problem, rng: np.random.Generator, spread: float, vary=VARIABLES) -> np.ndarray:
+    """``problem.x0`` moved by ``spread`` times each variable's range (see the module docstring), drawn from
+    ``rng``: one start of ``start_points``, and each later start of a sweep's ``multistart``."""
+    x0 = np.asarray(problem.x0, dtype=float)
+    width, lower, upper = _ranges(problem, tuple(vary))
+    x = x0 + spread * width * rng.uniform(-1.0, 1.0, x0.shape)
+    # kept inside the ranges, except where the guess itself is outside (then not pushed further out)
+    return np.clip(x, np.minimum(lower, x0), np.maximum(upper, x0))
 
 
 def _ranges(problem, vary: tuple[str, ...] = VARIABLES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -38,7 +38,7 @@ class Job:
     store_derivatives: bool = True  # False: read the derivative cache only (no other solve shares the structure)
 
 
-MULTISTART_SCALE = 0.1  # a later start moves each free variable by up to 10 % of its range (pipeline.perturbed_guess)
+MULTISTART_SCALE = 0.1  # a later start moves the angles, duration, load mass by up to 10 % of their ranges (pipeline.perturbed_guess)
 
 
 def run_case(job: Job) -> dict:

@@ -129,7 +129,8 @@ class Study:
                 invalid.append((job, {"case": case.label, "key": key, **case.values, "status": "failed",
                                       "error": f"SpecError: {exc}"}))
                 continue
-            how = {"multistart": self.multistart, "scale": MULTISTART_SCALE} if self.multistart > 1 else None
+            how = ({"multistart": self.multistart, "scale": MULTISTART_SCALE, "perturbation": "ranges"}
+                   if self.multistart > 1 else None)  # "ranges": nlp.multistart.perturbed (not the earlier scheme)
             job = replace(self._job(case_key(task, how), case.label, case.values, overrides), multistart=self.multistart)
             self.solver = self.solver or task.solver.name
             for phase, prefix, term, anchor_overrides in anchor_specs(task, overrides):
