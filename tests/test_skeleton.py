@@ -100,6 +100,20 @@ def test_torque_limits_bracket_zero_and_arms_are_doubled(lift_skeleton):
     assert lift_skeleton.joint("elbow").effort_limits == pytest.approx((-2 * cap.extension, 2 * cap.flexion))
 
 
+@pytest.mark.parametrize("preset, toe, ankle", [("sagittal-14dof", "mtp_r", "ankle_r"),
+                                                ("spatial-40dof", "mtp_extension_r", "ankle_dorsiflexion_r")])
+def test_toe_capacity_scales_with_mass_times_stature_as_the_other_joints(preset, toe, ankle):
+    """The toe joint's assumed 50 N m is paper 000's mean subject's; another subject's scales by m h as Millard's
+    peak torques do (a fixed 50 N m bound a 190 cm subject's toes in the delivery; docs/subjects.md)."""
+    paper = Skeleton.from_preset(preset, stature=1.7546, mass=71.77)
+    tall = Skeleton.from_preset(preset, stature=1.90, mass=84.2, sex="female")
+    assert paper.joint(toe).effort_limits == pytest.approx((-50.0, 50.0), rel=1e-12)
+    ratio = (84.2 * 1.90) / (71.77 * 1.7546)
+    for lo_hi in zip(tall.joint(toe).effort_limits, paper.joint(toe).effort_limits):
+        assert lo_hi[0] == pytest.approx(ratio * lo_hi[1], rel=1e-12)
+    assert tall.joint(ankle).effort_limits[0] / paper.joint(ankle).effort_limits[0] == pytest.approx(ratio, rel=1e-12)
+
+
 def test_mirror_swaps_legs_only(lift_skeleton):
     perm = lift_skeleton.mirror_permutation()
     names = lift_skeleton.dof_names

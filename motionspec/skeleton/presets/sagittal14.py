@@ -70,7 +70,21 @@ ROM_DEG = {
     "ankle": (-50.0, 30.0),
     "mtp": (-40.0, 70.0),
 }
-MTP_TORQUE_NM = 50.0  # assumed +- capacity; no source table covers the toe joint
+MTP_TORQUE_NM = 50.0  # assumed +- capacity of paper 000's mean subject; no source table covers the toe joint
+# kg, m: paper 000's mean subject, the bundled specs' subject the 50 N m was set for; 175.46 cm converted as a spec's
+# '175.46 cm' is (1.7546000000000002 m), so that subject's toes keep exactly 50 N m and its results do not move
+MTP_REFERENCE = (71.77, 175.46 * 0.01)
+
+
+def mtp_torque(mass: float, stature: float) -> float:
+    """The toe joint's assumed capacity (N m): ``MTP_TORQUE_NM`` scaled by mass x stature from paper 000's mean
+    subject, as every other joint's peak torque is scaled (Millard's gymnast by m h, Anderson's C1 by m g h).
+
+    The toe joint's moment is the forefoot's ground force times its lever in front of the joint, which grows as
+    body weight x foot length (m h) too; a fixed 50 N m left a 190 cm, 84 kg subject 21 % less toe capacity per
+    unit of that moment than the paper's subject and a 155 cm one 45 % more (docs/subjects.md)."""
+    ref_mass, ref_stature = MTP_REFERENCE
+    return MTP_TORQUE_NM * ((mass * stature) / (ref_mass * ref_stature))
 
 # Collision circle radii as a fraction of stature: rough sagittal half-depths of the body (assumption).
 CIRCLE_RADIUS = {
@@ -92,7 +106,8 @@ class Sagittal14Dof(SkeletonPreset):
     model weighs exactly the subject's mass.  Segment lengths: Drillis & Contini's
     stature fractions (Winter 2009, Fig. 4.1).  Joint torque limits: Millard's
     whole-body peak isometric torques scaled by mass x stature (arms doubled
-    because both arms are lumped).  Joint ranges: rounded AAOS (1965) averages.
+    because both arms are lumped); the toe joints' assumed capacity scaled the
+    same way (``mtp_torque``).  Joint ranges: rounded AAOS (1965) averages.
 
     Trunk: the pelvis is de Leva's lower trunk (OMPH-MIDH: its own length, mass,
     COM and inertia); the lumbar joint sits at its top, ``lower_trunk`` above
@@ -350,7 +365,7 @@ def _leg(side: str, rows, mass: float, g: SegmentLengths, sex: str, z: float):
         _joint(f"ankle_{side}", shank, hind, (0.0, 0.0, -g.shank), FLEX_FORWARD, "ankle",
                _torque("ankle", mass, H), _strength("ankle", mass, H, sex, z)),
         _joint(f"mtp_{side}", hind, fore, (x_mtp, 0.0, -g.ankle_height), FLEX_FORWARD, "mtp",
-               (-MTP_TORQUE_NM, MTP_TORQUE_NM)),
+               (-mtp_torque(mass, H), mtp_torque(mass, H))),
     ]
     points = [
         Point(f"heel_{side}", hind, (x_heel, 0.0, -g.ankle_height), "contact"),

@@ -35,8 +35,8 @@ from motionspec.skeleton.anthropometry import (GYMNAST_MASS_KG, GYMNAST_STATURE_
 from motionspec.skeleton.dh import AxisSpec, DHRow, dh_rows, link_frames
 from motionspec.skeleton.model import (WORLD, Body, DerivedAngle, Foot, Hand, Head, Joint, JointKind, Point, Skeleton,
                                        SkeletonRoles)
-from motionspec.skeleton.presets.sagittal14 import (CIRCLE_RADIUS, HEEL_BEHIND_ANKLE, MTP_FROM_HEEL, MTP_TORQUE_NM,
-                                                    OMPHALION_LEVEL, split_foot)
+from motionspec.skeleton.presets.sagittal14 import (CIRCLE_RADIUS, HEEL_BEHIND_ANKLE, MTP_FROM_HEEL, OMPHALION_LEVEL,
+                                                    mtp_torque, split_foot)
 from motionspec.skeleton.segments import Part, compose
 from motionspec.skeleton.subject import Subject
 
@@ -626,7 +626,7 @@ def _limits(key: tuple[str, str], stature: float) -> tuple[float, float]:
 def _torque(key: tuple[str, str], mass: float, stature: float) -> tuple[float, float]:
     """(lower, upper) generalized-force bound (N m) in this DOF's sign convention."""
     if key == ("mtp", "extension"):
-        return (-MTP_TORQUE_NM, MTP_TORQUE_NM)
+        return (-mtp_torque(mass, stature), mtp_torque(mass, stature))
     if key in MILLARD:
         joint, negative, positive = MILLARD[key]
         return (-gymnast_torque(joint, negative, mass, stature), gymnast_torque(joint, positive, mass, stature))
