@@ -5,7 +5,7 @@
 # Given data not in the paper's text are assumptions, marked "assumed" below:
 #   step length 0.2736 x stature = 0.48 m for the paper's subject (five steps over "about 2.4 m": the feet end
 #                        4 x 0.48 = 1.92 m ahead, the box travels about 2.1 m from the floor to the table)
-#   step time 0.50 s    (0.96 m/s, a typical loaded walking speed)
+#   step time 0.50 s    (0.96 m/s, a typical loaded walking speed); other subjects at the same Froude number
 #   double support 10 % of a carrying step (25 % in the transitions), mid-swing at 60 % of the step
 #   (knee flexion, eq. 17: 60 +- 10 deg)
 #   carrying posture: the upper body at the lift's end posture (lumbar 8, shoulder 5, elbow 67 deg)
@@ -26,10 +26,13 @@ skeleton:
 # The table is where it is (world coordinates); the box on the floor, the waist and the steps follow the subject.
 quantities:
   step: 0.2736 stature                            # assumed step length (0.48 m)
-  # The gait's times stay fixed (0.5 s per step), so the walking speed grows with the step.  Scaling them
-  # with the square root of stature (equal Froude numbers) was tried: it made the transitions of a 155 cm
-  # subject too short to converge (docs/subjects.md).
-  step_time: 0.5 s
+  # The gait's times scale with the square root of stature (dynamic similarity: every subject walks at the
+  # paper's subject's Froude number v^2 / (g h)): with the segments' lengths and masses scaled by stature and
+  # body mass, inertial torques then grow as m h, as gravity's and the strength (m h) do, at any stature
+  # (docs/subjects.md, "The gait's times").  Fixed times (0.5 s per step until 2026-12-20) left a 190 cm
+  # subject's ankles 8 % more inertial torque per strength than the paper's subject's: neither converged.
+  gait_time_scale: (stature / (1.7546 m))**0.5
+  step_time: 0.5 s * gait_time_scale              # assumed for the paper's subject (0.50 s)
   walking_speed: step / step_time                 # (0.96 m/s)
   box_floor_x: toe_x + 0.5 load_depth + 7.5 cm    # 7.5 cm in front of the toe tips (0.40 m)
   box_floor_z: 0.5 load_height                    # on the floor (0.13 m)
@@ -92,9 +95,10 @@ phases:
   # ---------------------------------------------------------------------------------- transition 1
   transition_1:
     description: From standing to the carrying gait - the left foot steps one step forward (Section 4.3).
-    # assumed: 0.8 s - starting from the feet together, the body needs about that long to reach walking
-    # speed with the ZMP under the stance foot (inverted-pendulum estimate; 0.6 s is infeasible)
-    duration: 0.8 s
+    # assumed: 0.8 s for the paper's subject - starting from the feet together, the body needs about that long to
+    # reach walking speed with the ZMP under the stance foot (inverted-pendulum estimate; 0.6 s is infeasible);
+    # an inverted pendulum's times scale with the square root of its length, as the steps' do (gait_time_scale)
+    duration: 0.8 s * gait_time_scale
     # Table 2 uses 6 control points; with q and q-dot fixed at both ends (eq. 23) that leaves 2 free
     # control points per DOF, too few for the stance foot, push-off, swing and landing constraints at all
     # 21 nodes (measured: locally infeasible with 6 and 8; with 10 optimal for 155-175 cm but not for
@@ -218,7 +222,7 @@ phases:
   # --------------------------------------------------------------------------------- transition 2
   transition_2:
     description: From the carrying gait to standing - the left foot steps beside the right (Section 4.3).
-    duration: 0.6 s       # assumed
+    duration: 0.6 s * gait_time_scale    # assumed (0.6 s for the paper's subject)
     transcription: {bspline: {control_points: 12}}       # as transition_1 (Table 2: 6)
     nodes: 21
     # the right foot, just landed, stands flat; the left forefoot pushes off until s = 0.25, the foot lands flat
@@ -321,4 +325,6 @@ solver:
   # first barrier parameter 0.01 (the route's default: 0.001) it reaches the same optimum in 87 iterations
   # instead of 431, 178 instead of 642 for a 155 cm subject (docs/performance.md, "Fewer iterations").
   # Not defaults of the route: on the multi-objective lift the scaling changes the anchors.
-  options: {max_iter: 1000, nlp_scaling_max_gradient: 10, mu_init: 0.01}
+  # max_iter 1500: with the gait's times at equal Froude numbers a 155 cm female subject is optimal after 1112
+  # iterations (docs/subjects.md, "The gait's times and the toes").
+  options: {max_iter: 1500, nlp_scaling_max_gradient: 10, mu_init: 0.01}

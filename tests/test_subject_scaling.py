@@ -76,6 +76,20 @@ def test_bundled_targets_move_with_the_subject():
         assert resolved["box_waist_z"] == {"value": pytest.approx(0.5414 * stature), "unit": "m"}
 
 
+def test_the_delivery_walks_at_the_paper_subjects_froude_number():
+    """The delivery's gait times scale with the square root of stature (equal v^2 / (g h)); the lift's do not."""
+    paper = load_spec(SPECS / "box_delivery_2d.yaml")
+    for sex, stature in (("male", 1.90), ("female", 1.55)):
+        task = load_spec(SPECS / "box_delivery_2d.yaml", subject_overrides(sex, stature))
+        scale = (stature / 1.7546) ** 0.5
+        for phase, seconds in (("carry", 0.5), ("transition_1", 0.8), ("transition_2", 0.6)):
+            assert paper.phases[phase].duration == pytest.approx(seconds, rel=1e-12)
+            assert task.phases[phase].duration == pytest.approx(seconds * scale, rel=1e-12)
+        assert task.phases["lift"].duration == task.phases["unload"].duration == 1.2
+        speeds = [t.references.resolved_user()["walking_speed"]["value"] for t in (paper, task)]
+        assert speeds[1] ** 2 / stature == pytest.approx(speeds[0] ** 2 / 1.7546, rel=1e-9)
+
+
 def test_quantities_may_use_earlier_ones_and_units(tmp_path):
     text = _spec_with("quantities:\n  step: 0.2736 stature\n  speed: step / (0.5 s)\n  lean: 10 deg\n",
                       "tracking", "{values: {pelvis_tx: speed}, tolerance: 0.25 speed, quantity: qd}")
