@@ -31,15 +31,25 @@ def _subjects():
 
     yield pytest.param((), id="paper-subject")
     for case in SUBJECTS:
-        marks = [pytest.mark.study]
-        if case[1] >= 1.9:  # strict: a 190 cm subject that solves again makes this fail, so the docs get updated
-            marks.append(pytest.mark.xfail(strict=True, reason=TALL))
-        yield pytest.param(tuple(subject_overrides(*case)), id=subject_id(case), marks=marks)
+        yield pytest.param(tuple(subject_overrides(*case)), id=subject_id(case), marks=[pytest.mark.study])
 
 
-# docs/subjects.md, "The delivery's feet and torques": measured 2026-12-20
-TALL = ("190 cm: the transitions' ankle and hip need more than the 90-95 % of their strength the spec allows "
-        "between the nodes (iteration limit or local infeasibility, the torque rows between the nodes violated)")
+# docs/subjects.md, "The gait's times and the toes": measured 2026-12-20.  Strict: the case that passes again makes
+# its test fail, so that the docs get updated.
+KNOWN_FAILURES = {
+    ("test_loaded_feet_do_not_slide_and_torques_stay_within_strength_between_the_nodes", "female-190cm"):
+        "the carry's mtp_l reaches 101.6 % of its strength 10 ms before the right heel strikes, between the last "
+        "torque rows (at 95 %) and the landing node",
+}
+
+
+@pytest.fixture(autouse=True)
+def _known_failure(request):
+    """Mark the measured failures of ``KNOWN_FAILURES`` as strict expected failures (one test of one subject)."""
+    callspec = getattr(request.node, "callspec", None)
+    reason = KNOWN_FAILURES.get((request.node.originalname, callspec.id if callspec else None))
+    if reason:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=reason))
 
 
 @pytest.fixture(scope="module", params=list(_subjects()))
