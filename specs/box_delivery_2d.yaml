@@ -29,8 +29,9 @@ quantities:
   # The gait's times scale with the square root of stature (dynamic similarity: every subject walks at the
   # paper's subject's Froude number v^2 / (g h)): with the segments' lengths and masses scaled by stature and
   # body mass, inertial torques then grow as m h, as gravity's and the strength (m h) do, at any stature
-  # (docs/subjects.md, "The gait's times").  Fixed times (0.5 s per step until 2026-12-20) left a 190 cm
-  # subject's ankles 8 % more inertial torque per strength than the paper's subject's: neither converged.
+  # (docs/subjects.md, "The gait's times and the toes").  Fixed times (0.5 s per step until 2026-12-20) left
+  # a 190 cm subject's ankles 8 % more inertial torque per strength than the paper's subject's: neither
+  # 190 cm subject converged.
   gait_time_scale: (stature / (1.7546 m))**0.5
   step_time: 0.5 s * gait_time_scale              # assumed for the paper's subject (0.50 s)
   walking_speed: step / step_time                 # (0.96 m/s)
