@@ -199,11 +199,15 @@ def test_a_wrong_oracle_is_an_internal_error_naming_the_term(base_problem, monke
     problem, _, oracle = _compile(base_problem, costs, constraints)
     x = _point(problem, np.random.default_rng(3))
     verify_phase(oracle, problem, x, evaluate_rows(problem, x), evaluate_costs(problem, x), "solution")
+    from motionspec.nlp.oracle import Oracle
+
     rows_class = next(c for c in oracle.classes if c.n_rows)
     rows_class.C[0] += 0.05  # a translation error in one member
-    x = _point(problem, np.random.default_rng(4))  # another point: the oracle keeps its last point's values
+    # an oracle is composed from its classes at its first evaluation (``nlp.fused``): one built from the wrong class
+    wrong = Oracle(oracle.n_x, oracle.n_g, oracle.classes, oracle.term_keys, oracle.parameter_names)
+    wrong.set_weights(oracle.factors)
     with pytest.raises(OracleMismatch, match="random_rows") as info:
-        verify_phase(oracle, problem, x, evaluate_rows(problem, x), evaluate_costs(problem, x), "solution")
+        verify_phase(wrong, problem, x, evaluate_rows(problem, x), evaluate_costs(problem, x), "solution")
     assert info.value.exit_code == 70 and info.value.terms == ["random_rows"]
 
 
@@ -242,18 +246,28 @@ def test_objective_and_rows_at_one_point_share_one_evaluation(base_problem, monk
     costs, constraints = _terms([Piece(1.0, "sin", (Leaf(True, 0, "lumbar", 0),))],
                                 [Piece(0.5, "square", (Leaf(True, 0, "hip_r", 1),))])
     problem, _, oracle = _compile(base_problem, costs, constraints)
-    calls = []
-    for cls in oracle.classes:
-        original = cls.eval_value
-        monkeypatch.setattr(cls, "eval_value", lambda z, original=original: calls.append(1) or original(z))
+    calls = {"value": 0, "first": 0}
+    fused, value, first, second = oracle._fused()  # every class in one CasADi call per callback (``nlp.fused``)
+
+    def counting(kind, function):
+        def call(*args):
+            calls[kind] += 1
+            return function(*args)
+        return call
+
+    oracle._fused_at = (fused, counting("value", value), counting("first", first), second)
     x = _point(problem, np.random.default_rng(5))
     f, g = oracle.objective(x), oracle.constraints(x).copy()
-    assert len(calls) == len(oracle.classes)
+    assert calls["value"] == 1
     assert oracle.objective(x.copy()) == f and np.array_equal(oracle.constraints(x), g)
-    assert len(calls) == len(oracle.classes)
+    assert calls["value"] == 1
     oracle.set_weights({key: 2.0 * factor for key, factor in oracle.factors.items()})
     assert oracle.objective(x) == pytest.approx(2.0 * f, rel=1e-12)
-    assert len(calls) == 2 * len(oracle.classes)
+    assert calls["value"] == 2
     y = x + 0.01
     assert oracle.objective(y) != f
-    assert len(calls) == 3 * len(oracle.classes)
+    assert calls["value"] == 3
+    grad, jac = oracle.gradient(y), oracle.jacobian(y)  # the gradient and the Jacobian: one call too
+    assert calls["first"] == 1
+    grad[:] = jac[:] = np.nan  # the caller's arrays, not the oracle's memory
+    assert np.isfinite(oracle.gradient(y)).all() and np.isfinite(oracle.jacobian(y)).all() and calls["first"] == 1

@@ -14,6 +14,10 @@ number of nodes.  Chain-rule assembly:
 
     grad f = sum_g A_g^T grad F_g,   J rows of g = J_g A_g,   H = sum_g A_g^T H_g A_g.
 
+A callback is one CasADi call for every class at once (``nlp.fused``: the local inputs of all classes from
+one sparse product, the classes' mapped functions composed in one MX function) and one sparse product for
+the assembly (``_Scatter``), whatever the number of classes.
+
 All derivatives are exact (symbolic); the tests check them against Pyomo's
 own evaluation and against finite differences.
 """
@@ -70,7 +74,7 @@ class GroupClass:
     n_rows: int
     value: ca.Function  # one member: (z, w, p) -> (f = w . f_terms, g), dense outputs
     first: ca.Function | None  # one member: (z, w, p) -> (grad f dense, J sparse); None for a value-only oracle
-    #   (a lifted class's: (F_z dense, J sparse, r dense, J_r sparse, mu dense), see ``eval_first``)
+    #   (a lifted class's: (F_z dense, J sparse, r dense, J_r sparse, mu dense), see ``lifted_first``)
     second: ca.Function | None  # one member: (z, sigma w, lam, p) -> H sparse
     jac_nz: tuple[np.ndarray, np.ndarray]  # (rows, z-columns) of J's nonzeros in one member
     hess_nz: tuple[np.ndarray, np.ndarray]  # (rows, columns) of H's nonzeros in one member
@@ -78,22 +82,11 @@ class GroupClass:
     C: np.ndarray  # (members, n_z)
     cols: np.ndarray  # (members, n_cols) design-vector columns of each member
     rows: np.ndarray  # (members, n_rows) global constraint rows of each member
-    # Lifted squares (instead of ``second``): f(z) = F(z, r(z)), see ``eval_second``; r, J_r = dr/dz and
+    # Lifted squares (instead of ``second``): f(z) = F(z, r(z)), see ``lifted_hessian``; r, J_r = dr/dz and
     # mu = d(w . F)/du at u = r come from ``first``.
     lifted: ca.Function | None = None  # one member: (z, u, w, lam, mu, p) -> K, Hessian in (z, u) of w.F + lam.g + mu.r
     res_nz: tuple[np.ndarray, np.ndarray] | None = None  # (rows, z-columns) of J_r's nonzeros
     lifted_nz: tuple[np.ndarray, np.ndarray] | None = None  # (rows, columns) of K's nonzeros, indices in (z, u)
-
-    def __post_init__(self):
-        n = self.n_members
-        self._value = Buffered(self.value.map(n))
-        self._first = Buffered(self.first.map(n)) if self.first is not None else None
-        self._second = Buffered(self.second.map(n)) if self.second is not None else None
-        if self.lifted is not None:
-            self._lifted_maps()
-        self._first_at: tuple[bytes, tuple, tuple | None] | None = None  # (z, (grad, J), lifted's (r, J_r, mu))
-        self._p = np.zeros(self.n_parameters * n)
-        self.set_weights(np.ones(self.n_terms))
 
     @property
     def n_members(self) -> int:
@@ -109,61 +102,7 @@ class GroupClass:
         """Subject parameters of the phase (0 when it was compiled with the subject as constants)."""
         return int(self.value.size1_in(2))
 
-    def set_parameters(self, values: np.ndarray) -> None:
-        """The subject parameters' values, the same for every member (tiled like the weights)."""
-        # stored flat in the mapped function's (column-major) order: passed without a copy per evaluation
-        self._p = np.tile(np.asarray(values, dtype=float)[:, None], (1, self.n_members)).ravel(order="F")
-        self._first_at = None
-
-    def set_weights(self, weights: np.ndarray) -> None:
-        """The cost terms' factors (weight / scale), the same for every member."""
-        self._weights = np.asarray(weights, dtype=float)
-        self._w = np.tile(self._weights[:, None], (1, self.n_members))
-        self._first_at = None
-
-    def z(self, x: np.ndarray) -> np.ndarray:
-        """(n_z, members) local inputs of every member."""
-        return (np.einsum("mzc,mc->mz", self.A, x[self.cols]) + self.C).T
-
-    def eval_value(self, z):
-        f, g = self._value(z, self._w, self._p)
-        return f, g.reshape(self.n_members, self.n_rows)
-
-    def eval_first(self, z):
-        """(grad (members, n_z), Jacobian nonzeros (members, len(jac_nz[0]))); IPOPT asks for both at the same
-        point, so the last result is reused."""
-        return self._first_point(z)[1]
-
-    def _first_point(self, z) -> tuple:
-        """``first`` at z, kept for the last point: (z as bytes, (grad, J nonzeros), (r, dense J_r, mu) or None).
-
-        A lifted class's gradient is F_z + J_r^T mu (f(z) = F(z, r(z)), mu = d(w . F)/du at u = r), from the
-        same function's outputs as the Hessian's r, J_r and mu: one Jacobian of the rows and the bases
-        together, no reverse sweep, no second evaluation of J_r for the Hessian at the same point."""
-        key = z.tobytes()
-        if self._first_at is not None and self._first_at[0] == key:
-            return self._first_at
-        m = self.n_members
-        if self.lifted is None:
-            grad, jnz = self._first(z, self._w, self._p)
-            self._first_at = (key, (grad.reshape(m, self.n_z).copy(), jnz.reshape(m, -1).copy()), None)
-            return self._first_at
-        f_z, jnz, r, jrnz, mu = self._first(z, self._w, self._p)
-        J = np.zeros((m, self.n_r, self.n_z))
-        J[:, self.res_nz[0], self.res_nz[1]] = jrnz.reshape(m, -1)
-        mu = mu.reshape(m, self.n_r).copy()
-        grad = f_z.reshape(m, self.n_z) + np.matmul(mu[:, None, :], J)[:, 0, :]
-        self._first_at = (key, (grad, jnz.reshape(m, -1).copy()), (r.copy(), J, mu))
-        return self._first_at
-
-    def eval_second(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
-        """Local Hessian nonzeros (members, len(hess_nz[0])) of sigma * w . f + lam . g."""
-        if self.lifted is not None:
-            return self._eval_lifted(z, sigma, lam)
-        (hnz,) = self._second(z, sigma * self._w, lam, self._p)
-        return hnz.reshape(self.n_members, -1)
-
-    # ------------------------------------------------------------ lifted squares
+    # ------------------------------------------------------------ lifted squares, batched in numpy
     def _lifted_maps(self) -> None:
         """Where K's nonzeros go: its (z, z) block straight into the Hessian's nonzeros, its (u, u) and (u, z)
         blocks into dense per-member arrays for the products with J_r."""
@@ -185,20 +124,44 @@ class GroupClass:
         self._k_uz, self._uz = np.nonzero(uz)[0], (kr[uz] - n_z, kc[uz])
         self._hi, self._hj = hi, hj
 
-    def _eval_lifted(self, z, sigma: float, lam: np.ndarray) -> np.ndarray:
-        """The Hessian of L(z) = G(z, r(z)), G = sigma w . F(z, u) + lam . g(z), by the chain rule:
+    def lifted_first(self, f_z: np.ndarray, jrnz: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                                    np.ndarray]:
+        """A lifted class's gradient (members, n_z) from its ``first``'s F_z, J_r nonzeros and mu (flat, as the
+        mapped function gives them), with the dense J_r (members, n_r, n_z) and mu (members, n_r) the Hessian
+        reuses at the same point.
+
+        The gradient is F_z + J_r^T mu (f(z) = F(z, r(z)), mu = d(w . F)/du at u = r), from the same
+        function's outputs as the Hessian's r, J_r and mu: one Jacobian of the rows and the bases together,
+        no reverse sweep, no second evaluation of J_r for the Hessian at the same point."""
+        if not hasattr(self, "_lifted"):
+            self._lifted_maps()
+        m = self.n_members
+        J = np.zeros((m, self.n_r, self.n_z))
+        J[:, self.res_nz[0], self.res_nz[1]] = jrnz.reshape(m, -1)
+        mu = mu.reshape(m, self.n_r).copy()
+        grad = f_z.reshape(m, self.n_z) + np.matmul(mu[:, None, :], J)[:, 0, :]
+        return grad, J, mu
+
+    def lifted_hessian(self, z: np.ndarray, sigma: float, lam: np.ndarray, weights: np.ndarray,
+                       parameters: np.ndarray, point: tuple) -> np.ndarray:
+        """Local Hessian nonzeros (members, len(hess_nz[0])) of a lifted class at z (n_z, members) of
+        sigma w . f + lam . g, the Hessian of L(z) = G(z, r(z)), G = sigma w . F(z, u) + lam . g(z), by the
+        chain rule:
 
             H = K_zz + K_zu J + J^T K_uz + J^T K_uu J,   J = dr/dz,
 
         with K the Hessian in (z, u) of G + mu . r(z) at u = r(z), mu = dG/du there (mu . r carries the
         second derivatives of the bases).  Exact.  CasADi's Hessian of the whole objective forms the products
         J^T K_uu J as scalar instructions (the outer products of 34 torque gradients per node); here they are
-        one batched matrix product per class.
+        one batched matrix product per class.  ``point``: (r, J_r, mu) of ``first`` at z (``lifted_first``).
         """
+        if not hasattr(self, "_lifted"):
+            self._lifted_maps()
         m, n_z, n_r = self.n_members, self.n_z, self.n_r
-        sw = sigma * self._w
-        r, J, mu = self._first_point(z)[2]  # mu is linear in the weights: sigma w gives sigma mu
-        (knz,) = self._lifted(z, r, sw, lam, sigma * mu.T, self._p)
+        sw = np.tile((sigma * np.asarray(weights, dtype=float))[:, None], (1, m))
+        p = np.tile(np.asarray(parameters, dtype=float)[:, None], (1, m))
+        r, J, mu = point  # mu is linear in the weights: sigma w gives sigma mu
+        (knz,) = self._lifted(z, r, sw, lam, sigma * mu.T, p)
         knz = knz.reshape(m, -1)
         out = np.zeros((m, len(self._hi)))
         out[:, self._h_zz] = knz[:, self._k_zz]
@@ -216,7 +179,7 @@ class GroupClass:
 
 def lifted_pattern(n_z: int, n_r: int, res_nz: tuple, lifted_nz: tuple) -> tuple[np.ndarray, np.ndarray]:
     """(rows, columns) of the structural nonzeros of K_zz + K_zu J + J^T K_uz + J^T K_uu J (see
-    ``GroupClass._eval_lifted``), both triangles, in column-major order, from the patterns of J = dr/dz and of K."""
+    ``GroupClass.lifted_hessian``), both triangles, in column-major order, from the patterns of J = dr/dz and of K."""
     J = np.zeros((n_r, n_z), dtype=np.int64)
     J[res_nz[0], res_nz[1]] = 1
     K = np.zeros((n_z + n_r, n_z + n_r), dtype=np.int64)
@@ -242,7 +205,16 @@ class _Scatter:
     size: int
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
-        return np.bincount(self.dest, weights=self.coef * values[self.src], minlength=self.size)
+        """M v as one sparse product (``fused.csr``, built at the first call): the sums ``np.bincount(dest,
+        coef * v[src])`` gives, in the same order, in one pass instead of a gather, a product and a scatter."""
+        if self._matrix is None:
+            from motionspec.nlp.fused import csr
+
+            self._matrix = csr(self.dest, self.src, self.coef, self.size, len(values))
+        return self._matrix @ values
+
+    def __post_init__(self):
+        self._matrix = None
 
 
 def _rows_csr(used: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -361,7 +333,13 @@ class Oracle:
         self.parameter_names = list(parameter_names)
         self.parameters = np.zeros(len(self.parameter_names))  # the values in force
         self.factors = {k: 1.0 for k in self.term_keys}  # the weights in force (every class starts at 1)
-        self._at: tuple | None = None  # (x as bytes, z per class, values per class or None): ``_local``
+        # what the functions take: (weights, parameters) as vectors, the same for every member of every class
+        self._w = np.ones(classes[0].n_terms if classes else 0)
+        self._p = np.zeros(classes[0].n_parameters if classes else 0)
+        self._z_at: tuple | None = None  # (x as bytes, every class's local inputs) of the last point: ``_local``
+        self._at: tuple | None = None  # (x as bytes, pieces, rows) of the last point: ``_values``
+        self._first_at: tuple | None = None  # (x as bytes, gradient, Jacobian nonzeros): ``_first``
+        self._fused_at: tuple | None = None  # (Fused, its three functions buffered): ``_fused``
         self._jac_pattern()
         self._hess_pattern()
 
@@ -370,20 +348,17 @@ class Oracle:
         values = np.asarray(values, dtype=float)
         if values.shape != (len(self.parameter_names),):
             raise ValueError(f"{values.shape} subject parameters given, the oracle has {len(self.parameter_names)}")
-        for cls in self.classes:
-            cls.set_parameters(values)
         self.parameters = values.copy()
-        self._at = None
+        self._p = self.parameters
+        self._at = self._first_at = None
 
     def set_weights(self, factors: dict[str, float]) -> None:
         """Set every cost term's factor; a term missing from ``factors`` (or an unknown one) is an error."""
         if set(factors) != set(self.term_keys):
             raise ValueError(f"weights for {sorted(factors)} given, the oracle's cost terms are {self.term_keys}")
-        weights = np.array([float(factors[k]) for k in self.term_keys])
-        for cls in self.classes:
-            cls.set_weights(weights)
+        self._w = np.array([float(factors[k]) for k in self.term_keys])
         self.factors = {k: float(factors[k]) for k in self.term_keys}
-        self._at = None
+        self._at = self._first_at = None
 
     # ------------------------------------------------------------ patterns
     def _jac_pattern(self) -> None:
@@ -502,48 +477,85 @@ class Oracle:
         return self.hess_rows, self.hess_cols
 
     # ---------------------------------------------------------- evaluation
-    def _local(self, x: np.ndarray) -> list[np.ndarray]:
-        """Every class's local inputs z at ``x``, kept for the last point: IPOPT asks for the objective and
-        the rows (and for the gradient, the Jacobian and the Hessian) at the same point."""
+    def _fused(self):
+        """The classes as one CasADi call per callback (``nlp.fused``), built at the first evaluation."""
+        if self._fused_at is None:
+            from motionspec.nlp.fused import Fused
+
+            fused = Fused(self)
+            self._fused_at = (fused, Buffered(fused.value),
+                              None if fused.first is None else Buffered(fused.first),
+                              None if fused.second is None else Buffered(fused.second))
+        return self._fused_at
+
+    def _local(self, x: np.ndarray) -> np.ndarray:
+        """Every class's local inputs at ``x`` (``Fused.inputs``), kept for the last point: IPOPT asks for the
+        objective and the rows, and for the gradient, the Jacobian and the Hessian, at one point."""
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._z_at is None or self._z_at[0] != key:
+            self._z_at = (key, self._fused()[0].inputs(np.asarray(x, dtype=float)))
+        return self._z_at[1]
+
+    def _inputs(self) -> tuple[np.ndarray, np.ndarray]:
+        """The weights and the subject parameters in force, as the fused functions take them."""
+        return self._w, self._p
+
+    def _values(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every member's objective piece and rows at ``x``, class by class, kept for the last point: one
+        evaluation serves ``objective`` and ``constraints`` (the value functions compute both; the torque-squared
+        cost and the rows share the inverse dynamics)."""
         key = np.asarray(x, dtype=float).tobytes()
         if self._at is None or self._at[0] != key:
-            self._at = (key, [cls.z(x) for cls in self.classes], None)
-        return self._at[1]
-
-    def _values(self, x: np.ndarray) -> list[tuple]:
-        """Every class's (f pieces, g rows) at ``x``: one evaluation serves ``objective`` and ``constraints``
-        (the value function computes both; the torque-squared cost and the rows share the inverse dynamics)."""
-        z = self._local(x)
-        if self._at[2] is None:
-            values = [cls.eval_value(zc) for cls, zc in zip(self.classes, z)]  # views of the classes' buffers
-            self._at = (self._at[0], z, [(f.copy(), g.copy()) for f, g in values])
-        return self._at[2]
+            pieces, rows = self._fused()[1](self._local(x), *self._inputs())
+            self._at = (key, pieces.copy(), rows.copy())
+        return self._at[1], self._at[2]
 
     def objective(self, x: np.ndarray) -> float:
-        return float(sum(np.sum(f) for f, _ in self._values(x)))
+        pieces, _ = self._values(x)
+        return float(sum(np.sum(pieces[a:b]) for a, b in self._fused()[0].piece_ranges))
 
     def constraints(self, x: np.ndarray) -> np.ndarray:
+        _, rows = self._values(x)
         g = np.zeros(self.n_g)
-        for cls, (_, rows) in zip(self.classes, self._values(x)):
-            if cls.n_rows:
-                g[cls.rows] = rows
+        g[self._fused()[0].rows] = rows
         return g
 
+    def _first(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
+        """(gradient, Jacobian nonzeros, the lifted classes' (r, J_r, mu)) at ``x``: one call computes them all,
+        IPOPT asks for the gradient and the Jacobian at one point, and the Hessian reuses the lifted classes'
+        first derivatives there."""
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._first_at is None or self._first_at[0] != key:
+            fused, _, first, _ = self._fused()
+            grads, jacs, lifted = first(self._local(x), *self._inputs())
+            grads, points = grads.copy(), {}
+            for i, (at, r, jr, mu) in fused.lifted_first.items():  # F_z + J_r^T mu, in numpy
+                cls = self.classes[i]
+                size = cls.n_z * cls.n_members
+                grad, J, mu_i = cls.lifted_first(grads[at:at + size], lifted[jr[0]:jr[1]], lifted[mu[0]:mu[1]])
+                grads[at:at + size] = grad.ravel()
+                points[i] = (lifted[r[0]:r[1]].copy(), J, mu_i)
+            self._first_at = (key, self._grad_map(grads), self._jac_map(jacs) if self._jac_classes else np.zeros(0),
+                              points)
+        return self._first_at[1], self._first_at[2], self._first_at[3]
+
     def gradient(self, x: np.ndarray) -> np.ndarray:
-        z = self._local(x)
-        local = [cls.eval_first(zc)[0].ravel() for cls, zc in zip(self.classes, z)]
-        return self._grad_map(np.concatenate(local)) if local else np.zeros(self.n_x)
+        return self._first(x)[0].copy() if self.classes else np.zeros(self.n_x)
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
-        z = self._local(x)
-        local = [self.classes[i].eval_first(z[i])[1].ravel() for i in self._jac_classes]
-        return self._jac_map(np.concatenate(local)) if local else np.zeros(0)
+        return self._first(x)[1].copy() if self.classes else np.zeros(0)
 
     def hessian(self, x: np.ndarray, lagrange: np.ndarray, obj_factor: float) -> np.ndarray:
+        if not self._hess_classes:
+            return np.zeros(0)
+        fused, _, _, second = self._fused()
         z = self._local(x)
-        local = []
-        for i in self._hess_classes:
-            cls = self.classes[i]
-            lam = lagrange[cls.rows].T if cls.n_rows else np.zeros((0, cls.n_members))
-            local.append(cls.eval_second(z[i], obj_factor, lam).ravel())
-        return self._hess_map(np.concatenate(local)) if local else np.zeros(0)
+        lagrange = np.asarray(lagrange, dtype=float)
+        points = self._first(x)[2] if fused.batched_classes else {}  # the lifted classes' r, J_r, mu at x
+        batched = [self.classes[i].lifted_hessian(fused.local(z, i, self.classes[i]), obj_factor,
+                                                  lagrange[self.classes[i].rows].T, self._w, self._p,
+                                                  points[i]).ravel()
+                   for i in fused.batched_classes]  # the lifted classes: in numpy, an input of ``second``
+        (local,) = second(z, self._w, self._p, lagrange, float(obj_factor),
+                          np.concatenate(batched) if batched else np.zeros(0))
+        return self._hess_map(local)
