@@ -41,8 +41,7 @@ def evaluations(oracles: dict, x: np.ndarray, rounds: int) -> dict:
     times: dict = {name: {} for name in oracles}
 
     def first(o):
-        for cls in o.classes:
-            cls._first_at = None  # no reuse of the last point's first derivatives
+        o._first_at = None  # no reuse of the last point's first derivatives
         return o.gradient(x), o.jacobian(x)
 
     for _ in range(rounds):
