@@ -70,9 +70,9 @@ def main() -> None:
     print(f"same values at the guess: objective {abs(a.objective(x) - b.objective(x)):.3g}, "
           f"rows {np.max(np.abs(a.constraints(x) - b.constraints(x))):.3g}")
     for name, o in oracles.items():
-        counts = [(c.n_members, c.value.n_instructions(), c.first.n_instructions(), c.second.n_instructions())
-                  for c in o.classes]
-        print(f"{name}: {len(o.parameter_names)} parameters; per class (members, value, first, second "
+        counts = [(c.n_members, c.value.n_instructions(), c.first.n_instructions(),
+                   (c.second or c.lifted).n_instructions()) for c in o.classes]  # a lifted class has no `second`
+        print(f"{name}: {len(o.parameter_names)} parameters; per class (members, value, first, second or lifted "
               f"instructions): {counts}")
     with single_threaded_blas():
         times = evaluations(oracles, x, args.rounds)
