@@ -87,6 +87,11 @@ phases:
 
 solver:
   name: ipopt
+  # IPOPT scales a row down only where its gradient exceeds nlp_scaling_max_gradient (default 100); the torque
+  # rows' gradients reach ~450 here: with 10 the squat takes 40 iterations instead of 133 to the same optimum,
+  # the 40-DOF probe built from this spec 86 instead of 508 (docs/performance.md, "The scaling as the route's
+  # default?": not the route's default, as it moves the MOO lift's anchor and a maximum-weight optimum).
   options:
     tol: 1.0e-6
     max_iter: 300
+    nlp_scaling_max_gradient: 10
