@@ -338,6 +338,11 @@ def solve_task(task, *, progress: PhaseProgress | None = None, cache=None, phase
     elif strategy == "simultaneous":
         from motionspec.graph.simultaneous import solve_simultaneous
 
+        if task.solver.multistart is not None:  # load_spec refuses it (spec.checks); a task built in code too
+            raise ValueError("solver.multistart applies to phases solved one at a time, and this task is solved as "
+                             "one NLP (the simultaneous strategy): remove 'multistart' or set "
+                             "'solve: {strategy: sequential}'")
+
         outcomes = solve_simultaneous(task, graph, progress=progress, cache=cache)
     else:
         from motionspec.graph.sequential import solve_sequential

@@ -245,3 +245,42 @@ def test_an_interrupt_during_a_later_start_keeps_the_starts_so_far(registered):
     runs = outcome.extra["multistart"]["runs"]
     assert [r["status"] for r in runs] == ["optimal", "interrupted"] and outcome.status.value == "interrupted"
     assert outcome.extra["multistart"]["kept"] == 1 and current == [0, 1]
+
+
+def test_auto_resolving_to_simultaneous_is_refused_as_the_solve_resolves_it():
+    """'auto' is decided as ``SolveSpec.resolved`` decides it: a task-level objective with anchor normalization
+    that every phase replaces with its own does not make the task sequential (the check said it did, and the
+    multistart was then silently ignored by the one-NLP route)."""
+    from ruamel.yaml import YAML
+
+    from conftest import SPECS
+    from motionspec.errors import SpecError
+    from motionspec.spec.loader import load_spec_text
+
+    yaml = YAML()
+    doc = yaml.load((SPECS / "box_delivery_2d.yaml").read_text())
+    for phase in doc["phases"].values():
+        phase.setdefault("objective", {"normalize": "none"})
+    doc["objective"] = {"weighted_sum": {"terms": {"effort": 1.0}, "normalize": "anchor"}}
+    doc["solver"]["multistart"] = {"starts": 2}
+    import io
+
+    buffer = io.StringIO()
+    yaml.dump(doc, buffer)
+    with pytest.raises(SpecError) as info:
+        load_spec_text(buffer.getvalue(), str(SPECS / "box_delivery_2d.yaml"))
+    assert [d.path for d in info.value.diagnostics] == [("solver", "multistart")]
+
+
+def test_a_task_built_in_code_is_refused_too():
+    """``load_spec`` refuses multistart with the one-NLP route; a ``TaskSpec`` built without it must not get one
+    start silently either."""
+    from conftest import SPECS
+    from motionspec.pipeline import solve_task
+    from motionspec.spec.loader import load_spec
+    from motionspec.spec.models import MultistartSpec
+
+    task = load_spec(SPECS / "box_delivery_2d.yaml")
+    task.solver.multistart = MultistartSpec(starts=2)
+    with pytest.raises(ValueError, match="simultaneous"):
+        solve_task(task)

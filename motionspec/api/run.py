@@ -120,8 +120,8 @@ def solve_loaded(task, out: str | Path | None = None, *, source: str | None = No
     the run began, so that the summary's total wall time includes reading the spec.  ``warm_start``: a
     results directory (of a similar task, e.g. a neighbouring case of a sweep) whose phases' solutions
     are the initial guesses of the phases with the same design variables (others start cold).
-    ``perturb=(seed, scale)``: start every phase without such a vector from its own initial guess moved by seeded
-    uniform noise of ``scale`` times each free variable's range (a multistart's later starts).
+    ``perturb=(seed, scale)``: start every phase without such a vector from its own initial guess perturbed as
+    ``nlp.multistart.perturbed`` does, by ``scale`` of each variable's range, seeded (a sweep's later starts).
     ``cache``: True reads and writes the derivative cache, ``"read"`` only reads it (a sweep case whose
     structure no other case shares: its entry would only push others out of the bounded cache), False neither.
     """

@@ -195,7 +195,7 @@ def _make_class(members: list[_Group], sites, leaf_maps, variables, derivatives:
             f_w = ca.dot(w, f_lifted)
             # One Jacobian of the rows and the squares' bases: they share the dynamics (a torque in the cost and
             # in the torque rows), so J_r costs 18 500 SX instructions beside J_g on the probe, against 99 000
-            # in a function of its own.  The gradient is F_z + J_r^T mu (GroupClass.eval_first), without a
+            # in a function of its own.  The gradient is F_z + J_r^T mu (GroupClass.lifted_first), without a
             # reverse sweep; r, J_r and mu serve the Hessian at the same point.
             jac_all = ca.jacobian(ca.vertcat(g, r), z)
             jac, jac_r = jac_all[:n_rows, :], jac_all[n_rows:, :]

@@ -1,4 +1,4 @@
-"""Every structure class of an oracle evaluated in one CasADi call per callback.
+"""Every structure class of an oracle evaluated in one CasADi call per callback (the Hessian: plus one per lifted class).
 
 The oracle's classes are many and mostly small: the delivery's one NLP has 104, most with one or two
 members.  Evaluated one by one from Python, each class cost a linear map in numpy (z = A x + C, an

@@ -22,10 +22,6 @@ import numpy as np
 
 from motionspec.skeleton.model import JointKind
 
-# Starts whose objectives differ by less than this (relative to the larger magnitude) found one optimum
-# (IPOPT's tol 1e-6 on the scaled problem leaves differences near 1e-6 between starts of one optimum).
-SAME_OPTIMUM = 1e-4
-
 
 VARIABLES = ("angles", "duration", "load_mass")
 

@@ -15,8 +15,9 @@ number of nodes.  Chain-rule assembly:
     grad f = sum_g A_g^T grad F_g,   J rows of g = J_g A_g,   H = sum_g A_g^T H_g A_g.
 
 A callback is one CasADi call for every class at once (``nlp.fused``: the local inputs of all classes from
-one sparse product, the classes' mapped functions composed in one MX function) and one sparse product for
-the assembly (``_Scatter``), whatever the number of classes.
+one ``einsum`` per map shape, the classes' mapped functions composed in one MX function; the Hessian adds one
+call per lifted class, ``GroupClass.lifted_hessian``) and one sparse product for the assembly (``_Scatter``),
+whatever the number of classes.
 
 All derivatives are exact (symbolic); the tests check them against Pyomo's
 own evaluation and against finite differences.

@@ -145,6 +145,10 @@ class Context(Protocol):
     def n_nodes(self) -> int:
         """Number of evaluation nodes."""
 
+    poses_only: bool
+    """True while the initial guess places its poses: the nodes are separate static poses, not one motion, and
+    nothing lies between them (``between_times`` is empty)."""
+
     @property
     def duration(self) -> Scalar:
         """Phase duration T (s): a number, or a design variable for a free duration."""
@@ -186,7 +190,8 @@ class Context(Protocol):
         """Joint acceleration at normalized time s."""
 
     def between_times(self, k: int) -> list[tuple[str, float]]:
-        """(label suffix, s) between node k and k+1 for rows 'between the nodes': the midpoint, the knots."""
+        """(label suffix, s) between node k and k+1 for rows 'between the nodes': the midpoint, the knots; empty
+        after the last node and where the nodes are separate static poses (``poses_only``: the initial guess)."""
 
     def tau_at(self, s: float, dof: str) -> Scalar:
         """Generalized force at normalized time s between two nodes (the result samples' contact wrenches)."""

@@ -422,6 +422,16 @@ def seams(records: Sequence[dict], skeleton: Skeleton) -> list[dict]:
 
 
 # ------------------------------------------------------------------ multistart
+def _converged(status: str | None) -> bool:
+    """Whether a recorded status (``Status``'s value) is one the solver converged with."""
+    from motionspec.nlp.status import Status
+
+    try:
+        return Status(status).converged
+    except ValueError:
+        return False
+
+
 def local_optima(multistart: Mapping | None, anchor: str | None = None) -> dict | None:
     """The converged starts of a multistart (``summary.json`` -> ``phases[i].multistart``) against each other:
     the spread of their objectives relative to the larger magnitude; warn above ``LOCAL_OPTIMA_TOLERANCE``.
@@ -431,7 +441,7 @@ def local_optima(multistart: Mapping | None, anchor: str | None = None) -> dict 
     if not multistart or len(multistart.get("runs", [])) < 2:
         return None
     runs = multistart["runs"]
-    done = [r for r in runs if r.get("status") in ("optimal", "acceptable") and r.get("objective") is not None]
+    done = [r for r in runs if _converged(r.get("status")) and r.get("objective") is not None]
     n = f"{len(done)} converged of {len(runs)} starts"
     kept = multistart.get("kept")
     whose = {} if anchor is None else {"anchor": anchor}

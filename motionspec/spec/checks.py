@@ -318,8 +318,24 @@ def _check_ergonomics(raw: dict, add) -> None:
 
 def _check_strategy(raw: dict, add, where) -> None:
     """Combinations of the solve strategy and the phases' objectives that are not implemented."""
-    solve, phases = raw.get("solve"), raw.get("phases")
-    if not isinstance(solve, dict) or solve.get("strategy") != "simultaneous" or not isinstance(phases, dict):
+    solve = raw.get("solve")
+    if not isinstance(solve, dict) or solve.get("strategy") != "simultaneous":
+        return
+    for name, path in _anchored_phases(raw):
+        at = where((*path, "weighted_sum", "normalize"))
+        add(("solve", "strategy"),
+            f"the simultaneous strategy does not support anchor normalization, which phase {name!r} uses "
+            f"({at}): the anchors are single-phase solves",
+            "use 'strategy: sequential' (or 'auto', the default), or give the scales yourself: 'normalize: {<term>: "
+            "<scale>, ...}' (max - min of each term in 'anchors' of a sequential run's summary.json: the same "
+            "optimum)")
+
+
+def _anchored_phases(raw: dict):
+    """(phase name, path of the objective it uses) of every phase whose objective -- its own, else the task's, as
+    ``TaskSpec.objective_of`` reads them -- is a weighted sum with anchor normalization."""
+    phases = raw.get("phases")
+    if not isinstance(phases, dict):
         return
     for name, phase in phases.items():
         own = isinstance(phase, dict) and "objective" in phase
@@ -327,13 +343,7 @@ def _check_strategy(raw: dict, add, where) -> None:
         objective = phase.get("objective") if own else raw.get("objective")
         weighted = objective.get("weighted_sum") if isinstance(objective, dict) else None
         if isinstance(weighted, dict) and weighted.get("normalize") == "anchor":
-            at = where((*path, "weighted_sum", "normalize"))
-            add(("solve", "strategy"),
-                f"the simultaneous strategy does not support anchor normalization, which phase {name!r} uses "
-                f"({at}): the anchors are single-phase solves",
-                "use 'strategy: sequential' (or 'auto', the default), or give the scales yourself: 'normalize: {<term>: "
-                "<scale>, ...}' (max - min of each term in 'anchors' of a sequential run's summary.json: the same "
-                "optimum)")
+            yield name, path
 
 
 def _check_multistart(raw: dict, add) -> None:
@@ -351,10 +361,7 @@ def _check_multistart(raw: dict, add) -> None:
         graph = raw.get("graph") if isinstance(raw.get("graph"), dict) else {}
         edges = [_valid(EdgeSpec, e) for e in _list(graph.get("edges"))]
         between = any(e is not None and e.phases[0] != e.phases[1] for e in edges)
-        phases = raw.get("phases") if isinstance(raw.get("phases"), dict) else {}
-        objectives = [p.get("objective") for p in phases.values() if isinstance(p, dict)] + [raw.get("objective")]
-        anchors = any(isinstance(o, dict) and isinstance(o.get("weighted_sum"), dict)
-                      and o["weighted_sum"].get("normalize") == "anchor" for o in objectives)
+        anchors = any(True for _ in _anchored_phases(raw))
         strategy = "simultaneous" if between and not anchors else "sequential"
     if strategy == "simultaneous":
         add(("solver", "multistart"), "multistart applies to phases solved one at a time; this task is solved as "

@@ -720,8 +720,8 @@ class SweepSpec(Strict):
                                               "{stature, mass, sex} and records the percentiles in the table.")
     workers: int = Field(0, ge=0, description="Worker processes; 0: the CPU count.")
     multistart: int = Field(1, ge=1, le=100, description="Starts per case: the first from the usual initial "
-                            "guess, the others from it perturbed (each free variable by up to 10 % of its range, "
-                            "seeded); the best converged start is kept and the table says which won ('start').")
+                            "guess, the others from it perturbed (the joint angles' control points by up to 10 % of each "
+                            "joint's range, a free duration or load mass by 10 % of its bounds' range; seeded); the best converged start is kept and the table says which won ('start').")
     measured: list[SpecPath] = Field(
         default_factory=list, description="Measured joint-angle CSVs (relative to the spec); every case is "
         "compared with them and the one with the lowest RMSE is reported.")
