@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from conftest import SPECS
+from five_link_move import END, START, move_spec
 
 MAX_LIFT = SPECS / "max_lift_2d.yaml"
 
@@ -39,38 +40,6 @@ def _speed_plus_time_cost():
     return SpeedPlusTime
 
 
-START = {"ankle": 0.1, "knee": 0.2, "hip": -1.2, "shoulder": 0.9, "elbow": 0.3}
-END = {"ankle": 0.3, "knee": 0.0, "hip": -0.4, "shoulder": 1.4, "elbow": 0.6}
-
-KNOWN_T_SPEC = """
-version: 1
-name: known_t
-skeleton:
-  preset: sagittal-5link
-  subject: {{stature: 175 cm, mass: 70 kg, sex: male}}
-phases:
-  move:
-    duration: {{free: {{lower: 0.2 s, upper: 5 s, initial: 0.7 s}}}}
-    transcription: {{bspline: {{control_points: 6}}}}
-    nodes: 21
-    costs:
-      - name: test.speed_plus_time
-        params: {{c: {c}}}
-    constraints:
-      - name: posture
-        params: {{at: start, tolerance: 0 deg, values: {start}}}
-      - name: posture
-        label: posture_end
-        params: {{at: end, tolerance: 0 deg, values: {end}}}
-solver:
-  options: {{tol: 1.0e-10}}
-"""
-
-
-def _yaml_map(values):
-    return "{" + ", ".join(f"{k}: {v}" for k, v in values.items()) + "}"
-
-
 def test_free_duration_reaches_the_known_optimum(tmp_path):
     """J(T) = A / T + c T has its minimum at T* = sqrt(A / c): q-dot scales by 1/T and the integral by T."""
     import motionspec
@@ -78,7 +47,9 @@ def test_free_duration_reaches_the_known_optimum(tmp_path):
 
     c = 0.5
     spec = tmp_path / "known_t.yaml"
-    spec.write_text(KNOWN_T_SPEC.format(c=c, start=_yaml_map(START), end=_yaml_map(END)), encoding="utf-8")
+    spec.write_text(move_spec("known_t", duration="{lower: 0.2 s, upper: 5 s, initial: 0.7 s}", control_points=6,
+                              nodes=21, costs=[f"name: test.speed_plus_time\nparams: {{c: {c}}}"], tol="1.0e-10"),
+                    encoding="utf-8")
     costs.register("test.speed_plus_time", _speed_plus_time_cost())
     try:
         result = motionspec.solve(spec, out=tmp_path / "out", progress=False, cache=False)

@@ -19,34 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-START = {"ankle": 0.1, "knee": 0.2, "hip": -1.2, "shoulder": 0.9, "elbow": 0.3}
-END = {"ankle": 0.3, "knee": 0.0, "hip": -0.4, "shoulder": 1.4, "elbow": 0.6}
-
-SPEC = """
-version: 1
-name: two_wells
-skeleton:
-  preset: sagittal-5link
-  subject: {{stature: 175 cm, mass: 70 kg, sex: male}}
-phases:
-  move:
-    duration: {{free: {{lower: 0.5 s, upper: 2.5 s, initial: 1.1 s}}}}
-    transcription: {{bspline: {{control_points: 5}}}}
-    nodes: 7
-    costs:
-      - name: test.speed
-      - name: test.two_wells
-        params: {{depth: {depth}}}
-    constraints:
-      - name: posture
-        params: {{at: start, tolerance: 0 deg, values: {start}}}
-      - name: posture
-        label: posture_end
-        params: {{at: end, tolerance: 0 deg, values: {end}}}
-solver:
-  options: {{tol: 1.0e-9}}
-{multistart}
-"""
+from five_link_move import move_spec
 
 
 def _plugins():
@@ -88,16 +61,16 @@ def registered():
         costs.unregister(name)
 
 
-def _yaml_map(values):
-    return "{" + ", ".join(f"{k}: {v}" for k, v in values.items()) + "}"
-
-
 def _task(multistart: str = "", depth: float = 20.0):
     from motionspec.spec.loader import load_spec_text
 
-    text = SPEC.format(start=_yaml_map(START), end=_yaml_map(END), depth=depth,
-                       multistart=f"  multistart: {multistart}" if multistart else "")
-    return load_spec_text(text, "two_wells.yaml")
+    return load_spec_text(_text(depth, f"  multistart: {multistart}" if multistart else ""), "two_wells.yaml")
+
+
+def _text(depth: float, solver_extra: str = "") -> str:
+    return move_spec("two_wells", duration="{lower: 0.5 s, upper: 2.5 s, initial: 1.1 s}", control_points=5, nodes=7,
+                     costs=["name: test.speed", f"name: test.two_wells\nparams: {{depth: {depth}}}"], tol="1.0e-9",
+                     solver_extra=solver_extra)
 
 
 def test_one_start_is_the_usual_solve_exactly(registered):
@@ -197,7 +170,7 @@ def test_multistart_is_refused_with_the_simultaneous_strategy(registered):
     from motionspec.errors import SpecError
     from motionspec.spec.loader import load_spec_text
 
-    text = SPEC.format(start=_yaml_map(START), end=_yaml_map(END), depth=0.0, multistart="  multistart: {starts: 2}")
+    text = _text(0.0, "  multistart: {starts: 2}")
     with pytest.raises(SpecError) as info:
         load_spec_text(text + "solve: {strategy: simultaneous}\n", "two_wells.yaml")
     assert any(d.path == ("solver", "multistart") and "simultaneous" in d.message for d in info.value.diagnostics)
